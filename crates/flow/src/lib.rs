@@ -10,3 +10,5 @@
 //! start from the previous pair) and a `SparseFlow` trait (points in, tracked
 //! points with status and error out). Fields are `imaging::FlowField`.
 #![deny(missing_docs)]
+
+pub mod metrics;

@@ -1,0 +1,35 @@
+//! Command-line interface: one module per subcommand.
+
+mod demo;
+mod eval;
+pub mod progress;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+/// Pursuit: classical motion analysis and object tracking.
+#[derive(Debug, Parser)]
+#[command(name = "pursuit", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Render the built-in synthetic scene, run the pipeline on it and write an annotated result.
+    #[command(after_help = "Example:\n  pursuit demo\n  pursuit demo --out /tmp/demo --frames 60")]
+    Demo(demo::DemoArgs),
+    /// Score results against benchmark ground truth.
+    #[command(after_help = "Example:\n  pursuit eval flow --result flow10.flo --gt other-gt-flow/RubberWhale/flow10.flo")]
+    Eval(eval::EvalArgs),
+}
+
+/// Parses the command line and runs the subcommand.
+pub fn run() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Demo(a) => demo::run(a),
+        Command::Eval(a) => eval::run(a),
+    }
+}

@@ -1,0 +1,82 @@
+#!/usr/bin/env python3
+"""OpenCV side of `cargo xtask compare`.
+
+Reads the same input files the Rust side wrote, runs each named case with
+cv2 (OpenCV version printed), and prints one JSON object:
+{"opencv": version, "threads": n, "cases": {name: median_seconds}}.
+Cases mirror xtask/src/compare/cases.rs; keep the two lists in step.
+
+Usage: opencv_compare.py --dir DIR --threads N --runs R case [case ...]
+"""
+import argparse
+import json
+import time
+
+import cv2
+import numpy as np
+
+
+def load(d, name, flags=cv2.IMREAD_UNCHANGED):
+    img = cv2.imread(f"{d}/{name}", flags)
+    if img is None:
+        raise SystemExit(f"cannot read {d}/{name}")
+    return img
+
+
+def cases(d):
+    gray = load(d, "gray.png", cv2.IMREAD_GRAYSCALE)
+    h, w = gray.shape
+    mask = load(d, "mask.png", cv2.IMREAD_GRAYSCALE)
+    mx = np.fromfile(f"{d}/map_x.f32", dtype=np.float32).reshape(h, w)
+    my = np.fromfile(f"{d}/map_y.f32", dtype=np.float32).reshape(h, w)
+    k3 = cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3))
+    return {
+        "gaussian_5x5": lambda: cv2.GaussianBlur(gray, (5, 5), 1.1),
+        "gaussian_9x9": lambda: cv2.GaussianBlur(gray, (9, 9), 2.0),
+        "sobel_dx": lambda: cv2.Sobel(gray, cv2.CV_16S, 1, 0, ksize=3),
+        "pyr_down": lambda: cv2.pyrDown(gray),
+        "median_3x3": lambda: cv2.medianBlur(gray, 3),
+        "median_5x5": lambda: cv2.medianBlur(gray, 5),
+        "erode_3x3": lambda: cv2.erode(mask, k3),
+        "dilate_3x3": lambda: cv2.dilate(mask, k3),
+        "components_8": lambda: cv2.connectedComponentsWithStats(mask, connectivity=8),
+        "remap_bilinear": lambda: cv2.remap(gray, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE),
+        "canny": lambda: cv2.Canny(gray, 50, 150),
+        "rgb_to_gray": (lambda rgb: (lambda: cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)))(
+            cv2.cvtColor(load(d, "rgb.png", cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+        ),
+    }
+
+
+def median_time(f, runs):
+    for _ in range(3):
+        f()
+    ts = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t)
+    ts.sort()
+    return ts[len(ts) // 2]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dir", required=True)
+    ap.add_argument("--threads", type=int, default=0, help="0 = OpenCV default (all cores)")
+    ap.add_argument("--runs", type=int, default=50)
+    ap.add_argument("names", nargs="*")
+    a = ap.parse_args()
+    if a.threads > 0:
+        cv2.setNumThreads(a.threads)
+    table = cases(a.dir)
+    names = a.names or list(table)
+    out = {}
+    for n in names:
+        if n in table:
+            out[n] = median_time(table[n], a.runs)
+    print(json.dumps({"opencv": cv2.__version__, "threads": cv2.getNumThreads(), "cases": out}))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,44 @@
+//! `cargo xtask bench`: Pursuit's own kernel timings, without OpenCV.
+//!
+//! Uses the same cases and inputs as `compare`, so the two tables line up.
+
+use crate::compare::{cases, inputs};
+use crate::timing::{median_time, ms, with_threads};
+use anyhow::Result;
+use clap::Args;
+
+/// Options of `cargo xtask bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Frame size as WIDTHxHEIGHT.
+    #[arg(long, default_value = "640x480")]
+    size: String,
+    /// Timed runs per case (the median is reported).
+    #[arg(long, default_value_t = 30)]
+    runs: usize,
+    /// Only cases whose name contains this.
+    filter: Option<String>,
+}
+
+/// Runs the benchmark table.
+pub fn run(a: BenchArgs) -> Result<()> {
+    let (w, h) = inputs::parse_size(&a.size)?;
+    let input = inputs::Inputs::generate(w, h)?;
+    println!("{:<18} {:>10} {:>10} {:>8}", "case", "1 thread", "all", "speedup");
+    for mut case in cases::all(&input)? {
+        if a.filter.as_deref().is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        let t1 = with_threads(1, || median_time(3, a.runs, &mut case.run));
+        let tn = with_threads(0, || median_time(3, a.runs, &mut case.run));
+        println!(
+            "{:<18} {:>10} {:>10} {:>7.2}x",
+            case.name,
+            ms(t1),
+            ms(tn),
+            t1.as_secs_f64() / tn.as_secs_f64()
+        );
+    }
+    println!("(times in ms, median of {} runs; {}x{})", a.runs, w, h);
+    Ok(())
+}

@@ -1,0 +1,70 @@
+//! The inputs shared by `bench` and `compare`: a natural-looking frame from
+//! the synthetic scene generator, its gray version, a binary mask with many
+//! blobs, and remap maps for a small rotation and zoom.
+
+use anyhow::{Context, Result, anyhow};
+use imaging::{Image, Rgb8};
+use std::path::Path;
+
+/// Parses `WIDTHxHEIGHT`.
+pub fn parse_size(s: &str) -> Result<(usize, usize)> {
+    let (w, h) = s.split_once('x').ok_or_else(|| anyhow!("size `{s}`: expected WIDTHxHEIGHT"))?;
+    let (w, h): (usize, usize) = (w.parse()?, h.parse()?);
+    if w < 16 || h < 16 {
+        return Err(anyhow!("size `{s}`: at least 16x16"));
+    }
+    Ok((w, h))
+}
+
+/// The benchmark inputs.
+#[derive(Debug)]
+pub struct Inputs {
+    /// Colour frame.
+    pub rgb: Image<Rgb8>,
+    /// Its gray version (BT.601).
+    pub gray: Image<u8>,
+    /// A binary mask (0 / 255) with many blobs of many sizes.
+    pub mask: Image<u8>,
+    /// Remap source x coordinate per destination pixel.
+    pub map_x: Image<f32>,
+    /// Remap source y coordinate per destination pixel.
+    pub map_y: Image<f32>,
+}
+
+impl Inputs {
+    /// Generates the inputs at `w x h`, deterministically.
+    pub fn generate(w: usize, h: usize) -> Result<Inputs> {
+        let rgb = crate::compare::cases::natural_frame(w, h)?;
+        let gray = imaging::color::rgb_to_gray(rgb.as_ref())?;
+        let mask = crate::compare::cases::blob_mask(gray.as_ref())?;
+        let (cx, cy) = (w as f32 / 2.0, h as f32 / 2.0);
+        let (c, s, k) = (0.05f32.cos(), 0.05f32.sin(), 1.05f32);
+        let map_x = Image::from_fn(w, h, |x, y| {
+            let (dx, dy) = (x as f32 - cx, y as f32 - cy);
+            cx + (c * dx - s * dy) / k
+        })?;
+        let map_y = Image::from_fn(w, h, |x, y| {
+            let (dx, dy) = (x as f32 - cx, y as f32 - cy);
+            cy + (s * dx + c * dy) / k
+        })?;
+        Ok(Inputs {
+            rgb,
+            gray,
+            mask,
+            map_x,
+            map_y,
+        })
+    }
+
+    /// Writes the inputs for the OpenCV side: PNGs and raw little-endian f32 maps.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        imaging::io::image_file::save_rgb_png(self.rgb.as_ref(), &dir.join("rgb.png"))?;
+        imaging::io::image_file::save_gray_png(self.gray.as_ref(), &dir.join("gray.png"))?;
+        imaging::io::image_file::save_gray_png(self.mask.as_ref(), &dir.join("mask.png"))?;
+        for (name, m) in [("map_x.f32", &self.map_x), ("map_y.f32", &self.map_y)] {
+            let bytes: Vec<u8> = m.as_slice().iter().flat_map(|v| v.to_le_bytes()).collect();
+            std::fs::write(dir.join(name), bytes).with_context(|| format!("writing {name}"))?;
+        }
+        Ok(())
+    }
+}

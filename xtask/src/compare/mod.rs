@@ -1,0 +1,124 @@
+//! `cargo xtask compare`: Pursuit and OpenCV side by side, same machine, same run.
+//!
+//! The Rust side writes its inputs to a temporary folder, times each case
+//! with one thread and with all threads, then runs
+//! `xtask/scripts/opencv_compare.py` on the same files for cv2's times, and
+//! prints one table with the ratios (ours / OpenCV: below 1 means faster).
+//! Agreement checks (e.g. corner positions against goodFeaturesToTrack)
+//! print below the table.
+
+pub mod cases;
+pub mod inputs;
+
+use crate::timing::{median_time, ms, with_threads};
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use std::path::Path;
+use std::process::Command;
+
+/// Options of `cargo xtask compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Frame size as WIDTHxHEIGHT.
+    #[arg(long, default_value = "640x480")]
+    size: String,
+    /// Timed runs per case (the median is reported).
+    #[arg(long, default_value_t = 30)]
+    runs: usize,
+    /// Python interpreter with cv2.
+    #[arg(long, default_value = "python3")]
+    python: String,
+    /// Write the table as JSON here too.
+    #[arg(long)]
+    json: Option<std::path::PathBuf>,
+    /// Only cases whose name contains this.
+    filter: Option<String>,
+}
+
+fn opencv_times(
+    python: &str,
+    script: &Path,
+    dir: &Path,
+    threads: usize,
+    runs: usize,
+    names: &[String],
+) -> Result<(String, serde_json::Map<String, serde_json::Value>)> {
+    let out = Command::new(python)
+        .arg(script)
+        .arg("--dir")
+        .arg(dir)
+        .arg("--threads")
+        .arg(threads.to_string())
+        .arg("--runs")
+        .arg(runs.to_string())
+        .args(names)
+        .output()
+        .with_context(|| format!("running {python} {}", script.display()))?;
+    if !out.status.success() {
+        bail!(
+            "the OpenCV side failed (is cv2 installed? `pip install opencv-contrib-python-headless`): {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).context("parsing the OpenCV side's JSON")?;
+    let version = v["opencv"].as_str().unwrap_or("?").to_string();
+    let cases = v["cases"].as_object().cloned().unwrap_or_default();
+    Ok((version, cases))
+}
+
+/// Runs the comparison.
+pub fn run(root: &Path, a: CompareArgs) -> Result<()> {
+    let (w, h) = inputs::parse_size(&a.size)?;
+    let input = inputs::Inputs::generate(w, h)?;
+    let dir = tempfile::tempdir()?;
+    input.write(dir.path())?;
+    let mut cases = cases::all(&input)?;
+    cases.retain(|c| a.filter.as_deref().is_none_or(|f| c.name.contains(f)));
+    let names: Vec<String> = cases.iter().map(|c| c.name.to_string()).collect();
+    let script = root.join("xtask").join("scripts").join("opencv_compare.py");
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+
+    let mut ours = Vec::new();
+    for case in &mut cases {
+        let t1 = with_threads(1, || median_time(3, a.runs, &mut case.run));
+        let tn = with_threads(0, || median_time(3, a.runs, &mut case.run));
+        ours.push((t1, tn));
+    }
+    let (version, cv1) = opencv_times(&a.python, &script, dir.path(), 1, a.runs, &names)?;
+    let (_, cvn) = opencv_times(&a.python, &script, dir.path(), 0, a.runs, &names)?;
+
+    println!("Pursuit vs OpenCV {version}, {w}x{h}, median of {} runs, {cores} cores (ms; ratio = ours / OpenCV)", a.runs);
+    println!(
+        "| {:<16} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
+        "case", "ours 1T", "cv2 1T", "ratio", "ours all", "cv2 all", "ratio"
+    );
+    println!("|{:-<18}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<11}|{:-<8}|", "", "", "", "", "", "", "");
+    let mut rows = Vec::new();
+    for (case, (t1, tn)) in cases.iter().zip(&ours) {
+        let c1 = cv1.get(case.name).and_then(|v| v.as_f64());
+        let cn = cvn.get(case.name).and_then(|v| v.as_f64());
+        let fmt = |c: Option<f64>| c.map_or("-".to_string(), |s| format!("{:.3}", s * 1e3));
+        let ratio = |t: std::time::Duration, c: Option<f64>| {
+            c.map_or("-".to_string(), |s| format!("{:.2}", t.as_secs_f64() / s))
+        };
+        println!(
+            "| {:<16} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
+            case.name,
+            ms(*t1),
+            fmt(c1),
+            ratio(*t1, c1),
+            ms(*tn),
+            fmt(cn),
+            ratio(*tn, cn)
+        );
+        rows.push(serde_json::json!({
+            "case": case.name, "ours_1t_s": t1.as_secs_f64(), "cv2_1t_s": c1,
+            "ours_all_s": tn.as_secs_f64(), "cv2_all_s": cn,
+        }));
+    }
+    cases::agreement(root, &input)?;
+    if let Some(p) = a.json {
+        std::fs::write(&p, serde_json::to_string_pretty(&serde_json::json!({"opencv": version, "rows": rows}))?)?;
+    }
+    Ok(())
+}
