@@ -24,6 +24,7 @@ pub mod error;
 pub mod geometry;
 pub mod image;
 pub mod interop;
+pub mod io;
 pub mod pixel;
 
 pub use border::Border;
