@@ -6,7 +6,10 @@ use imaging::io::{
 use imaging::{Image, ImagingError, Rect};
 
 fn rgb_test_image(w: usize, h: usize) -> Image<[u8; 3]> {
-    Image::from_fn(w, h, |x, y| [(x * 37) as u8, (y * 91) as u8, (x * y + 5) as u8]).unwrap()
+    Image::from_fn(w, h, |x, y| {
+        [(x * 37) as u8, (y * 91) as u8, (x * y + 5) as u8]
+    })
+    .unwrap()
 }
 
 #[test]
@@ -49,7 +52,12 @@ fn colour_to_gray_uses_bt601_like_opencv() {
     // gives [76, 150, 29, 18] (OpenCV 5.1.0).
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("c.png");
-    let img = Image::from_vec(4, 1, vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [10, 20, 30]]).unwrap();
+    let img = Image::from_vec(
+        4,
+        1,
+        vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [10, 20, 30]],
+    )
+    .unwrap();
     save_png_rgb(&p, img.as_ref()).unwrap();
     assert_eq!(load_gray(&p).unwrap().as_slice(), &[76, 150, 29, 18]);
 }
@@ -88,7 +96,10 @@ fn zero_size_image_is_rejected() {
     std::fs::write(&p, b"P5\n0 0\n255\n").unwrap();
     let err = load_gray(&p).unwrap_err();
     assert!(
-        matches!(err, ImagingError::ZeroSize { .. } | ImagingError::Decode { .. }),
+        matches!(
+            err,
+            ImagingError::ZeroSize { .. } | ImagingError::Decode { .. }
+        ),
         "{err}"
     );
 }

@@ -28,7 +28,11 @@ fn collect(src: &mut dyn FrameSource) -> imaging::Result<Vec<(u64, String, Image
 fn folder_is_sorted_by_name_and_skips_non_images() {
     let dir = tempfile::tempdir().unwrap();
     for k in [3u8, 1, 2] {
-        save_png_rgb(dir.path().join(format!("in{:06}.png", 468 + k as u64)), frame(5, 4, k).as_ref()).unwrap();
+        save_png_rgb(
+            dir.path().join(format!("in{:06}.png", 468 + k as u64)),
+            frame(5, 4, k).as_ref(),
+        )
+        .unwrap();
     }
     std::fs::write(dir.path().join("notes.txt"), "x").unwrap();
     std::fs::create_dir(dir.path().join("sub.png")).unwrap();
@@ -50,10 +54,17 @@ fn gray_frames_from_a_folder() {
     save_png_gray(dir.path().join("a.png"), g.as_ref()).unwrap();
     let mut src = FileListSource::folder(dir.path()).unwrap();
     let (mut gray, mut scratch) = (Image::new(1, 1).unwrap(), Image::new(1, 1).unwrap());
-    let meta = src.next_gray_into(&mut gray, &mut scratch).unwrap().unwrap();
+    let meta = src
+        .next_gray_into(&mut gray, &mut scratch)
+        .unwrap()
+        .unwrap();
     assert_eq!(meta.number, None);
     assert_eq!(gray, g);
-    assert!(src.next_gray_into(&mut gray, &mut scratch).unwrap().is_none());
+    assert!(
+        src.next_gray_into(&mut gray, &mut scratch)
+            .unwrap()
+            .is_none()
+    );
 }
 
 #[test]
@@ -64,7 +75,11 @@ fn frame_changing_size_is_an_error() {
     let mut src = open_sequence(dir.path()).unwrap();
     let err = collect(&mut src).unwrap_err();
     match err {
-        ImagingError::FrameSizeChanged { index, expected, actual } => {
+        ImagingError::FrameSizeChanged {
+            index,
+            expected,
+            actual,
+        } => {
             assert_eq!((index, expected, actual), (1, (6, 4), (6, 5)));
         }
         other => panic!("{other}"),
@@ -86,7 +101,11 @@ fn missing_path_is_io_error() {
     assert!(matches!(err, ImagingError::Io { .. }), "{err}");
 }
 
-fn write_pattern_frames(dir: &Path, fmt: impl Fn(u64) -> String, indices: impl Iterator<Item = u64>) {
+fn write_pattern_frames(
+    dir: &Path,
+    fmt: impl Fn(u64) -> String,
+    indices: impl Iterator<Item = u64>,
+) {
     for i in indices {
         save_png_rgb(dir.join(fmt(i)), frame(4, 3, i as u8).as_ref()).unwrap();
     }
@@ -107,7 +126,11 @@ fn pattern_detects_zero_based_start() {
 fn pattern_detects_one_based_start_and_stops_at_first_gap() {
     let dir = tempfile::tempdir().unwrap();
     // 1, 2, 3 then a gap at 4, then 5 which must not be read.
-    write_pattern_frames(dir.path(), |i| format!("in{i:06}.png"), [1, 2, 3, 5].into_iter());
+    write_pattern_frames(
+        dir.path(),
+        |i| format!("in{i:06}.png"),
+        [1, 2, 3, 5].into_iter(),
+    );
     let pat = format!("{}/in%06d.png", dir.path().display());
     let mut src = PatternSource::open(&pat).unwrap();
     assert_eq!(src.next_number(), 1);
@@ -129,7 +152,9 @@ fn pattern_finds_a_later_start_and_unpadded_numbers() {
 #[test]
 fn pattern_without_files_is_an_empty_sequence() {
     let dir = tempfile::tempdir().unwrap();
-    let err = open_sequence(format!("{}/%05d.jpg", dir.path().display())).err().unwrap();
+    let err = open_sequence(format!("{}/%05d.jpg", dir.path().display()))
+        .err()
+        .unwrap();
     assert!(matches!(err, ImagingError::EmptySequence { .. }), "{err}");
 }
 
@@ -140,7 +165,10 @@ fn ffmpeg_missing_from_path_is_tool_missing() {
     std::fs::write(&video, b"not really a video").unwrap();
     let opts = FfmpegOptions::with_search_path(dir.path().join("empty-bin"));
     let err = FfmpegSource::open_with(&video, &opts).unwrap_err();
-    assert!(matches!(err, ImagingError::ToolMissing { tool: "ffmpeg", .. }), "{err}");
+    assert!(
+        matches!(err, ImagingError::ToolMissing { tool: "ffmpeg", .. }),
+        "{err}"
+    );
     assert!(err.to_string().contains("ffmpeg"));
 }
 
@@ -164,12 +192,21 @@ fn decode_all(bytes: &[u8]) -> imaging::Result<Vec<Image<Rgb8>>> {
 fn y4m_limited_range_decodes_to_hand_values() {
     // 2x2 C420: Y = 16 (black), 235 (white), 126, 126; neutral chroma.
     let planes = [16u8, 235, 126, 126, 128, 128];
-    let out = decode_all(&y4m_bytes("YUV4MPEG2 W2 H2 F25:1 It A0:0 C420paldv", &[&planes])).unwrap();
+    let out = decode_all(&y4m_bytes(
+        "YUV4MPEG2 W2 H2 F25:1 It A0:0 C420paldv",
+        &[&planes],
+    ))
+    .unwrap();
     assert_eq!(out.len(), 1);
     // 1.164383 * (126 - 16) = 128.08 -> 128.
     let g: Vec<u8> = out[0].as_slice().iter().map(|p| p[0]).collect();
     assert_eq!(g, [0, 255, 128, 128]);
-    assert!(out[0].as_slice().iter().all(|p| p[0] == p[1] && p[1] == p[2]));
+    assert!(
+        out[0]
+            .as_slice()
+            .iter()
+            .all(|p| p[0] == p[1] && p[1] == p[2])
+    );
 }
 
 #[test]
@@ -177,18 +214,30 @@ fn y4m_full_range_chroma_matches_bt601() {
     // 1x1 C444 full range: Y=100, Cb=150, Cr=90.
     // R = 100 + 1.402*(-38) = 46.72 -> 47; G = 100 - 0.344136*22 - 0.714136*(-38) = 119.57 -> 120;
     // B = 100 + 1.772*22 = 138.98 -> 139.
-    let out = decode_all(&y4m_bytes("YUV4MPEG2 W1 H1 C444 XCOLORRANGE=FULL", &[&[100, 150, 90]])).unwrap();
+    let out = decode_all(&y4m_bytes(
+        "YUV4MPEG2 W1 H1 C444 XCOLORRANGE=FULL",
+        &[&[100, 150, 90]],
+    ))
+    .unwrap();
     assert_eq!(out[0].get(0, 0), [47, 120, 139]);
 }
 
 #[test]
 fn y4m_mono_and_422_layouts() {
-    let out = decode_all(&y4m_bytes("YUV4MPEG2 W3 H1 Cmono XCOLORRANGE=FULL", &[&[1, 2, 3], &[4, 5, 6]])).unwrap();
+    let out = decode_all(&y4m_bytes(
+        "YUV4MPEG2 W3 H1 Cmono XCOLORRANGE=FULL",
+        &[&[1, 2, 3], &[4, 5, 6]],
+    ))
+    .unwrap();
     assert_eq!(out.len(), 2);
     assert_eq!(out[1].as_slice(), &[[4, 4, 4], [5, 5, 5], [6, 6, 6]]);
     // 3x1 C422: chroma 2x1; Cr = 228 on the second chroma sample only affects pixel 2.
     let planes = [50u8, 50, 50, 128, 128, 128, 228];
-    let out = decode_all(&y4m_bytes("YUV4MPEG2 W3 H1 C422 XCOLORRANGE=FULL", &[&planes])).unwrap();
+    let out = decode_all(&y4m_bytes(
+        "YUV4MPEG2 W3 H1 C422 XCOLORRANGE=FULL",
+        &[&planes],
+    ))
+    .unwrap();
     assert_eq!(out[0].get(0, 0), [50, 50, 50]);
     assert_eq!(out[0].get(1, 0), [50, 50, 50]);
     // R = 50 + 1.402 * 100 = 190.2 -> 190; G = 50 - 71.41 -> 0; B = 50.
@@ -220,7 +269,8 @@ fn y4m_file_round_trip_444_and_420() {
         (Y4mChroma::C420, YuvRange::Full, "full420.y4m"),
     ] {
         let path = dir.path().join(name);
-        let mut wr = Y4mFileWriter::create(&path, w, h, Y4mWriteOptions::new(chroma, range)).unwrap();
+        let mut wr =
+            Y4mFileWriter::create(&path, w, h, Y4mWriteOptions::new(chroma, range)).unwrap();
         for f in &frames {
             wr.write_frame(f.as_ref()).unwrap();
         }
@@ -256,7 +306,11 @@ fn y4m_file_round_trip_444_and_420() {
     assert_eq!(src.header().chroma, Y4mChroma::C420);
     let mut back = Image::new(1, 1).unwrap();
     src.next_into(&mut back).unwrap().unwrap();
-    assert!(back.as_slice().iter().all(|p| p.iter().zip([30u8, 160, 220]).all(|(&a, b)| a.abs_diff(b) <= 3)));
+    assert!(back.as_slice().iter().all(|p| {
+        p.iter()
+            .zip([30u8, 160, 220])
+            .all(|(&a, b)| a.abs_diff(b) <= 3)
+    }));
 }
 
 #[test]
@@ -278,7 +332,10 @@ fn y4m_header_written_is_standard() {
     w.write_frame(frame(4, 2, 0).as_ref()).unwrap();
     let bytes = w.into_inner().unwrap();
     let header_end = bytes.iter().position(|&b| b == b'\n').unwrap();
-    assert_eq!(&bytes[..header_end], b"YUV4MPEG2 W4 H2 F30:1 Ip A1:1 C420jpeg XCOLORRANGE=LIMITED");
+    assert_eq!(
+        &bytes[..header_end],
+        b"YUV4MPEG2 W4 H2 F30:1 Ip A1:1 C420jpeg XCOLORRANGE=LIMITED"
+    );
     // header + "FRAME\n" + 8 luma + 2 * 2x1 chroma
     assert_eq!(bytes.len(), header_end + 1 + 6 + 8 + 4);
     let mut sink = Vec::new();
