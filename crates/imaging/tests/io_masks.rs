@@ -63,10 +63,6 @@ fn cdnet_video_folder() {
         &[0, 50, 85, 170, 255],
         &gray_pal,
     );
-    save_png_gray(
-        Image::filled(1, 1, 0u8).unwrap().as_ref(),
-    )
-    .unwrap();
     let roi = image::GrayImage::from_raw(2, 1, vec![0, 255]).unwrap();
     roi.save(root.join("ROI.bmp")).unwrap();
     let v = CdnetVideo::open(root).unwrap();

@@ -61,9 +61,9 @@ fn is_executable(p: &Path) -> bool {
 pub fn parse_video_size(text: &str) -> Option<(usize, usize)> {
     let parse_wh = |tok: &str| -> Option<(usize, usize)> {
         let tok = tok.trim_matches(|c: char| !c.is_ascii_digit());
-        let (w, h) = tok.split_once(['x', ','])?;
-        let w: usize = w.trim().parse().ok()?;
-        let h: usize = h.trim().parse().ok()?;
+        let mut parts = tok.split(['x', ',']);
+        let w: usize = parts.next()?.trim().parse().ok()?;
+        let h: usize = parts.next()?.trim().parse().ok()?;
         (w > 0 && h > 0).then_some((w, h))
     };
     if let Some(line) = text.lines().find(|l| l.contains("Video:")) {

@@ -240,7 +240,7 @@ pub fn open_sequence(path_or_pattern: impl AsRef<Path>) -> Result<Box<dyn FrameS
     let p = path_or_pattern.as_ref();
     let s = p.to_string_lossy();
     if !p.exists() && s.contains('%') {
-        return Ok(Box::new(crate::io::PatternSource::open(&*s)?));
+        return Ok(Box::new(crate::io::PatternSource::open(&s)?));
     }
     let meta = std::fs::metadata(p).map_err(|e| ImagingError::io(p, e))?;
     if meta.is_dir() {

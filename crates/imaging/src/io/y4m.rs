@@ -265,7 +265,7 @@ impl<R: BufRead> Y4mReader<R> {
         &self.header
     }
 
-    /// Reads the next frame's raw planes (Y, then Cb, then Cr); `false` at the end.
+    /// Reads the next frame's raw planes (Y, then Cb, then Cr), or `None` at the end.
     ///
     /// # Errors
     /// [`ImagingError::Format`] for a bad `FRAME` line or a truncated frame.
