@@ -32,7 +32,11 @@ pub fn run(args: EvalArgs) -> Result<()> {
     match args.what {
         EvalWhat::Flow { result, gt, json } => {
             let est = imaging::io::flo::read_flo(&result)?;
-            let truth = imaging::io::flo::read_flow_gt(&gt)?;
+            let truth = if gt.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+                imaging::io::flo::read_kitti_flow(&gt)?
+            } else {
+                imaging::io::flo::read_flo(&gt)?
+            };
             let e = flow::metrics::FlowError::compute(est.as_ref(), truth.as_ref(), None)
                 .with_context(|| format!("scoring {}", result.display()))?;
             if json {

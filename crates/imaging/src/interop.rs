@@ -36,7 +36,9 @@ pub fn from_dynamic_rgb(img: &image::DynamicImage) -> Result<Image<Rgb8>> {
     from_rgb_buffer(&img.to_rgb8())
 }
 
-/// Any decoded image as 8-bit gray (ITU-R BT.601 luma when colour, as `image` does).
+/// Any decoded image as 8-bit gray, with the `image` crate's luma weights
+/// (Rec. 709). For OpenCV-compatible BT.601 gray use `io::load_gray` or
+/// `color::rgb_to_gray`.
 ///
 /// # Errors
 /// [`ImagingError::ZeroSize`] for an empty image.

@@ -29,8 +29,8 @@ impl Output {
     pub fn write(&self, path: &Path) -> Result<()> {
         match self {
             Output::Text(t) => std::fs::write(path, t).with_context(|| format!("writing {}", path.display())),
-            Output::Gray(img) => Ok(imaging::io::image_file::save_gray_png(img.as_ref(), path)?),
-            Output::Rgb(img) => Ok(imaging::io::image_file::save_rgb_png(img.as_ref(), path)?),
+            Output::Gray(img) => Ok(imaging::io::image_file::save_png_gray(path, img.as_ref())?),
+            Output::Rgb(img) => Ok(imaging::io::image_file::save_png_rgb(path, img.as_ref())?),
         }
     }
 }
