@@ -40,3 +40,8 @@ pub type GrayImageF = Image<f32>;
 pub type RgbImage = Image<Rgb8>;
 /// Dense flow field: `(u, v)` per pixel.
 pub type FlowField = Image<FlowVec>;
+
+pub mod color;
+pub mod draw;
+pub mod flow_color;
+pub mod histogram;
