@@ -18,6 +18,28 @@ use rayon::prelude::*;
 /// Rows at or above this pixel count are converted in parallel.
 const PAR_MIN_PIXELS: usize = 1 << 15;
 
+/// Defines `$name(src, dst)` running the `#[inline(always)]` row kernel
+/// `$body` compiled for AVX2 when the CPU has it (detected at run time,
+/// cached by std), else for the baseline target. Same code, same results.
+macro_rules! multiversion_row {
+    ($name:ident, $body:ident, $s:ty, $d:ty) => {
+        fn $name(src: &[$s], dst: &mut [$d]) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    #[target_feature(enable = "avx2")]
+                    fn avx2(src: &[$s], dst: &mut [$d]) {
+                        $body(src, dst)
+                    }
+                    // SAFETY: AVX2 support was detected just above.
+                    return unsafe { avx2(src, dst) };
+                }
+            }
+            $body(src, dst)
+        }
+    };
+}
+
 fn for_rows<S: crate::Pixel, D: crate::Pixel>(
     src: ImageRef<'_, S>,
     mut dst: ImageMut<'_, D>,
@@ -36,25 +58,52 @@ fn for_rows<S: crate::Pixel, D: crate::Pixel>(
 
 // ---------------------------------------------------------------- gray
 
-/// BT.601 fixed-point luma weights of OpenCV (`R2Y`, `G2Y`, `B2Y`, 14-bit shift).
-const R2Y: u32 = 4899;
-const G2Y: u32 = 9617;
-const B2Y: u32 = 1868;
-const YUV_SHIFT: u32 = 14;
+/// BT.601 luma weights of OpenCV 5 in 15-bit fixed point (they sum to
+/// 2^15 = 32768). OpenCV 4 used 14 bits (4899, 9617, 1868), which rounds 2
+/// colours in a few thousand differently; 5.1.0 agrees with these 15-bit
+/// weights on all 2^24 colours.
+const R2Y: u32 = 9798;
+const G2Y: u32 = 19235;
+const B2Y: u32 = 3735;
+const YUV_SHIFT: u32 = 15;
 
-/// One row of RGB to gray, `Y = (4899 R + 9617 G + 1868 B + 2^13) >> 14`.
-#[inline]
-fn gray_row(src: &[Rgb8], dst: &mut [u8]) {
-    for (d, s) in dst.iter_mut().zip(src) {
-        let y = R2Y * s[0] as u32 + G2Y * s[1] as u32 + B2Y * s[2] as u32 + (1 << (YUV_SHIFT - 1));
-        *d = (y >> YUV_SHIFT) as u8;
-    }
+#[inline(always)]
+fn gray_px(s: Rgb8) -> u8 {
+    let y = R2Y * s[0] as u32 + G2Y * s[1] as u32 + B2Y * s[2] as u32 + (1 << (YUV_SHIFT - 1));
+    (y >> YUV_SHIFT) as u8
 }
 
+/// One row of RGB to gray, `Y = (9798 R + 19235 G + 3735 B + 2^14) >> 15`,
+/// in blocks of 16 pixels the compiler turns into SIMD.
+#[inline(always)]
+fn gray_row_body(src: &[Rgb8], dst: &mut [u8]) {
+    const N: usize = 16;
+    let mut sc = src.chunks_exact(N);
+    let mut dc = dst.chunks_exact_mut(N);
+    for (s, d) in (&mut sc).zip(&mut dc) {
+        let s: &[Rgb8; N] = s.try_into().expect("block");
+        let d: &mut [u8; N] = d.try_into().expect("block");
+        let (mut r, mut g, mut b) = ([0u32; N], [0u32; N], [0u32; N]);
+        for i in 0..N {
+            r[i] = s[i][0] as u32;
+            g[i] = s[i][1] as u32;
+            b[i] = s[i][2] as u32;
+        }
+        for i in 0..N {
+            d[i] = ((R2Y * r[i] + G2Y * g[i] + B2Y * b[i] + (1 << (YUV_SHIFT - 1))) >> YUV_SHIFT)
+                as u8;
+        }
+    }
+    for (d, &s) in dc.into_remainder().iter_mut().zip(sc.remainder()) {
+        *d = gray_px(s);
+    }
+}
+multiversion_row!(gray_row, gray_row_body, Rgb8, u8);
+
 /// RGB to gray (ITU-R BT.601 luma `Y = 0.299 R + 0.587 G + 0.114 B`) in
-/// OpenCV's fixed point: `Y = (4899 R + 9617 G + 1868 B + 8192) >> 14`,
-/// bit-exact with `cv2.cvtColor(img, cv2.COLOR_RGB2GRAY)`. Output has the
-/// size of `src`.
+/// OpenCV's fixed point: `Y = (9798 R + 19235 G + 3735 B + 16384) >> 15`,
+/// bit-exact with `cv2.cvtColor(img, cv2.COLOR_RGB2GRAY)` of OpenCV 5.1
+/// (checked on all 2^24 colours). Output has the size of `src`.
 ///
 /// # Errors
 /// [`crate::ImagingError::SizeMismatch`] if `dst` differs in size from `src`.
@@ -100,49 +149,127 @@ pub fn gray_to_rgb(src: ImageRef<'_, u8>) -> Image<Rgb8> {
 
 const HSV_SHIFT: u32 = 12;
 
-struct HsvTables {
-    sdiv: [i32; 256],
-    hdiv180: [i32; 256],
+/// OpenCV's `sdiv_table[v] = round((255 << 12) / v)` (0 for v = 0),
+/// computed in f32 so the kernel vectorises (equal to the f64 table for all
+/// 256 entries, see the tests).
+#[inline(always)]
+fn sdiv(v: i32) -> i32 {
+    if v == 0 {
+        0
+    } else {
+        (1_044_480.0f32 / v as f32).round_ties_even() as i32
+    }
 }
 
-fn hsv_tables() -> &'static HsvTables {
-    static T: std::sync::OnceLock<HsvTables> = std::sync::OnceLock::new();
-    T.get_or_init(|| {
-        let mut t = HsvTables {
-            sdiv: [0; 256],
-            hdiv180: [0; 256],
-        };
-        for i in 1..256 {
-            t.sdiv[i] = ((255u32 << HSV_SHIFT) as f64 / i as f64).round_ties_even() as i32;
-            t.hdiv180[i] =
-                ((180u32 << HSV_SHIFT) as f64 / (6.0 * i as f64)).round_ties_even() as i32;
-        }
-        t
-    })
+/// OpenCV's `hdiv_table180[d] = round((180 << 12) / (6 d))` (0 for d = 0).
+#[inline(always)]
+fn hdiv180(d: i32) -> i32 {
+    if d == 0 {
+        0
+    } else {
+        (122_880.0f32 / d as f32).round_ties_even() as i32
+    }
 }
 
-/// One RGB pixel to OpenCV 8-bit HSV (H in 0..180, S and V in 0..255).
-#[inline]
-fn hsv8_pixel(t: &HsvTables, p: Rgb8) -> Rgb8 {
+/// One RGB pixel to OpenCV 8-bit HSV (H in 0..180, S and V in 0..255),
+/// branch-free so blocks of pixels vectorise.
+#[inline(always)]
+fn hsv8_pixel(p: Rgb8) -> Rgb8 {
     let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
     let v = r.max(g).max(b);
     let vmin = r.min(g).min(b);
     let diff = v - vmin;
     let round = 1 << (HSV_SHIFT - 1);
-    let s = (diff * t.sdiv[v as usize] + round) >> HSV_SHIFT;
-    let h = if v == r {
-        g - b
-    } else if v == g {
+    let s = (diff * sdiv(v) + round) >> HSV_SHIFT;
+    let h_g = if v == g {
         b - r + 2 * diff
     } else {
         r - g + 4 * diff
     };
-    let mut h = (h * t.hdiv180[diff as usize] + round) >> HSV_SHIFT;
-    if h < 0 {
-        h += 180;
-    }
-    [h.clamp(0, 255) as u8, s as u8, v as u8]
+    let h = if v == r { g - b } else { h_g };
+    let h = (h * hdiv180(diff) + round) >> HSV_SHIFT;
+    let h = if h < 0 { h + 180 } else { h };
+    [h as u8, s as u8, v as u8]
 }
+
+/// Round to nearest, ties to even, of `0 <= x < 2^22` without a float to
+/// int conversion: adding 2^23 leaves the rounded integer in the low
+/// mantissa bits (default rounding mode), which vectorises.
+#[inline(always)]
+fn round_small(x: f32) -> i32 {
+    ((x + 8_388_608.0).to_bits() as i32) - 0x4B00_0000
+}
+
+/// A block of 16 pixels to HSV in planar stages (deinterleave, compute on
+/// `i32`/`f32` lanes, interleave), which the compiler vectorises.
+#[inline(always)]
+fn hsv_block(s: &[Rgb8; 16], d: &mut [Rgb8; 16]) {
+    const N: usize = 16;
+    let (mut r8, mut g8, mut b8) = ([0u8; N], [0u8; N], [0u8; N]);
+    for i in 0..N {
+        [r8[i], g8[i], b8[i]] = s[i];
+    }
+    let (mut v8, mut d8, mut sel) = ([0u8; N], [0u8; N], [0u8; N]);
+    for i in 0..N {
+        v8[i] = r8[i].max(g8[i]).max(b8[i]);
+        d8[i] = v8[i] - r8[i].min(g8[i]).min(b8[i]);
+        // 0: max is R, 1: max is G, 2: max is B (OpenCV's order of tests)
+        sel[i] = if v8[i] == r8[i] {
+            0
+        } else if v8[i] == g8[i] {
+            1
+        } else {
+            2
+        };
+    }
+    let (mut r, mut g, mut b, mut v, mut diff) =
+        ([0i32; N], [0i32; N], [0i32; N], [0i32; N], [0i32; N]);
+    for i in 0..N {
+        r[i] = r8[i] as i32;
+        g[i] = g8[i] as i32;
+        b[i] = b8[i] as i32;
+        v[i] = v8[i] as i32;
+        diff[i] = d8[i] as i32;
+    }
+    let (mut sd, mut hd) = ([0i32; N], [0i32; N]);
+    for i in 0..N {
+        let vf = v[i].max(1) as f32;
+        let df = diff[i].max(1) as f32;
+        sd[i] = round_small(1_044_480.0f32 / vf);
+        hd[i] = round_small(122_880.0f32 / df);
+    }
+    let round = 1 << (HSV_SHIFT - 1);
+    let (mut hs, mut ss) = ([0i32; N], [0i32; N]);
+    for i in 0..N {
+        // diff = 0 makes both products 0, as the zero table entries do.
+        ss[i] = (diff[i] * sd[i] + round) >> HSV_SHIFT;
+        let h_g = if v[i] == g[i] {
+            b[i] - r[i] + 2 * diff[i]
+        } else {
+            r[i] - g[i] + 4 * diff[i]
+        };
+        let h = if v[i] == r[i] { g[i] - b[i] } else { h_g };
+        let h = (h * hd[i] + round) >> HSV_SHIFT;
+        hs[i] = if h < 0 { h + 180 } else { h };
+    }
+    for i in 0..N {
+        d[i] = [hs[i] as u8, ss[i] as u8, v8[i]];
+    }
+}
+
+#[inline(always)]
+fn hsv_row_body(src: &[Rgb8], dst: &mut [Rgb8]) {
+    const N: usize = 16;
+    let mut sc = src.chunks_exact(N);
+    let mut dc = dst.chunks_exact_mut(N);
+    for (s, d) in (&mut sc).zip(&mut dc) {
+        hsv_block(s.try_into().expect("block"), d.try_into().expect("block"));
+    }
+    for (d, &s) in dc.into_remainder().iter_mut().zip(sc.remainder()) {
+        *d = hsv8_pixel(s);
+    }
+}
+multiversion_row!(hsv_row, hsv_row_body, Rgb8, Rgb8);
 
 /// RGB to 8-bit HSV in OpenCV's convention (`cv2.COLOR_RGB2HSV`): H in
 /// `0..180` (degrees / 2), S and V in `0..=255`, with OpenCV's 12-bit
@@ -152,12 +279,7 @@ fn hsv8_pixel(t: &HsvTables, p: Rgb8) -> Rgb8 {
 /// # Errors
 /// [`crate::ImagingError::SizeMismatch`] if `dst` differs in size from `src`.
 pub fn rgb_to_hsv_into(src: ImageRef<'_, Rgb8>, dst: ImageMut<'_, Rgb8>) -> Result<()> {
-    let t = hsv_tables();
-    for_rows(src, dst, |s, d| {
-        for (d, &p) in d.iter_mut().zip(s) {
-            *d = hsv8_pixel(t, p);
-        }
-    })
+    for_rows(src, dst, hsv_row)
 }
 
 /// Allocating [`rgb_to_hsv_into`].
@@ -404,10 +526,10 @@ pub mod reference {
     use crate::pixel::Rgb8;
 
     /// RGB to gray by the rounded floating-point BT.601 formula on OpenCV's
-    /// fixed-point weights: `round((4899 R + 9617 G + 1868 B) / 16384)`.
+    /// fixed-point weights: `round((9798 R + 19235 G + 3735 B) / 32768)`.
     pub fn rgb_to_gray(src: ImageRef<'_, Rgb8>) -> Image<u8> {
         src.map(|p| {
-            let y = (4899.0 * p[0] as f64 + 9617.0 * p[1] as f64 + 1868.0 * p[2] as f64) / 16384.0;
+            let y = (9798.0 * p[0] as f64 + 19235.0 * p[1] as f64 + 3735.0 * p[2] as f64) / 32768.0;
             (y + 0.5).floor() as u8
         })
     }
@@ -446,9 +568,33 @@ mod tests {
 
     #[test]
     fn gray_of_primaries() {
-        let img = Image::from_vec(3, 1, vec![[255, 0, 0], [0, 255, 0], [0, 0, 255]]).unwrap();
-        // 255 * 4899 / 16384 = 76.25, 255 * 9617 / 16384 = 149.68, 255 * 1868 / 16384 = 29.07
-        assert_eq!(rgb_to_gray(img.as_ref()).as_slice(), &[76, 150, 29]);
+        // (105, 176, 121) is 148.4990 with 14-bit weights, 148.5011 with 15-bit ones (OpenCV 5: 149).
+        let img = Image::from_vec(
+            4,
+            1,
+            vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [105, 176, 121]],
+        )
+        .unwrap();
+        // 255 * 9798 / 32768 = 76.24, 255 * 19235 / 32768 = 149.69, 255 * 3735 / 32768 = 29.07
+        assert_eq!(rgb_to_gray(img.as_ref()).as_slice(), &[76, 150, 29, 149]);
+    }
+
+    #[test]
+    fn hsv_divisors_equal_opencv_f64_tables() {
+        for i in 1..256 {
+            let s = ((255u32 << HSV_SHIFT) as f64 / i as f64).round_ties_even() as i32;
+            let h = ((180u32 << HSV_SHIFT) as f64 / (6.0 * i as f64)).round_ties_even() as i32;
+            assert_eq!((sdiv(i), hdiv180(i)), (s, h), "entry {i}");
+        }
+        assert_eq!((sdiv(0), hdiv180(0)), (0, 0));
+        for i in 1..256 {
+            assert_eq!(round_small(1_044_480.0 / i as f32), sdiv(i));
+            assert_eq!(round_small(122_880.0 / i as f32), hdiv180(i));
+        }
+        assert_eq!(
+            (round_small(2.5), round_small(3.5), round_small(0.49)),
+            (2, 4, 0)
+        );
     }
 
     #[test]

@@ -284,9 +284,9 @@ impl Histogram {
         }
         s
     }
-    /// Scales the bins linearly so the largest is `max_value` (OpenCV's
-    /// `normalize(hist, hist, 0, max_value, NORM_MINMAX)` for histograms whose
-    /// smallest bin is 0, the usual preparation for back-projection).
+    /// Scales the bins so the largest is `max_value`, keeping 0 at 0 (the
+    /// usual preparation for back-projection; equal to
+    /// [`Histogram::normalize_min_max`]`(0, max_value)` when some bin is 0).
     pub fn normalize_max(&mut self, max_value: f32) {
         let m = self.values.iter().cloned().fold(0.0f32, f32::max);
         if m > 0.0 {
@@ -295,6 +295,28 @@ impl Histogram {
                 .iter_mut()
                 .for_each(|v| *v = (*v as f64 * k) as f32);
         }
+    }
+    /// Maps the bins linearly onto `[lo, hi]`, smallest bin to `lo` and
+    /// largest to `hi` (OpenCV's `normalize(hist, hist, lo, hi,
+    /// NORM_MINMAX)`: `scale = (hi - lo) / (max - min)`, `v = v scale + lo -
+    /// min scale`; a constant histogram becomes all `lo`).
+    pub fn normalize_min_max(&mut self, lo: f32, hi: f32) {
+        let (mn, mx) = self
+            .values
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let range = mx as f64 - mn as f64;
+        let scale = if range > f64::EPSILON {
+            (hi as f64 - lo as f64) / range
+        } else {
+            0.0
+        };
+        let shift = lo as f64 - mn as f64 * scale;
+        self.values
+            .iter_mut()
+            .for_each(|v| *v = (*v as f64 * scale + shift) as f32);
     }
     /// Bhattacharyya coefficient `rho = sum_u sqrt(p_u q_u)` between two
     /// histograms normalised to sum 1 (Comaniciu et al. 2003, eq. 17); 1 for
