@@ -567,6 +567,17 @@ mod tests {
     }
 
     #[test]
+    fn hsv_blocks_match_the_scalar_pixel_formula() {
+        for (w, h) in [(1, 5), (17, 1), (33, 7), (300, 120)] {
+            let img = lcg_image(w, h, (w * 7 + h) as u32);
+            assert_eq!(rgb_to_hsv(img.as_ref()), img.map(hsv8_pixel));
+        }
+        let img = lcg_image(40, 9, 11);
+        let v = img.view(crate::Rect::new(5, 1, 33, 7)).unwrap();
+        assert_eq!(rgb_to_hsv(v), v.map(hsv8_pixel));
+    }
+
+    #[test]
     fn gray_of_primaries() {
         // (105, 176, 121) is 148.4990 with 14-bit weights, 148.5011 with 15-bit ones (OpenCV 5: 149).
         let img = Image::from_vec(

@@ -176,7 +176,7 @@ pub fn draw_arrow<P: Pixel>(
     );
     let len = dx.hypot(dy);
     let tip = len * (tip_fraction as f64).clamp(0.0, 1.0);
-    if !(tip > 0.0) || !tip.is_finite() {
+    if tip.is_nan() || tip <= 0.0 || !tip.is_finite() {
         return;
     }
     let angle = dy.atan2(dx);
@@ -262,6 +262,20 @@ mod tests {
         // diagonal through the image from far outside
         draw_line(img.as_mut(), (-100, -100), (100, 100), 1, 1);
         assert_eq!(ascii(&img), ["#...", ".#..", "..#.", "...#"]);
+    }
+
+    #[test]
+    fn degenerate_segments_and_closed_polyline() {
+        let mut img = Image::<u8>::new(4, 4).unwrap();
+        draw_line(img.as_mut(), (1, 1), (1, 1), 1, 2);
+        assert_eq!(ascii(&img), ["....", ".##.", ".##.", "...."]);
+        let mut img = Image::<u8>::new(4, 4).unwrap();
+        draw_polyline(img.as_mut(), &[(0, 0), (3, 0), (3, 3), (0, 3)], true, 1, 1);
+        assert_eq!(ascii(&img), ["####", "#..#", "#..#", "####"]);
+        let mut img = Image::<u8>::new(4, 4).unwrap();
+        draw_polyline(img.as_mut(), &[], true, 1, 1);
+        draw_arrow(img.as_mut(), (2, 2), (2, 2), 1, 1, 0.5);
+        assert_eq!(img.as_slice().iter().filter(|&&p| p != 0).count(), 1);
     }
 
     #[test]

@@ -130,10 +130,8 @@ mod tests {
 
     #[test]
     fn palette_colours_are_distinct() {
-        for i in 0..PALETTE.len() {
-            for j in 0..i {
-                assert_ne!(PALETTE[i], PALETTE[j]);
-            }
+        for (i, a) in PALETTE.iter().enumerate() {
+            assert!(PALETTE[..i].iter().all(|b| b != a), "colour {i} repeats");
         }
     }
 }

@@ -31,7 +31,7 @@ fn outline<P: Pixel>(
         return;
     }
     let t = t.clamp(1, super::MAX_THICKNESS) as i128;
-    if 2 * t >= x1 - x0 + 1 || 2 * t >= y1 - y0 + 1 {
+    if 2 * t > x1 - x0 || 2 * t > y1 - y0 {
         fill_rect_i(img, x0, y0, x1, y1, c);
         return;
     }

@@ -49,7 +49,7 @@ impl BinRange {
         if bins == 0 || bins > 1 << 16 {
             return Err(ImagingError::param("bins", "must be in 1..=65536"));
         }
-        if !(hi > lo) || !lo.is_finite() || !hi.is_finite() {
+        if !lo.is_finite() || !hi.is_finite() || hi <= lo {
             return Err(ImagingError::param(
                 "range",
                 format!("need lo < hi, got [{lo}, {hi})"),
