@@ -82,8 +82,8 @@ pub fn load_rgb(path: impl AsRef<Path>) -> Result<Image<Rgb8>> {
 
 /// Loads an image file as 8-bit gray. Gray files are taken as they are;
 /// colour files are converted with the BT.601 luma weights in OpenCV's
-/// fixed-point form, `Y = (4899 R + 9617 G + 1868 B + 2^13) >> 14`
-/// (what `cv2.cvtColor(.., COLOR_RGB2GRAY)` computes).
+/// fixed-point form of [`crate::color::rgb_to_gray`] (bit-exact with
+/// `cv2.cvtColor(.., COLOR_RGB2GRAY)` of OpenCV 5).
 ///
 /// # Errors
 /// As [`load_rgb_into`].
@@ -93,26 +93,10 @@ pub fn load_gray(path: impl AsRef<Path>) -> Result<Image<u8>> {
         other => {
             let rgb = crate::interop::from_rgb_buffer(&other.into_rgb8())?;
             let mut gray = Image::zeros_like(rgb.as_ref());
-            rgb_to_gray_into(rgb.as_ref(), &mut gray)?;
+            crate::color::rgb_to_gray_into(rgb.as_ref(), gray.as_mut())?;
             Ok(gray)
         }
     }
-}
-
-/// BT.601 luma of an RGB view into `dst` (same size), in OpenCV's 14-bit
-/// fixed point: `Y = (4899 R + 9617 G + 1868 B + 8192) >> 14`.
-///
-/// # Errors
-/// [`ImagingError::SizeMismatch`] if `dst` is not the size of `src`.
-pub fn rgb_to_gray_into(src: ImageRef<'_, Rgb8>, dst: &mut Image<u8>) -> Result<()> {
-    dst.as_ref().expect_dims(src.dims(), "dst")?;
-    for (y, s) in src.rows().enumerate() {
-        for (d, p) in dst.row_mut(y).iter_mut().zip(s) {
-            let v = 4899 * p[0] as u32 + 9617 * p[1] as u32 + 1868 * p[2] as u32 + 8192;
-            *d = (v >> 14) as u8;
-        }
-    }
-    Ok(())
 }
 
 /// PNG colour layout of a [`write_png_rows`] call.

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{ImagingError, Result};
 use crate::image::Image;
-use crate::io::image_file::{decode_rgb8, image_dims, rgb_to_gray_into};
+use crate::io::image_file::{decode_rgb8, image_dims};
 use crate::pixel::{Rgb8, channels_mut};
 
 /// File extensions (lower case) read as frames from a folder.
@@ -71,7 +71,7 @@ pub trait FrameSource {
     fn next_into(&mut self, frame: &mut Image<Rgb8>) -> Result<Option<FrameMeta>>;
 
     /// Reads the next frame as BT.601 gray (see
-    /// [`crate::io::rgb_to_gray_into`]), decoding through `scratch`.
+    /// [`crate::color::rgb_to_gray_into`]), decoding through `scratch`.
     ///
     /// # Errors
     /// As [`FrameSource::next_into`].
@@ -84,7 +84,7 @@ pub trait FrameSource {
             return Ok(None);
         };
         gray.ensure_size(scratch.width(), scratch.height())?;
-        rgb_to_gray_into(scratch.as_ref(), gray)?;
+        crate::color::rgb_to_gray_into(scratch.as_ref(), gray.as_mut())?;
         Ok(Some(meta))
     }
 }
