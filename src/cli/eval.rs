@@ -14,7 +14,9 @@ pub struct EvalArgs {
 #[derive(Debug, Subcommand)]
 enum EvalWhat {
     /// Dense flow: average end-point error and angular error (Middlebury rules).
-    #[command(after_help = "Example:\n  pursuit eval flow --result out/flow10.flo --gt other-gt-flow/RubberWhale/flow10.flo")]
+    #[command(
+        after_help = "Example:\n  pursuit eval flow --result out/flow10.flo --gt other-gt-flow/RubberWhale/flow10.flo"
+    )]
     Flow {
         /// Estimated flow (.flo).
         #[arg(long)]
@@ -32,7 +34,10 @@ pub fn run(args: EvalArgs) -> Result<()> {
     match args.what {
         EvalWhat::Flow { result, gt, json } => {
             let est = imaging::io::flo::read_flo(&result)?;
-            let truth = if gt.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+            let truth = if gt
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+            {
                 imaging::io::flo::read_kitti_flow(&gt)?
             } else {
                 imaging::io::flo::read_flo(&gt)?

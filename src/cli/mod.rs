@@ -21,7 +21,9 @@ enum Command {
     #[command(after_help = "Example:\n  pursuit demo\n  pursuit demo --out /tmp/demo --frames 60")]
     Demo(demo::DemoArgs),
     /// Score results against benchmark ground truth.
-    #[command(after_help = "Example:\n  pursuit eval flow --result flow10.flo --gt other-gt-flow/RubberWhale/flow10.flo")]
+    #[command(
+        after_help = "Example:\n  pursuit eval flow --result flow10.flo --gt other-gt-flow/RubberWhale/flow10.flo"
+    )]
     Eval(eval::EvalArgs),
 }
 

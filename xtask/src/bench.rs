@@ -24,7 +24,10 @@ pub struct BenchArgs {
 pub fn run(a: BenchArgs) -> Result<()> {
     let (w, h) = inputs::parse_size(&a.size)?;
     let input = inputs::Inputs::generate(w, h)?;
-    println!("{:<18} {:>10} {:>10} {:>8}", "case", "1 thread", "all", "speedup");
+    println!(
+        "{:<18} {:>10} {:>10} {:>8}",
+        "case", "1 thread", "all", "speedup"
+    );
     for mut case in cases::all(&input)? {
         if a.filter.as_deref().is_some_and(|f| !case.name.contains(f)) {
             continue;

@@ -17,7 +17,10 @@ pub const UNKNOWN_FLOW_THRESHOLD: f32 = 1e9;
 /// Whether a ground-truth vector is known.
 #[inline]
 pub fn is_known(v: FlowVec) -> bool {
-    v[0].is_finite() && v[1].is_finite() && v[0].abs() <= UNKNOWN_FLOW_THRESHOLD && v[1].abs() <= UNKNOWN_FLOW_THRESHOLD
+    v[0].is_finite()
+        && v[1].is_finite()
+        && v[0].abs() <= UNKNOWN_FLOW_THRESHOLD
+        && v[1].abs() <= UNKNOWN_FLOW_THRESHOLD
 }
 
 /// Summary of a flow field's error against ground truth.
@@ -91,7 +94,10 @@ impl FlowError {
             }
         }
         if n == 0 {
-            return Err(ImagingError::param("truth", "no pixel with known ground truth to evaluate"));
+            return Err(ImagingError::param(
+                "truth",
+                "no pixel with known ground truth to evaluate",
+            ));
         }
         let nf = n as f64;
         Ok(FlowError {

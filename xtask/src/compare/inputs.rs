@@ -8,7 +8,9 @@ use std::path::Path;
 
 /// Parses `WIDTHxHEIGHT`.
 pub fn parse_size(s: &str) -> Result<(usize, usize)> {
-    let (w, h) = s.split_once('x').ok_or_else(|| anyhow!("size `{s}`: expected WIDTHxHEIGHT"))?;
+    let (w, h) = s
+        .split_once('x')
+        .ok_or_else(|| anyhow!("size `{s}`: expected WIDTHxHEIGHT"))?;
     let (w, h): (usize, usize) = (w.parse()?, h.parse()?);
     if w < 16 || h < 16 {
         return Err(anyhow!("size `{s}`: at least 16x16"));
@@ -35,7 +37,7 @@ impl Inputs {
     /// Generates the inputs at `w x h`, deterministically.
     pub fn generate(w: usize, h: usize) -> Result<Inputs> {
         let rgb = crate::compare::cases::natural_frame(w, h)?;
-        let gray = imaging::color::rgb_to_gray(rgb.as_ref())?;
+        let gray = imaging::color::rgb_to_gray(rgb.as_ref());
         let mask = crate::compare::cases::blob_mask(gray.as_ref())?;
         let (cx, cy) = (w as f32 / 2.0, h as f32 / 2.0);
         let (c, s, k) = (0.05f32.cos(), 0.05f32.sin(), 1.05f32);

@@ -60,7 +60,8 @@ fn opencv_times(
             String::from_utf8_lossy(&out.stderr).trim()
         );
     }
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).context("parsing the OpenCV side's JSON")?;
+    let v: serde_json::Value =
+        serde_json::from_slice(&out.stdout).context("parsing the OpenCV side's JSON")?;
     let version = v["opencv"].as_str().unwrap_or("?").to_string();
     let cases = v["cases"].as_object().cloned().unwrap_or_default();
     Ok((version, cases))
@@ -87,12 +88,18 @@ pub fn run(root: &Path, a: CompareArgs) -> Result<()> {
     let (version, cv1) = opencv_times(&a.python, &script, dir.path(), 1, a.runs, &names)?;
     let (_, cvn) = opencv_times(&a.python, &script, dir.path(), 0, a.runs, &names)?;
 
-    println!("Pursuit vs OpenCV {version}, {w}x{h}, median of {} runs, {cores} cores (ms; ratio = ours / OpenCV)", a.runs);
+    println!(
+        "Pursuit vs OpenCV {version}, {w}x{h}, median of {} runs, {cores} cores (ms; ratio = ours / OpenCV)",
+        a.runs
+    );
     println!(
         "| {:<16} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
         "case", "ours 1T", "cv2 1T", "ratio", "ours all", "cv2 all", "ratio"
     );
-    println!("|{:-<18}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<11}|{:-<8}|", "", "", "", "", "", "", "");
+    println!(
+        "|{:-<18}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<11}|{:-<8}|",
+        "", "", "", "", "", "", ""
+    );
     let mut rows = Vec::new();
     for (case, (t1, tn)) in cases.iter().zip(&ours) {
         let c1 = cv1.get(case.name).and_then(|v| v.as_f64());
@@ -118,7 +125,10 @@ pub fn run(root: &Path, a: CompareArgs) -> Result<()> {
     }
     cases::agreement(root, &input)?;
     if let Some(p) = a.json {
-        std::fs::write(&p, serde_json::to_string_pretty(&serde_json::json!({"opencv": version, "rows": rows}))?)?;
+        std::fs::write(
+            &p,
+            serde_json::to_string_pretty(&serde_json::json!({"opencv": version, "rows": rows}))?,
+        )?;
     }
     Ok(())
 }

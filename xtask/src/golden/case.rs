@@ -16,7 +16,8 @@ pub struct Case {
 impl Case {
     /// Parses a case file.
     pub fn load(path: &Path) -> Result<Case> {
-        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let name = path
             .file_stem()
             .ok_or_else(|| anyhow!("{}: no file name", path.display()))?
@@ -36,7 +37,10 @@ impl Case {
             let (k, v) = line
                 .split_once('=')
                 .ok_or_else(|| anyhow!("line {}: expected `key = value`", i + 1))?;
-            if fields.insert(k.trim().to_string(), v.trim().to_string()).is_some() {
+            if fields
+                .insert(k.trim().to_string(), v.trim().to_string())
+                .is_some()
+            {
                 bail!("line {}: key `{}` given twice", i + 1, k.trim());
             }
         }

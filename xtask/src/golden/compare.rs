@@ -28,7 +28,9 @@ impl Output {
     /// Writes the output (text or PNG).
     pub fn write(&self, path: &Path) -> Result<()> {
         match self {
-            Output::Text(t) => std::fs::write(path, t).with_context(|| format!("writing {}", path.display())),
+            Output::Text(t) => {
+                std::fs::write(path, t).with_context(|| format!("writing {}", path.display()))
+            }
             Output::Gray(img) => Ok(imaging::io::image_file::save_png_gray(path, img.as_ref())?),
             Output::Rgb(img) => Ok(imaging::io::image_file::save_png_rgb(path, img.as_ref())?),
         }
@@ -40,7 +42,8 @@ impl Output {
 pub fn compare(output: &Output, truth: &Path, tolerance: u8) -> Result<Option<String>> {
     match output {
         Output::Text(got) => {
-            let want = std::fs::read_to_string(truth).with_context(|| format!("reading {}", truth.display()))?;
+            let want = std::fs::read_to_string(truth)
+                .with_context(|| format!("reading {}", truth.display()))?;
             Ok((want != *got).then(|| text_diff(&want, got)))
         }
         Output::Gray(img) => {
@@ -143,13 +146,27 @@ pub fn describe(pending: &Path, truth: &Path) -> Result<String> {
         return Ok(format!("(no truth yet)\n{what}"));
     }
     if pending.extension().is_some_and(|e| e == "txt") {
-        Ok(text_diff(&std::fs::read_to_string(truth)?, &std::fs::read_to_string(pending)?))
+        Ok(text_diff(
+            &std::fs::read_to_string(truth)?,
+            &std::fs::read_to_string(pending)?,
+        ))
     } else {
         let a = imaging::io::image_file::load_rgb(truth)?;
         let b = imaging::io::image_file::load_rgb(pending)?;
-        Ok(image_diff(a.dims(), b.dims(), flat(a.as_slice()), flat(b.as_slice()), 3, 0)
-            .unwrap_or_else(|| "identical".into())
-            + &format!("\n  truth: {}\n  got:   {}", truth.display(), pending.display()))
+        Ok(image_diff(
+            a.dims(),
+            b.dims(),
+            flat(a.as_slice()),
+            flat(b.as_slice()),
+            3,
+            0,
+        )
+        .unwrap_or_else(|| "identical".into())
+            + &format!(
+                "\n  truth: {}\n  got:   {}",
+                truth.display(),
+                pending.display()
+            ))
     }
 }
 
@@ -163,13 +180,23 @@ mod tests {
         let got = [0u8, 0, 0, 0, 13, 1];
         assert_eq!(image_diff((3, 2), (3, 2), &want, &got, 1, 3), None);
         let msg = image_diff((3, 2), (3, 2), &want, &got, 1, 0).unwrap();
-        assert!(msg.contains("2 channel values") && msg.contains("(1, 1)"), "{msg}");
-        assert!(image_diff((3, 2), (2, 3), &want, &got, 1, 0).unwrap().contains("size"));
+        assert!(
+            msg.contains("2 channel values") && msg.contains("(1, 1)"),
+            "{msg}"
+        );
+        assert!(
+            image_diff((3, 2), (2, 3), &want, &got, 1, 0)
+                .unwrap()
+                .contains("size")
+        );
     }
 
     #[test]
     fn text_diff_names_changed_lines() {
         let d = text_diff("a\nb\nc\n", "a\nB\nc\nd\n");
-        assert!(d.contains("line 2") && d.contains("- b") && d.contains("+ B") && d.contains("+ d"), "{d}");
+        assert!(
+            d.contains("line 2") && d.contains("- b") && d.contains("+ B") && d.contains("+ d"),
+            "{d}"
+        );
     }
 }

@@ -22,7 +22,6 @@ use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 
 pub use case::Case;
-pub use compare::Output;
 
 /// Where the cases and truths live.
 pub fn cases_dir(root: &Path) -> PathBuf {
@@ -84,7 +83,11 @@ pub fn run_all(root: &Path, filter: Option<&str>, verbose: bool) -> Result<Vec<S
     let mut failures = Vec::new();
     let mut n = 0;
     for path in list_cases(root)? {
-        let name = path.file_stem().unwrap_or_default().to_string_lossy().to_string();
+        let name = path
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
         if filter.is_some_and(|f| !name.contains(f)) {
             continue;
         }
@@ -108,7 +111,11 @@ pub fn run_all(root: &Path, filter: Option<&str>, verbose: bool) -> Result<Vec<S
     if n == 0 {
         bail!("no golden case matched");
     }
-    println!("golden: {} passed, {} failed", n - failures.len(), failures.len());
+    println!(
+        "golden: {} passed, {} failed",
+        n - failures.len(),
+        failures.len()
+    );
     Ok(failures)
 }
 
@@ -124,7 +131,11 @@ pub fn review(root: &Path) -> Result<()> {
         return Ok(());
     }
     for p in paths {
-        let file = p.file_name().unwrap_or_default().to_string_lossy().to_string();
+        let file = p
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
         let truth = cases_dir(root).join(&file);
         println!("== {file}");
         println!("{}", compare::describe(&p, &truth)?);
@@ -141,7 +152,11 @@ pub fn accept(root: &Path, names: &[String]) -> Result<()> {
     };
     let mut n = 0;
     for p in entries {
-        let stem = p.file_stem().unwrap_or_default().to_string_lossy().to_string();
+        let stem = p
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
         if !names.is_empty() && !names.contains(&stem) {
             continue;
         }

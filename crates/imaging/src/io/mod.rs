@@ -31,8 +31,7 @@ pub use flo::{
     write_flo, write_kitti_flow,
 };
 pub use image_file::{
-    image_dims, load_gray, load_rgb, load_rgb_into, save_png_gray,
-    save_png_gray16, save_png_rgb,
+    image_dims, load_gray, load_rgb, load_rgb_into, save_png_gray, save_png_gray16, save_png_rgb,
 };
 pub use masks::{
     CdnetLabel, CdnetVideo, SHADOW_VALUE, TemporalRoi, cdnet_result_path, davis_palette,
