@@ -20,11 +20,14 @@
 #![deny(missing_docs)]
 
 pub mod border;
+pub mod edges;
 pub mod error;
+pub mod filter;
 pub mod geometry;
 pub mod image;
 pub mod interop;
 pub mod pixel;
+pub mod threshold;
 
 pub use border::Border;
 pub use error::{ImagingError, Result};

@@ -1,0 +1,127 @@
+//! Normalised box (mean) filter, OpenCV `blur` / `boxFilter(normalize=true)`.
+
+use super::separable::{fill_padding, for_each_row, sep_filter_into};
+use crate::border::Border;
+use crate::error::{ImagingError, Result};
+use crate::image::{Image, ImageMut, ImageRef};
+use crate::pixel::Pixel;
+
+fn check(kw: usize, kh: usize) -> Result<()> {
+    if kw == 0 || kh == 0 || kw > 4097 || kh > 4097 {
+        return Err(ImagingError::param("ksize", "box size must be 1..=4097 on each side"));
+    }
+    Ok(())
+}
+
+/// Mean over a `kw x kh` window (any size, even sizes anchored as OpenCV:
+/// `kw/2` pixels to the left), 8-bit: the integer window sum `S` gives
+/// `dst = round_half_even(S * (1 / (kw kh)))` as OpenCV's 8-bit `blur`.
+/// Output has the size of `src`.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size,
+/// [`ImagingError::InvalidParameter`] if a side is 0 or above 4097.
+pub fn box_filter_into<P: Pixel<Channel = u8>>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    kw: usize,
+    kh: usize,
+    border: Border,
+) -> Result<()> {
+    dst.expect_dims(src.dims(), "box_filter destination")?;
+    check(kw, kh)?;
+    let (w, cn) = (src.width(), P::CHANNELS);
+    let (ax, ay) = (kw / 2, kh / 2);
+    // pad left by ax and right by kw - 1 - ax: use a symmetric pad of kw - 1.
+    let rx = kw - 1;
+    let scale = 1.0 / (kw * kh) as f64;
+    for_each_row(
+        dst,
+        || (Vec::with_capacity(kh), vec![0u32; (w + 2 * rx) * cn]),
+        |(rows, buf), y, out| {
+            // rows y - ay .. y - ay + kh
+            rows.clear();
+            for j in 0..kh {
+                let yy = y as isize + j as isize - ay as isize;
+                rows.push(border.index(yy, src.height()).map(|i| crate::pixel::channels(src.row(i))));
+            }
+            let inner = &mut buf[rx * cn..(rx + w) * cn];
+            inner.fill(0);
+            for r in rows.iter().flatten() {
+                for (o, &v) in inner.iter_mut().zip(r.iter()) {
+                    *o += v as u32;
+                }
+            }
+            fill_padding(buf, w, cn, rx, border);
+            let start = (rx - ax) * cn;
+            for c in 0..cn {
+                let mut s: u32 = (0..kw).map(|i| buf[start + i * cn + c]).sum();
+                for x in 0..w {
+                    out[x * cn + c] = (s as f64 * scale).round_ties_even().min(255.0) as u8;
+                    if x + 1 < w {
+                        let j = start + x * cn + c;
+                        s = s + buf[j + kw * cn] - buf[j];
+                    }
+                }
+            }
+        },
+    );
+    Ok(())
+}
+
+/// Allocating form of [`box_filter_into`].
+///
+/// # Errors
+/// As [`box_filter_into`].
+///
+/// # Example
+/// ```
+/// use imaging::{Border, Image, filter::box_filter};
+/// let img = Image::<u8>::from_vec(3, 1, vec![0, 30, 90])?;
+/// let out = box_filter(img.as_ref(), 3, 1, Border::Replicate)?;
+/// assert_eq!(out.as_slice(), &[10, 40, 70]);
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+pub fn box_filter<P: Pixel<Channel = u8>>(
+    src: ImageRef<'_, P>,
+    kw: usize,
+    kh: usize,
+    border: Border,
+) -> Result<Image<P>> {
+    let mut dst = Image::zeros_like(src);
+    box_filter_into(src, dst.as_mut(), kw, kh, border)?;
+    Ok(dst)
+}
+
+/// Mean over a `kw x kh` window of a float image (odd sizes; a separable
+/// correlation with `1/kw` and `1/kh` taps).
+///
+/// # Errors
+/// As [`box_filter_into`], and [`ImagingError::InvalidParameter`] for even sizes.
+pub fn box_filter_f32_into<P: Pixel<Channel = f32>>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    kw: usize,
+    kh: usize,
+    border: Border,
+) -> Result<()> {
+    check(kw, kh)?;
+    let kx = vec![1.0 / kw as f32; kw];
+    let ky = vec![1.0 / kh as f32; kh];
+    sep_filter_into(src, dst, &kx, &ky, border)
+}
+
+/// Allocating form of [`box_filter_f32_into`].
+///
+/// # Errors
+/// As [`box_filter_f32_into`].
+pub fn box_filter_f32<P: Pixel<Channel = f32>>(
+    src: ImageRef<'_, P>,
+    kw: usize,
+    kh: usize,
+    border: Border,
+) -> Result<Image<P>> {
+    let mut dst = Image::zeros_like(src);
+    box_filter_f32_into(src, dst.as_mut(), kw, kh, border)?;
+    Ok(dst)
+}

@@ -1,0 +1,429 @@
+//! Median filter of any odd size (OpenCV `medianBlur`, whose border is
+//! replicate; here the border is a parameter).
+//!
+//! - 3x3: column sort then `med3(max of mins, med3 of medians, min of maxes)`
+//!   (exact for 9 values), as min/max over whole rows.
+//! - other sizes up to 7x7 for floats and 5x5 for 8-bit: a Batcher odd-even
+//!   merge network pruned to the comparators that reach the median, run on
+//!   32 pixels at a time.
+//! - 8-bit, 7x7 and larger: Huang's sliding histogram (T. S. Huang, G. J. Yang,
+//!   G. Y. Tang, "A fast two-dimensional median filtering algorithm", 1979),
+//!   O(k) per pixel; larger floats sort each window (O(k^2 log k)).
+
+use super::separable::{dispatch_avx2, for_each_row, pad_row};
+use crate::border::Border;
+use crate::error::{ImagingError, Result};
+use crate::image::{Image, ImageMut, ImageRef};
+use crate::pixel::{Pixel, channels};
+
+const LANES: usize = 32;
+
+/// A channel type the median filter supports (`u8` and `f32`).
+pub trait MedianChannel: Copy + Default + PartialOrd + Send + Sync + 'static {
+    /// Smaller of two values.
+    fn mn(a: Self, b: Self) -> Self;
+    /// Larger of two values.
+    fn mx(a: Self, b: Self) -> Self;
+    /// Median of each `k x k` window of the padded rows `rows` (each padded
+    /// by `k/2` pixels), written to `out` (one row of channels). Used for the
+    /// sizes without a network.
+    #[doc(hidden)]
+    fn large_median_row(rows: &[Vec<Self>], k: usize, cn: usize, out: &mut [Self], scratch: &mut Vec<Self>);
+    /// Largest size run by the sorting network rather than `large_median_row`.
+    #[doc(hidden)]
+    const MAX_NETWORK: usize;
+    /// 3x3 median of one row from three padded rows.
+    #[doc(hidden)]
+    fn median3_row(p: [&[Self]; 3], cn: usize, tmp: &mut [Vec<Self>; 3], out: &mut [Self]);
+    /// Network median of one row from `k` padded rows.
+    #[doc(hidden)]
+    fn network_row(rows: &[Vec<Self>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[Self; LANES]], out: &mut [Self]);
+}
+
+impl MedianChannel for u8 {
+    #[inline(always)]
+    fn mn(a: Self, b: Self) -> Self {
+        a.min(b)
+    }
+    #[inline(always)]
+    fn mx(a: Self, b: Self) -> Self {
+        a.max(b)
+    }
+    fn large_median_row(rows: &[Vec<u8>], k: usize, cn: usize, out: &mut [u8], _: &mut Vec<u8>) {
+        huang_row(rows, k, cn, out);
+    }
+    const MAX_NETWORK: usize = 5;
+    fn median3_row(p: [&[u8]; 3], cn: usize, tmp: &mut [Vec<u8>; 3], out: &mut [u8]) {
+        median3_u8(p, cn, tmp, out)
+    }
+    fn network_row(rows: &[Vec<u8>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[u8; LANES]], out: &mut [u8]) {
+        network_row_u8(rows, k, cn, net, v, out)
+    }
+}
+
+impl MedianChannel for f32 {
+    #[inline(always)]
+    fn mn(a: Self, b: Self) -> Self {
+        if b < a { b } else { a }
+    }
+    #[inline(always)]
+    fn mx(a: Self, b: Self) -> Self {
+        if b > a { b } else { a }
+    }
+    fn large_median_row(rows: &[Vec<f32>], k: usize, cn: usize, out: &mut [f32], scratch: &mut Vec<f32>) {
+        for (j, o) in out.iter_mut().enumerate() {
+            scratch.clear();
+            for r in rows {
+                scratch.extend((0..k).map(|dx| r[j + dx * cn]));
+            }
+            let mid = scratch.len() / 2;
+            *o = *scratch.select_nth_unstable_by(mid, f32::total_cmp).1;
+        }
+    }
+    const MAX_NETWORK: usize = 7;
+    fn median3_row(p: [&[f32]; 3], cn: usize, tmp: &mut [Vec<f32>; 3], out: &mut [f32]) {
+        median3_f32(p, cn, tmp, out)
+    }
+    fn network_row(rows: &[Vec<f32>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[f32; LANES]], out: &mut [f32]) {
+        network_row_f32(rows, k, cn, net, v, out)
+    }
+}
+
+/// Huang's running histogram along one row (per channel).
+fn huang_row(rows: &[Vec<u8>], k: usize, cn: usize, out: &mut [u8]) {
+    let w = out.len() / cn;
+    let half = (k * k / 2) as u32;
+    for c in 0..cn {
+        let mut hist = [0u32; 256];
+        for r in rows {
+            for dx in 0..k {
+                hist[r[dx * cn + c] as usize] += 1;
+            }
+        }
+        let (mut med, mut lt) = (0usize, 0u32);
+        for x in 0..w {
+            if x > 0 {
+                for r in rows {
+                    let old = r[(x - 1) * cn + c] as usize;
+                    let new = r[(x - 1 + k) * cn + c] as usize;
+                    hist[old] -= 1;
+                    hist[new] += 1;
+                    lt = lt - u32::from(old < med) + u32::from(new < med);
+                }
+            }
+            while lt > half {
+                med -= 1;
+                lt -= hist[med];
+            }
+            while lt + hist[med] <= half {
+                lt += hist[med];
+                med += 1;
+            }
+            out[x * cn + c] = med as u8;
+        }
+    }
+}
+
+#[inline(always)]
+fn med3<T: MedianChannel>(a: T, b: T, c: T) -> T {
+    T::mx(T::mn(a, b), T::mn(T::mx(a, b), c))
+}
+
+#[inline(always)]
+fn median3_impl<T: MedianChannel>(p: [&[T]; 3], cn: usize, tmp: &mut [Vec<T>; 3], out: &mut [T]) {
+    let n = p[0].len();
+    let [lo, mi, hi] = tmp;
+    for ((((l, m), h), &a), (&b, &c)) in lo[..n]
+        .iter_mut()
+        .zip(mi[..n].iter_mut())
+        .zip(hi[..n].iter_mut())
+        .zip(p[0])
+        .zip(p[1].iter().zip(p[2]))
+    {
+        let (mn, mx) = (T::mn(a, b), T::mx(a, b));
+        *l = T::mn(mn, c);
+        *h = T::mx(mx, c);
+        *m = T::mx(mn, T::mn(mx, c));
+    }
+    for (j, o) in out.iter_mut().enumerate() {
+        let a = T::mx(T::mx(lo[j], lo[j + cn]), lo[j + 2 * cn]);
+        let b = med3(mi[j], mi[j + cn], mi[j + 2 * cn]);
+        let c = T::mn(T::mn(hi[j], hi[j + cn]), hi[j + 2 * cn]);
+        *o = med3(a, b, c);
+    }
+}
+fn median3_u8_generic(p: [&[u8]; 3], cn: usize, tmp: &mut [Vec<u8>; 3], out: &mut [u8]) {
+    match cn {
+        1 => median3_impl(p, 1, tmp, out),
+        3 => median3_impl(p, 3, tmp, out),
+        _ => median3_impl(p, cn, tmp, out),
+    }
+}
+dispatch_avx2!(fn median3_u8(p: [&[u8]; 3], cn: usize, tmp: &mut [Vec<u8>; 3], out: &mut [u8]) => median3_u8_generic);
+fn median3_f32_generic(p: [&[f32]; 3], cn: usize, tmp: &mut [Vec<f32>; 3], out: &mut [f32]) {
+    median3_impl(p, cn, tmp, out)
+}
+dispatch_avx2!(fn median3_f32(p: [&[f32]; 3], cn: usize, tmp: &mut [Vec<f32>; 3], out: &mut [f32]) => median3_f32_generic);
+
+/// Batcher odd-even merge sort for `n` inputs, pruned to the comparators on
+/// which output `n / 2` depends.
+fn median_network(n: usize) -> Vec<(usize, usize)> {
+    let big = n.next_power_of_two();
+    let mut comps = Vec::new();
+    let mut p = 1;
+    while p < big {
+        let mut k = p;
+        while k >= 1 {
+            let mut j = k % p;
+            while j + k < big {
+                for i in 0..k.min(big - j - k) {
+                    if (i + j) / (2 * p) == (i + j + k) / (2 * p) {
+                        comps.push((i + j, i + j + k));
+                    }
+                }
+                j += 2 * k;
+            }
+            k /= 2;
+        }
+        p *= 2;
+    }
+    comps.retain(|&(_, b)| b < n);
+    let mut needed = vec![false; n];
+    needed[n / 2] = true;
+    let mut kept = Vec::new();
+    for &(a, b) in comps.iter().rev() {
+        if needed[a] || needed[b] {
+            needed[a] = true;
+            needed[b] = true;
+            kept.push((a, b));
+        }
+    }
+    kept.reverse();
+    kept
+}
+
+#[inline(always)]
+fn network_row_impl<T: MedianChannel>(
+    rows: &[Vec<T>],
+    k: usize,
+    cn: usize,
+    net: &[(usize, usize)],
+    v: &mut [[T; LANES]],
+    out: &mut [T],
+) {
+    let n = out.len();
+    let mut j0 = 0;
+    while j0 < n {
+        let len = LANES.min(n - j0);
+        for (dy, r) in rows.iter().enumerate() {
+            for dx in 0..k {
+                let e = &mut v[dy * k + dx];
+                let s = &r[j0 + dx * cn..j0 + dx * cn + len];
+                e[..len].copy_from_slice(s);
+            }
+        }
+        for &(a, b) in net {
+            let (x, y) = (v[a], v[b]);
+            let mut lo = [T::default(); LANES];
+            let mut hi = [T::default(); LANES];
+            for l in 0..LANES {
+                lo[l] = T::mn(x[l], y[l]);
+                hi[l] = T::mx(x[l], y[l]);
+            }
+            v[a] = lo;
+            v[b] = hi;
+        }
+        out[j0..j0 + len].copy_from_slice(&v[k * k / 2][..len]);
+        j0 += len;
+    }
+}
+fn network_row_u8_generic(rows: &[Vec<u8>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[u8; LANES]], out: &mut [u8]) {
+    network_row_impl(rows, k, cn, net, v, out)
+}
+dispatch_avx2!(fn network_row_u8(rows: &[Vec<u8>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[u8; LANES]], out: &mut [u8]) => network_row_u8_generic);
+fn network_row_f32_generic(rows: &[Vec<f32>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[f32; LANES]], out: &mut [f32]) {
+    network_row_impl(rows, k, cn, net, v, out)
+}
+dispatch_avx2!(fn network_row_f32(rows: &[Vec<f32>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[f32; LANES]], out: &mut [f32]) => network_row_f32_generic);
+
+/// Median of each `ksize x ksize` window (odd `ksize`), per channel, for
+/// `u8` and `f32` channels, gray or colour. Output has the size of `src`.
+/// `cv2.medianBlur` uses [`Border::Replicate`]; with it the output is equal
+/// to OpenCV's.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size,
+/// [`ImagingError::InvalidParameter`] if `ksize` is even or above 255.
+pub fn median_blur_into<P: Pixel>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    ksize: usize,
+    border: Border,
+) -> Result<()>
+where
+    P::Channel: MedianChannel,
+{
+    dst.expect_dims(src.dims(), "median_blur destination")?;
+    if ksize % 2 == 0 || ksize > 255 {
+        return Err(ImagingError::param("ksize", "must be odd and at most 255"));
+    }
+    let (w, h, cn) = (src.width(), src.height(), P::CHANNELS);
+    let r = ksize / 2;
+    let pw = (w + 2 * r) * cn;
+    let use_net = ksize > 3 && ksize <= P::Channel::MAX_NETWORK;
+    let net = if use_net { median_network(ksize * ksize) } else { Vec::new() };
+    let zero_row = vec![P::Channel::default(); w * cn];
+    for_each_row(
+        dst,
+        || {
+            (
+                vec![vec![P::Channel::default(); pw]; ksize],
+                [vec![P::Channel::default(); pw], vec![P::Channel::default(); pw], vec![P::Channel::default(); pw]],
+                vec![[P::Channel::default(); LANES]; ksize * ksize],
+                Vec::with_capacity(ksize * ksize),
+            )
+        },
+        |(rows, tmp, v, scratch), y, out| {
+            for (j, buf) in rows.iter_mut().enumerate() {
+                let yy = y as isize + j as isize - r as isize;
+                let row = match border.index(yy, h) {
+                    Some(i) => channels(src.row(i)),
+                    None => &zero_row[..],
+                };
+                pad_row(row, buf, cn, r, border);
+            }
+            if ksize == 1 {
+                out.copy_from_slice(&rows[0]);
+            } else if ksize == 3 {
+                let p = [&rows[0][..], &rows[1][..], &rows[2][..]];
+                P::Channel::median3_row(p, cn, tmp, out);
+            } else if use_net {
+                P::Channel::network_row(rows, ksize, cn, &net, v, out);
+            } else {
+                P::Channel::large_median_row(rows, ksize, cn, out, scratch);
+            }
+        },
+    );
+    Ok(())
+}
+
+/// Allocating form of [`median_blur_into`].
+///
+/// # Errors
+/// As [`median_blur_into`].
+///
+/// # Example
+/// ```
+/// use imaging::{Border, Image, filter::median_blur};
+/// let img = Image::<u8>::from_vec(3, 3, vec![1, 2, 3, 4, 250, 6, 7, 8, 9])?;
+/// let out = median_blur(img.as_ref(), 3, Border::Replicate)?;
+/// assert_eq!(out.get(1, 1), 6); // median of 1..9 with 5 replaced by 250
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+pub fn median_blur<P: Pixel>(src: ImageRef<'_, P>, ksize: usize, border: Border) -> Result<Image<P>>
+where
+    P::Channel: MedianChannel,
+{
+    let mut dst = Image::zeros_like(src);
+    median_blur_into(src, dst.as_mut(), ksize, border)?;
+    Ok(dst)
+}
+
+/// Plain reference: sort every window.
+#[doc(hidden)]
+pub mod reference {
+    use super::*;
+
+    /// Median by sorting each window (per channel), `Border::index` per tap.
+    pub fn median_blur_ref<P: Pixel>(src: ImageRef<'_, P>, ksize: usize, border: Border) -> Vec<P::Channel>
+    where
+        P::Channel: MedianChannel,
+    {
+        let (w, h, cn) = (src.width(), src.height(), P::CHANNELS);
+        let r = ksize as isize / 2;
+        let mut out = Vec::with_capacity(w * h * cn);
+        let mut win = Vec::new();
+        for y in 0..h as isize {
+            for x in 0..w as isize {
+                for c in 0..cn {
+                    win.clear();
+                    for dy in -r..=r {
+                        for dx in -r..=r {
+                            let v = match (border.index(x + dx, w), border.index(y + dy, h)) {
+                                (Some(xx), Some(yy)) => channels(src.row(yy))[xx * cn + c],
+                                _ => P::Channel::default(),
+                            };
+                            win.push(v);
+                        }
+                    }
+                    win.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+                    out.push(win[win.len() / 2]);
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Rect;
+
+    fn lcg(seed: &mut u64) -> u32 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (*seed >> 33) as u32
+    }
+
+    #[test]
+    fn network_is_a_median_selector() {
+        // 0-1 principle: a comparator network selects the median of all inputs
+        // iff it does so for every 0/1 input; check exhaustively for 9 inputs
+        // and on random 0/1 inputs for 25 and 49.
+        for n in [9usize, 25, 49] {
+            let net = median_network(n);
+            let mut seed = n as u64;
+            let cases: Vec<u64> = if n == 9 { (0..512).collect() } else { (0..4000).map(|_| (lcg(&mut seed) as u64) << 32 | lcg(&mut seed) as u64).collect() };
+            for bits in cases {
+                let mut v: Vec<u8> = (0..n).map(|i| ((bits >> (i % 64)) & 1) as u8).collect();
+                let mut sorted = v.clone();
+                sorted.sort();
+                for &(a, b) in &net {
+                    let (x, y) = (v[a], v[b]);
+                    v[a] = x.min(y);
+                    v[b] = x.max(y);
+                }
+                assert_eq!(v[n / 2], sorted[n / 2], "n = {n}");
+            }
+        }
+    }
+
+    #[test]
+    fn optimised_matches_reference() {
+        let mut seed = 3;
+        for &(w, h) in &[(1, 9), (9, 1), (1, 1), (23, 17), (40, 5), (3, 30)] {
+            let big = Image::<u8>::from_fn(w + 4, h + 3, |_, _| (lcg(&mut seed) % 40) as u8 * 6).unwrap();
+            let view = big.view(Rect::new(2, 1, w, h)).unwrap();
+            let bigc = Image::<[u8; 3]>::from_fn(w + 4, h + 3, |_, _| [lcg(&mut seed) as u8, lcg(&mut seed) as u8, 9]).unwrap();
+            let viewc = bigc.view(Rect::new(2, 1, w, h)).unwrap();
+            let bigf = big.map(|v| v as f32 * 0.5 - 3.0);
+            let viewf = bigf.view(Rect::new(2, 1, w, h)).unwrap();
+            for k in [1, 3, 5, 7, 9] {
+                for b in [Border::Replicate, Border::Reflect101, Border::Reflect, Border::Zero] {
+                    let out = median_blur(view, k, b).unwrap();
+                    assert_eq!(out.as_slice(), &reference::median_blur_ref(view, k, b)[..], "u8 {w}x{h} k{k} {b:?}");
+                    let out = median_blur(viewc, k, b).unwrap();
+                    assert_eq!(channels(out.as_slice()), &reference::median_blur_ref(viewc, k, b)[..], "rgb {w}x{h} k{k}");
+                    let out = median_blur(viewf, k, b).unwrap();
+                    assert_eq!(out.as_slice(), &reference::median_blur_ref(viewf, k, b)[..], "f32 {w}x{h} k{k}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn even_size_is_an_error() {
+        let img = Image::<u8>::new(4, 4).unwrap();
+        assert!(median_blur(img.as_ref(), 4, Border::Replicate).is_err());
+    }
+}

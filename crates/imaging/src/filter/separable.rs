@@ -1,0 +1,536 @@
+//! Separable 2-D correlation `dst(x, y) = sum_j sum_i ky[j] kx[i] src(x + i - rx, y + j - ry)`
+//! (anchor at the kernel centre, as OpenCV's `sepFilter2D`), with explicit
+//! [`Border`] handling.
+//!
+//! Each output row is computed by one task: the vertical pass first, over the
+//! `2 ry + 1` source rows (border rows mapped with [`Border::index`]), into a
+//! row buffer padded by `rx` pixels on each side; the padding is filled from
+//! the interior by the same border rule (the vertical pass is linear and
+//! column-wise, so this equals filtering the border-extended image); then the
+//! horizontal pass runs over the padded buffer. Both passes are
+//! multiply-accumulate loops over whole rows that the compiler vectorises
+//! (with an AVX2 build selected at run time on x86-64).
+
+use crate::border::Border;
+use crate::error::{ImagingError, Result};
+use crate::image::{Image, ImageMut, ImageRef};
+use crate::pixel::{Pixel, channels, channels_mut};
+use rayon::prelude::*;
+
+/// Images with at least this many pixels are processed with rayon.
+pub(crate) const PAR_MIN_PIXELS: usize = 1 << 15;
+
+/// Defines `$name(args)` that runs `$imp(args)` compiled for AVX2 when the CPU
+/// has it, and the baseline build otherwise. `$imp` must be `#[inline(always)]`.
+macro_rules! dispatch_avx2 {
+    ($vis:vis fn $name:ident($($a:ident: $t:ty),* $(,)?) => $imp:path) => {
+        $vis fn $name($($a: $t),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                unsafe fn avx2($($a: $t),*) {
+                    $imp($($a),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2, checked just above.
+                    unsafe { avx2($($a),*) };
+                    return;
+                }
+            }
+            $imp($($a),*)
+        }
+    };
+}
+pub(crate) use dispatch_avx2;
+
+/// Runs `f(scratch, y, channels of dst row y)` for every row, in parallel for
+/// large images; `init` makes one scratch per task.
+pub(crate) fn for_each_row<D: Pixel, S>(
+    mut dst: ImageMut<'_, D>,
+    init: impl Fn() -> S + Sync + Send,
+    f: impl Fn(&mut S, usize, &mut [D::Channel]) + Sync + Send,
+) {
+    if dst.width() * dst.height() >= PAR_MIN_PIXELS && rayon::current_num_threads() > 1 {
+        dst.par_rows_mut()
+            .with_min_len(4)
+            .for_each_init(&init, |s, (y, row)| f(s, y, channels_mut(row)));
+    } else {
+        let mut s = init();
+        for (y, row) in dst.rows_mut().enumerate() {
+            f(&mut s, y, channels_mut(row));
+        }
+    }
+}
+
+/// The source rows `y - r ..= y + r` (as channel slices), `None` where the
+/// border is [`Border::Zero`] outside.
+#[inline]
+pub(crate) fn gather_rows<'a, P: Pixel>(
+    src: ImageRef<'a, P>,
+    y: usize,
+    r: usize,
+    border: Border,
+    out: &mut Vec<Option<&'a [P::Channel]>>,
+) {
+    out.clear();
+    for j in 0..2 * r + 1 {
+        let yy = y as isize + j as isize - r as isize;
+        out.push(
+            border
+                .index(yy, src.height())
+                .map(|i| channels(src.row(i))),
+        );
+    }
+}
+
+/// Fills the `rx`-pixel padding of `buf` (length `(w + 2 rx) cn`, interior at
+/// `rx cn`) from the interior by the border rule.
+#[inline]
+pub(crate) fn fill_padding<B: Copy + Default>(
+    buf: &mut [B],
+    w: usize,
+    cn: usize,
+    rx: usize,
+    border: Border,
+) {
+    for p in 0..rx {
+        let left = p as isize - rx as isize;
+        let right = (w + p) as isize;
+        for (x, dpos) in [(left, p), (right, rx + w + p)] {
+            match border.index(x, w) {
+                Some(s) => buf.copy_within((rx + s) * cn..(rx + s + 1) * cn, dpos * cn),
+                None => buf[dpos * cn..(dpos + 1) * cn].fill(B::default()),
+            }
+        }
+    }
+}
+
+/// Copies a channel row into a padded buffer and fills its padding.
+#[inline]
+pub(crate) fn pad_row<T: Copy + Default>(
+    row: &[T],
+    buf: &mut [T],
+    cn: usize,
+    rx: usize,
+    border: Border,
+) {
+    let w = row.len() / cn;
+    buf[rx * cn..(rx + w) * cn].copy_from_slice(row);
+    fill_padding(buf, w, cn, rx, border);
+}
+
+fn check_kernel<T>(k: &[T], name: &'static str) -> Result<usize> {
+    if k.len() % 2 == 0 {
+        return Err(ImagingError::param(name, "kernel length must be odd"));
+    }
+    Ok(k.len() / 2)
+}
+
+// ---------------------------------------------------------------- f32 passes
+
+#[inline(always)]
+fn vert_f32_impl(rows: &[Option<&[f32]>], k: &[f32], out: &mut [f32]) {
+    out.fill(0.0);
+    for (r, &kk) in rows.iter().zip(k) {
+        if let Some(r) = r {
+            for (o, &v) in out.iter_mut().zip(r.iter()) {
+                *o += kk * v;
+            }
+        }
+    }
+}
+dispatch_avx2!(fn vert_f32(rows: &[Option<&[f32]>], k: &[f32], out: &mut [f32]) => vert_f32_impl);
+
+#[inline(always)]
+fn horiz_f32_impl(buf: &[f32], k: &[f32], cn: usize, out: &mut [f32]) {
+    out.fill(0.0);
+    let n = out.len();
+    for (t, &kk) in k.iter().enumerate() {
+        for (o, &v) in out.iter_mut().zip(&buf[t * cn..t * cn + n]) {
+            *o += kk * v;
+        }
+    }
+}
+dispatch_avx2!(fn horiz_f32(buf: &[f32], k: &[f32], cn: usize, out: &mut [f32]) => horiz_f32_impl);
+
+/// Separable correlation of a float image (any channel count, channels
+/// filtered independently): `dst = sum ky[j] kx[i] src(x+i-rx, y+j-ry)` with
+/// `rx = kx.len()/2`, `ry = ky.len()/2`, in `f32` (vertical pass first).
+/// Output has the size of `src`.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size,
+/// [`ImagingError::InvalidParameter`] if a kernel has even length.
+///
+/// # Example
+/// ```
+/// use imaging::{Border, Image, filter::sep_filter};
+/// let img = Image::<f32>::from_fn(5, 4, |x, _| x as f32)?;
+/// let out = sep_filter(img.as_ref(), &[0.25, 0.5, 0.25], &[1.0], Border::Reflect101)?;
+/// assert_eq!(out.row(0), &[0.5, 1.0, 2.0, 3.0, 3.5]);
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+pub fn sep_filter_into<P: Pixel<Channel = f32>>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    kx: &[f32],
+    ky: &[f32],
+    border: Border,
+) -> Result<()> {
+    dst.expect_dims(src.dims(), "sep_filter destination")?;
+    let rx = check_kernel(kx, "kx")?;
+    let ry = check_kernel(ky, "ky")?;
+    let (w, cn) = (src.width(), P::CHANNELS);
+    for_each_row(
+        dst,
+        || (Vec::with_capacity(2 * ry + 1), vec![0.0f32; (w + 2 * rx) * cn]),
+        |(rows, buf), y, out| {
+            gather_rows(src, y, ry, border, rows);
+            vert_f32(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
+            fill_padding(buf, w, cn, rx, border);
+            horiz_f32(buf, kx, cn, out);
+        },
+    );
+    Ok(())
+}
+
+/// Allocating form of [`sep_filter_into`].
+///
+/// # Errors
+/// As [`sep_filter_into`].
+pub fn sep_filter<P: Pixel<Channel = f32>>(
+    src: ImageRef<'_, P>,
+    kx: &[f32],
+    ky: &[f32],
+    border: Border,
+) -> Result<Image<P>> {
+    let mut dst = Image::zeros_like(src);
+    sep_filter_into(src, dst.as_mut(), kx, ky, border)?;
+    Ok(dst)
+}
+
+// ------------------------------------------------------- u8 fixed-point path
+
+#[inline(always)]
+fn vert_u8_impl(rows: &[Option<&[u8]>], k: &[u16], out: &mut [u16]) {
+    out.fill(0);
+    for (r, &kk) in rows.iter().zip(k) {
+        if let Some(r) = r {
+            for (o, &v) in out.iter_mut().zip(r.iter()) {
+                *o = o.wrapping_add(kk.wrapping_mul(v as u16));
+            }
+        }
+    }
+}
+dispatch_avx2!(fn vert_u8(rows: &[Option<&[u8]>], k: &[u16], out: &mut [u16]) => vert_u8_impl);
+
+#[inline(always)]
+fn horiz_u16_impl(buf: &[u16], k: &[u32], cn: usize, acc: &mut [u32], out: &mut [u8]) {
+    let n = out.len();
+    let acc = &mut acc[..n];
+    acc.fill(1 << 15);
+    for (t, &kk) in k.iter().enumerate() {
+        for (o, &v) in acc.iter_mut().zip(&buf[t * cn..t * cn + n]) {
+            *o = o.wrapping_add(kk.wrapping_mul(v as u32));
+        }
+    }
+    for (o, &a) in out.iter_mut().zip(acc.iter()) {
+        *o = (a >> 16).min(255) as u8;
+    }
+}
+dispatch_avx2!(fn horiz_u16(buf: &[u16], k: &[u32], cn: usize, acc: &mut [u32], out: &mut [u8]) => horiz_u16_impl);
+
+/// Separable correlation of an 8-bit image in fixed point, as OpenCV's
+/// bit-exact 8-bit `GaussianBlur`: kernels are non-negative integers in units
+/// of 1/256 (each must sum to at most 256), and
+/// `dst = (sum ky[j] kx[i] src(..) + 2^15) >> 16`, saturated to 255. The
+/// integer sum is exact, so the result does not depend on the pass order.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size,
+/// [`ImagingError::InvalidParameter`] if a kernel has even length or sums past 256.
+pub fn sep_filter_u8_fixed_into<P: Pixel<Channel = u8>>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    kx: &[u16],
+    ky: &[u16],
+    border: Border,
+) -> Result<()> {
+    dst.expect_dims(src.dims(), "sep_filter_u8_fixed destination")?;
+    let rx = check_kernel(kx, "kx")?;
+    let ry = check_kernel(ky, "ky")?;
+    for (k, name) in [(kx, "kx"), (ky, "ky")] {
+        if k.iter().map(|&v| v as u32).sum::<u32>() > 256 {
+            return Err(ImagingError::param(name, "fixed-point kernel must sum to at most 256"));
+        }
+    }
+    let kx32: Vec<u32> = kx.iter().map(|&v| v as u32).collect();
+    let (w, cn) = (src.width(), P::CHANNELS);
+    for_each_row(
+        dst,
+        || {
+            (
+                Vec::with_capacity(2 * ry + 1),
+                vec![0u16; (w + 2 * rx) * cn],
+                vec![0u32; w * cn],
+            )
+        },
+        |(rows, buf, acc), y, out| {
+            gather_rows(src, y, ry, border, rows);
+            vert_u8(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
+            fill_padding(buf, w, cn, rx, border);
+            horiz_u16(buf, &kx32, cn, acc, out);
+        },
+    );
+    Ok(())
+}
+
+// ------------------------------------------------------ u8 -> i16 integer path
+
+#[inline(always)]
+fn vert_i16_impl(rows: &[Option<&[u8]>], k: &[i16], out: &mut [i16]) {
+    out.fill(0);
+    for (r, &kk) in rows.iter().zip(k) {
+        if kk == 0 {
+            continue;
+        }
+        if let Some(r) = r {
+            for (o, &v) in out.iter_mut().zip(r.iter()) {
+                *o = o.wrapping_add(kk.wrapping_mul(v as i16));
+            }
+        }
+    }
+}
+dispatch_avx2!(fn vert_i16(rows: &[Option<&[u8]>], k: &[i16], out: &mut [i16]) => vert_i16_impl);
+
+#[inline(always)]
+fn horiz_i16_impl(buf: &[i16], k: &[i16], cn: usize, out: &mut [i16]) {
+    out.fill(0);
+    let n = out.len();
+    for (t, &kk) in k.iter().enumerate() {
+        if kk == 0 {
+            continue;
+        }
+        for (o, &v) in out.iter_mut().zip(&buf[t * cn..t * cn + n]) {
+            *o = o.wrapping_add(kk.wrapping_mul(v));
+        }
+    }
+}
+dispatch_avx2!(fn horiz_i16(buf: &[i16], k: &[i16], cn: usize, out: &mut [i16]) => horiz_i16_impl);
+
+#[inline(always)]
+fn vert_i32_impl(rows: &[Option<&[u8]>], k: &[i32], out: &mut [i32]) {
+    out.fill(0);
+    for (r, &kk) in rows.iter().zip(k) {
+        if let Some(r) = r {
+            for (o, &v) in out.iter_mut().zip(r.iter()) {
+                *o = o.wrapping_add(kk.wrapping_mul(v as i32));
+            }
+        }
+    }
+}
+dispatch_avx2!(fn vert_i32(rows: &[Option<&[u8]>], k: &[i32], out: &mut [i32]) => vert_i32_impl);
+
+#[inline(always)]
+fn horiz_i32_impl(buf: &[i32], k: &[i32], cn: usize, acc: &mut [i32], out: &mut [i16]) {
+    let n = out.len();
+    let acc = &mut acc[..n];
+    acc.fill(0);
+    for (t, &kk) in k.iter().enumerate() {
+        for (o, &v) in acc.iter_mut().zip(&buf[t * cn..t * cn + n]) {
+            *o = o.wrapping_add(kk.wrapping_mul(v));
+        }
+    }
+    for (o, &a) in out.iter_mut().zip(acc.iter()) {
+        *o = a.clamp(i16::MIN as i32, i16::MAX as i32) as i16;
+    }
+}
+dispatch_avx2!(fn horiz_i32(buf: &[i32], k: &[i32], cn: usize, acc: &mut [i32], out: &mut [i16]) => horiz_i32_impl);
+
+/// Separable correlation of an 8-bit image with integer kernels into `i16`
+/// (as `cv2.sepFilter2D(src, CV_16S, kx, ky)` with integer kernels): the sum
+/// is exact and saturated to `i16`. When `255 sum|kx| sum|ky|` fits in `i16`
+/// both passes run in 16-bit arithmetic, otherwise in 32-bit.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size,
+/// [`ImagingError::InvalidParameter`] if a kernel has even length, a kernel
+/// tap is outside `-2^15..2^15`, or the channel counts differ.
+pub fn sep_filter_i16_into<P: Pixel<Channel = u8>, Q: Pixel<Channel = i16>>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, Q>,
+    kx: &[i32],
+    ky: &[i32],
+    border: Border,
+) -> Result<()> {
+    dst.expect_dims(src.dims(), "sep_filter_i16 destination")?;
+    if P::CHANNELS != Q::CHANNELS {
+        return Err(ImagingError::param("dst", "channel count must match the source"));
+    }
+    let rx = check_kernel(kx, "kx")?;
+    let ry = check_kernel(ky, "ky")?;
+    let l1 = |k: &[i32]| k.iter().map(|&v| (v as i64).abs()).sum::<i64>();
+    if kx.iter().chain(ky).any(|&v| v.unsigned_abs() >= 1 << 15) {
+        return Err(ImagingError::param("kernel", "taps must lie in -32767..32767"));
+    }
+    let (w, cn) = (src.width(), P::CHANNELS);
+    let pw = (w + 2 * rx) * cn;
+    if 255 * l1(kx) * l1(ky) <= i16::MAX as i64 {
+        let kx16: Vec<i16> = kx.iter().map(|&v| v as i16).collect();
+        let ky16: Vec<i16> = ky.iter().map(|&v| v as i16).collect();
+        for_each_row(
+            dst,
+            || (Vec::with_capacity(2 * ry + 1), vec![0i16; pw]),
+            |(rows, buf), y, out| {
+                gather_rows(src, y, ry, border, rows);
+                vert_i16(rows, &ky16, &mut buf[rx * cn..(rx + w) * cn]);
+                fill_padding(buf, w, cn, rx, border);
+                horiz_i16(buf, &kx16, cn, out);
+            },
+        );
+    } else {
+        if 255 * l1(kx) * l1(ky) > i32::MAX as i64 {
+            return Err(ImagingError::param("kernel", "kernel sums too large for 32-bit accumulation"));
+        }
+        for_each_row(
+            dst,
+            || (Vec::with_capacity(2 * ry + 1), vec![0i32; pw], vec![0i32; w * cn]),
+            |(rows, buf, acc), y, out| {
+                gather_rows(src, y, ry, border, rows);
+                vert_i32(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
+                fill_padding(buf, w, cn, rx, border);
+                horiz_i32(buf, kx, cn, acc, out);
+            },
+        );
+    }
+    Ok(())
+}
+
+/// Plain per-pixel reference implementations (double sums over the 2-D
+/// kernel with [`Border::index`] per tap) for tests and benchmarks.
+#[doc(hidden)]
+pub mod reference {
+    use super::*;
+
+    /// Sum `ky[j] kx[i] src(x+i-rx, y+j-ry)` per channel in `f64`.
+    pub fn sep_sum<P: Pixel>(
+        src: ImageRef<'_, P>,
+        kx: &[f64],
+        ky: &[f64],
+        border: Border,
+        to_f64: impl Fn(P::Channel) -> f64,
+    ) -> Vec<f64> {
+        let (w, h, cn) = (src.width(), src.height(), P::CHANNELS);
+        let (rx, ry) = (kx.len() / 2, ky.len() / 2);
+        let mut out = vec![0.0; w * h * cn];
+        for y in 0..h {
+            for x in 0..w {
+                for c in 0..cn {
+                    let mut s = 0.0;
+                    for (j, &b) in ky.iter().enumerate() {
+                        let Some(yy) = border.index(y as isize + j as isize - ry as isize, h)
+                        else {
+                            continue;
+                        };
+                        let row = channels(src.row(yy));
+                        for (i, &a) in kx.iter().enumerate() {
+                            if let Some(xx) =
+                                border.index(x as isize + i as isize - rx as isize, w)
+                            {
+                                s += a * b * to_f64(row[xx * cn + c]);
+                            }
+                        }
+                    }
+                    out[(y * w + x) * cn + c] = s;
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Rect;
+
+    fn lcg(seed: &mut u64) -> u32 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (*seed >> 33) as u32
+    }
+
+    const BORDERS: [Border; 4] = [Border::Replicate, Border::Reflect101, Border::Reflect, Border::Zero];
+
+    #[test]
+    fn optimised_matches_reference_on_odd_sizes_and_views() {
+        let mut seed = 7;
+        for &(w, h) in &[(1, 9), (9, 1), (1, 1), (23, 17), (40, 3), (2, 31)] {
+            let big = Image::<u8>::from_fn(w + 5, h + 3, |_, _| lcg(&mut seed) as u8).unwrap();
+            let view = big.view(Rect::new(3, 2, w, h)).unwrap();
+            assert!(view.stride() != view.width());
+            for &b in &BORDERS {
+                // fixed point
+                let kx = [16u16, 64, 96, 64, 16];
+                let ky = [2u16, 9, 27, 54, 72, 54, 27, 9, 2];
+                let mut out = Image::<u8>::new(w, h).unwrap();
+                sep_filter_u8_fixed_into(view, out.as_mut(), &kx, &ky, b).unwrap();
+                let r = reference::sep_sum(
+                    view,
+                    &kx.map(|v| v as f64),
+                    &ky.map(|v| v as f64),
+                    b,
+                    |v| v as f64,
+                );
+                for (o, s) in out.as_slice().iter().zip(&r) {
+                    assert_eq!(*o as u32, ((*s as u32) + (1 << 15)) >> 16, "{w}x{h} {b:?}");
+                }
+                // integer, both accumulators
+                for (kx, ky) in [(vec![-1, 0, 1], vec![1, 2, 1]), (vec![1, 4, 6, 4, 1], vec![-1, -4, -5, 0, 5, 4, 1])] {
+                    let mut out = Image::<i16>::new(w, h).unwrap();
+                    sep_filter_i16_into(view, out.as_mut(), &kx, &ky, b).unwrap();
+                    let kxf: Vec<f64> = kx.iter().map(|&v| v as f64).collect();
+                    let kyf: Vec<f64> = ky.iter().map(|&v| v as f64).collect();
+                    let r = reference::sep_sum(view, &kxf, &kyf, b, |v| v as f64);
+                    for (o, s) in out.as_slice().iter().zip(&r) {
+                        assert_eq!(*o as f64, s.clamp(-32768.0, 32767.0));
+                    }
+                }
+                // float
+                let fv = big.map(|v| v as f32 / 7.0);
+                let fview = fv.view(Rect::new(3, 2, w, h)).unwrap();
+                let kx = [0.1f32, 0.2, 0.4, 0.2, 0.1];
+                let ky = [0.3f32, 0.4, 0.3];
+                let out = sep_filter(fview, &kx, &ky, b).unwrap();
+                let r = reference::sep_sum(
+                    fview,
+                    &kx.map(|v| v as f64),
+                    &ky.map(|v| v as f64),
+                    b,
+                    |v| v as f64,
+                );
+                for (o, s) in out.as_slice().iter().zip(&r) {
+                    assert!((*o as f64 - s).abs() < 1e-4);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn colour_channels_are_filtered_independently() {
+        let img = Image::<[u8; 3]>::from_fn(7, 5, |x, y| [x as u8 * 10, y as u8 * 20, 200]).unwrap();
+        let mut out = Image::<[u8; 3]>::new(7, 5).unwrap();
+        sep_filter_u8_fixed_into(img.as_ref(), out.as_mut(), &[64, 128, 64], &[64, 128, 64], Border::Reflect101).unwrap();
+        // a linear ramp is preserved by a symmetric kernel in the interior
+        assert_eq!(out.get(3, 2), [30, 40, 200]);
+        // Reflect101 at x = 0: (10 + 2*0 + 10)/4 = 5
+        assert_eq!(out.get(0, 2)[0], 5);
+    }
+
+    #[test]
+    fn even_kernel_and_wrong_size_are_errors() {
+        let img = Image::<f32>::new(4, 4).unwrap();
+        assert!(sep_filter(img.as_ref(), &[0.5, 0.5], &[1.0], Border::Zero).is_err());
+        let mut small = Image::<f32>::new(3, 4).unwrap();
+        assert!(sep_filter_into(img.as_ref(), small.as_mut(), &[1.0], &[1.0], Border::Zero).is_err());
+    }
+}
