@@ -1,0 +1,409 @@
+//! Image derivatives. 8-bit input gives `i16` output (exact integer sums,
+//! saturated, as `cv2.Sobel(src, cv2.CV_16S, ...)`), float input gives `f32`.
+//! All operators are correlations (OpenCV's convention): `dx` responds
+//! positively to intensity increasing to the right, `dy` downwards.
+
+use crate::border::Border;
+use crate::error::{ImagingError, Result};
+use crate::filter::kernel::deriv_kernel;
+use crate::filter::separable::{for_each_row, pad_row, sep_filter_i16_into, sep_filter_into};
+use crate::image::{Image, ImageMut, ImageRef};
+use crate::pixel::Pixel;
+
+fn sobel_kernels(dx: usize, dy: usize, ksize: usize) -> Result<(Vec<i32>, Vec<i32>)> {
+    if dx + dy == 0 {
+        return Err(ImagingError::param("dx, dy", "at least one derivative order must be > 0"));
+    }
+    if dx > 2 || dy > 2 {
+        return Err(ImagingError::param("dx, dy", "derivative orders must be 0, 1 or 2"));
+    }
+    Ok((deriv_kernel(dx, ksize)?, deriv_kernel(dy, ksize)?))
+}
+
+fn to_f32(k: &[i32]) -> Vec<f32> {
+    k.iter().map(|&v| v as f32).collect()
+}
+
+/// Sobel derivative of order `(dx, dy)` (each 0..=2, not both 0) with
+/// aperture `ksize` in {1, 3, 5, 7}, as `cv2.Sobel(src, CV_16S, dx, dy,
+/// ksize, borderType=border)`: the separable kernel `deriv_kernel(dx, ksize)`
+/// along x times `deriv_kernel(dy, ksize)` along y. Output has the size of
+/// `src`; sums are exact and saturated to `i16`.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size,
+/// [`ImagingError::InvalidParameter`] for bad orders or aperture.
+pub fn sobel_into(
+    src: ImageRef<'_, u8>,
+    dst: ImageMut<'_, i16>,
+    dx: usize,
+    dy: usize,
+    ksize: usize,
+    border: Border,
+) -> Result<()> {
+    let (kx, ky) = sobel_kernels(dx, dy, ksize)?;
+    sep_filter_i16_into(src, dst, &kx, &ky, border)
+}
+
+/// Allocating form of [`sobel_into`].
+///
+/// # Errors
+/// As [`sobel_into`].
+///
+/// # Example
+/// ```
+/// use imaging::{Border, Image, edges::sobel};
+/// let img = Image::<u8>::from_fn(5, 5, |x, _| 10 * x as u8)?;
+/// let gx = sobel(img.as_ref(), 1, 0, 3, Border::Reflect101)?;
+/// assert_eq!(gx.get(2, 2), 80); // (30 - 10) * (1 + 2 + 1)
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+pub fn sobel(
+    src: ImageRef<'_, u8>,
+    dx: usize,
+    dy: usize,
+    ksize: usize,
+    border: Border,
+) -> Result<Image<i16>> {
+    let mut dst = Image::zeros_like(src);
+    sobel_into(src, dst.as_mut(), dx, dy, ksize, border)?;
+    Ok(dst)
+}
+
+/// Float Sobel derivative, as [`sobel_into`] with `f32` arithmetic.
+///
+/// # Errors
+/// As [`sobel_into`].
+pub fn sobel_f32_into(
+    src: ImageRef<'_, f32>,
+    dst: ImageMut<'_, f32>,
+    dx: usize,
+    dy: usize,
+    ksize: usize,
+    border: Border,
+) -> Result<()> {
+    let (kx, ky) = sobel_kernels(dx, dy, ksize)?;
+    sep_filter_into(src, dst, &to_f32(&kx), &to_f32(&ky), border)
+}
+
+/// Allocating form of [`sobel_f32_into`].
+///
+/// # Errors
+/// As [`sobel_into`].
+pub fn sobel_f32(
+    src: ImageRef<'_, f32>,
+    dx: usize,
+    dy: usize,
+    ksize: usize,
+    border: Border,
+) -> Result<Image<f32>> {
+    let mut dst = Image::zeros_like(src);
+    sobel_f32_into(src, dst.as_mut(), dx, dy, ksize, border)?;
+    Ok(dst)
+}
+
+fn first_order(dx: usize, dy: usize, deriv: &[i32], smooth: &[i32]) -> Result<(Vec<i32>, Vec<i32>)> {
+    match (dx, dy) {
+        (1, 0) => Ok((deriv.to_vec(), smooth.to_vec())),
+        (0, 1) => Ok((smooth.to_vec(), deriv.to_vec())),
+        _ => Err(ImagingError::param("dx, dy", "must be (1, 0) or (0, 1)")),
+    }
+}
+
+/// Scharr derivative (`cv2.Scharr(src, CV_16S, dx, dy)`): `[-1 0 1]` along the
+/// derivative, `[3 10 3]` across; `(dx, dy)` is `(1, 0)` or `(0, 1)`.
+///
+/// # Errors
+/// [`ImagingError::InvalidParameter`] for other orders.
+pub fn scharr(src: ImageRef<'_, u8>, dx: usize, dy: usize, border: Border) -> Result<Image<i16>> {
+    let (kx, ky) = first_order(dx, dy, &[-1, 0, 1], &[3, 10, 3])?;
+    let mut dst = Image::zeros_like(src);
+    sep_filter_i16_into(src, dst.as_mut(), &kx, &ky, border)?;
+    Ok(dst)
+}
+
+/// Float Scharr derivative, as [`scharr`].
+///
+/// # Errors
+/// As [`scharr`].
+pub fn scharr_f32(src: ImageRef<'_, f32>, dx: usize, dy: usize, border: Border) -> Result<Image<f32>> {
+    let (kx, ky) = first_order(dx, dy, &[-1, 0, 1], &[3, 10, 3])?;
+    sep_filter(src, &kx, &ky, border)
+}
+
+fn sep_filter(src: ImageRef<'_, f32>, kx: &[i32], ky: &[i32], border: Border) -> Result<Image<f32>> {
+    let mut dst = Image::zeros_like(src);
+    sep_filter_into(src, dst.as_mut(), &to_f32(kx), &to_f32(ky), border)?;
+    Ok(dst)
+}
+
+/// Prewitt derivative: `[-1 0 1]` along the derivative, `[1 1 1]` across;
+/// `(dx, dy)` is `(1, 0)` or `(0, 1)`.
+///
+/// # Errors
+/// [`ImagingError::InvalidParameter`] for other orders.
+pub fn prewitt(src: ImageRef<'_, u8>, dx: usize, dy: usize, border: Border) -> Result<Image<i16>> {
+    let (kx, ky) = first_order(dx, dy, &[-1, 0, 1], &[1, 1, 1])?;
+    let mut dst = Image::zeros_like(src);
+    sep_filter_i16_into(src, dst.as_mut(), &kx, &ky, border)?;
+    Ok(dst)
+}
+
+/// Float Prewitt derivative, as [`prewitt`].
+///
+/// # Errors
+/// As [`prewitt`].
+pub fn prewitt_f32(src: ImageRef<'_, f32>, dx: usize, dy: usize, border: Border) -> Result<Image<f32>> {
+    let (kx, ky) = first_order(dx, dy, &[-1, 0, 1], &[1, 1, 1])?;
+    sep_filter(src, &kx, &ky, border)
+}
+
+/// Roberts cross: `g1(x, y) = I(x, y) - I(x+1, y+1)` and
+/// `g2(x, y) = I(x+1, y) - I(x, y+1)` (outside pixels by `border`).
+/// Returns `(g1, g2)`, each the size of `src`.
+///
+/// # Errors
+/// None in practice (kept fallible for uniformity).
+pub fn roberts(src: ImageRef<'_, u8>, border: Border) -> Result<(Image<i16>, Image<i16>)> {
+    roberts_generic(src, border, |v| v as i16, |a, b| a - b)
+}
+
+/// Float Roberts cross, as [`roberts`].
+///
+/// # Errors
+/// As [`roberts`].
+pub fn roberts_f32(src: ImageRef<'_, f32>, border: Border) -> Result<(Image<f32>, Image<f32>)> {
+    roberts_generic(src, border, |v| v, |a, b| a - b)
+}
+
+fn roberts_generic<T: Pixel, U: Pixel>(
+    src: ImageRef<'_, T>,
+    border: Border,
+    conv: impl Fn(T) -> U,
+    sub: impl Fn(U, U) -> U,
+) -> Result<(Image<U>, Image<U>)> {
+    let (w, h) = src.dims();
+    let at = |x: usize, y: usize| -> U {
+        match (border.index(x as isize, w), border.index(y as isize, h)) {
+            (Some(x), Some(y)) => conv(src.row(y)[x]),
+            _ => U::default(),
+        }
+    };
+    let mut g1 = Image::<U>::zeros_like(src);
+    let mut g2 = Image::<U>::zeros_like(src);
+    for y in 0..h {
+        for x in 0..w {
+            g1.set(x, y, sub(at(x, y), at(x + 1, y + 1)));
+            g2.set(x, y, sub(at(x + 1, y), at(x, y + 1)));
+        }
+    }
+    Ok((g1, g2))
+}
+
+const LAP1: [[i32; 3]; 3] = [[0, 1, 0], [1, -4, 1], [0, 1, 0]];
+const LAP3: [[i32; 3]; 3] = [[2, 0, 2], [0, -8, 0], [2, 0, 2]];
+
+fn lap_kernel(ksize: usize) -> Result<[[i32; 3]; 3]> {
+    match ksize {
+        1 => Ok(LAP1),
+        3 => Ok(LAP3),
+        _ => Err(ImagingError::param("ksize", "Laplacian aperture must be 1 or 3")),
+    }
+}
+
+/// 3x3 correlation over rows padded by one pixel.
+fn filter3x3<T: Pixel<Channel = T> + Copy + Default, U: Pixel<Channel = U>>(
+    src: ImageRef<'_, T>,
+    dst: ImageMut<'_, U>,
+    border: Border,
+    f: impl Fn([&[T]; 3], &mut [U]) + Sync + Send,
+) {
+    let (w, h) = src.dims();
+    let zero = vec![T::default(); w];
+    for_each_row(
+        dst,
+        || [vec![T::default(); w + 2], vec![T::default(); w + 2], vec![T::default(); w + 2]],
+        |bufs, y, out| {
+            for (j, b) in bufs.iter_mut().enumerate() {
+                let row = match border.index(y as isize + j as isize - 1, h) {
+                    Some(i) => src.row(i),
+                    None => &zero[..],
+                };
+                pad_row(row, b, 1, 1, border);
+            }
+            f([&bufs[0], &bufs[1], &bufs[2]], out);
+        },
+    );
+}
+
+/// Laplacian `d2I/dx2 + d2I/dy2` as `cv2.Laplacian(src, CV_16S, ksize=k)`:
+/// `ksize = 1` uses `[[0,1,0],[1,-4,1],[0,1,0]]`, `ksize = 3` uses
+/// `[[2,0,2],[0,-8,0],[2,0,2]]`. Output has the size of `src`.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`], or [`ImagingError::InvalidParameter`] for another `ksize`.
+pub fn laplacian_into(src: ImageRef<'_, u8>, dst: ImageMut<'_, i16>, ksize: usize, border: Border) -> Result<()> {
+    dst.expect_dims(src.dims(), "laplacian destination")?;
+    let k = lap_kernel(ksize)?;
+    filter3x3(src, dst, border, |r, out| {
+        for (x, o) in out.iter_mut().enumerate() {
+            let mut s = 0i32;
+            for (kr, row) in k.iter().zip(r) {
+                s += kr[0] * row[x] as i32 + kr[1] * row[x + 1] as i32 + kr[2] * row[x + 2] as i32;
+            }
+            *o = s as i16;
+        }
+    });
+    Ok(())
+}
+
+/// Allocating form of [`laplacian_into`].
+///
+/// # Errors
+/// As [`laplacian_into`].
+pub fn laplacian(src: ImageRef<'_, u8>, ksize: usize, border: Border) -> Result<Image<i16>> {
+    let mut dst = Image::zeros_like(src);
+    laplacian_into(src, dst.as_mut(), ksize, border)?;
+    Ok(dst)
+}
+
+/// Float Laplacian, as [`laplacian_into`].
+///
+/// # Errors
+/// As [`laplacian_into`].
+pub fn laplacian_f32_into(src: ImageRef<'_, f32>, dst: ImageMut<'_, f32>, ksize: usize, border: Border) -> Result<()> {
+    dst.expect_dims(src.dims(), "laplacian destination")?;
+    let k = lap_kernel(ksize)?.map(|r| r.map(|v| v as f32));
+    filter3x3(src, dst, border, |r, out| {
+        for (x, o) in out.iter_mut().enumerate() {
+            let mut s = 0.0f32;
+            for (kr, row) in k.iter().zip(r) {
+                s += kr[0] * row[x] + kr[1] * row[x + 1] + kr[2] * row[x + 2];
+            }
+            *o = s;
+        }
+    });
+    Ok(())
+}
+
+/// Allocating form of [`laplacian_f32_into`].
+///
+/// # Errors
+/// As [`laplacian_into`].
+pub fn laplacian_f32(src: ImageRef<'_, f32>, ksize: usize, border: Border) -> Result<Image<f32>> {
+    let mut dst = Image::zeros_like(src);
+    laplacian_f32_into(src, dst.as_mut(), ksize, border)?;
+    Ok(dst)
+}
+
+/// Norm of the gradient vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GradientNorm {
+    /// `|gx| + |gy|` (cheap; Canny's default).
+    L1,
+    /// `sqrt(gx^2 + gy^2)`.
+    #[default]
+    L2,
+}
+
+/// Gradient magnitude per pixel from derivative images `gx`, `gy` (`i16` or
+/// `f32`), in the chosen norm. Output has the size of the inputs.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `gy` differs in size from `gx`.
+///
+/// # Example
+/// ```
+/// use imaging::{Image, edges::{magnitude, GradientNorm}};
+/// let gx = Image::<i16>::filled(2, 2, 3)?;
+/// let gy = Image::<i16>::filled(2, 2, -4)?;
+/// assert_eq!(magnitude(gx.as_ref(), gy.as_ref(), GradientNorm::L2)?.get(0, 0), 5.0);
+/// assert_eq!(magnitude(gx.as_ref(), gy.as_ref(), GradientNorm::L1)?.get(1, 1), 7.0);
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+pub fn magnitude<T: Pixel + Into<f32>>(gx: ImageRef<'_, T>, gy: ImageRef<'_, T>, norm: GradientNorm) -> Result<Image<f32>> {
+    gy.expect_dims(gx.dims(), "gy")?;
+    let mut out = Image::<f32>::zeros_like(gx);
+    for ((o, a), b) in out.as_mut().rows_mut().zip(gx.rows()).zip(gy.rows()) {
+        for ((o, &a), &b) in o.iter_mut().zip(a).zip(b) {
+            let (a, b): (f32, f32) = (a.into(), b.into());
+            *o = match norm {
+                GradientNorm::L1 => a.abs() + b.abs(),
+                GradientNorm::L2 => (a * a + b * b).sqrt(),
+            };
+        }
+    }
+    Ok(out)
+}
+
+/// Gradient orientation `atan2(gy, gx)` in radians, mapped to `[0, 2 pi)` as
+/// `cv2.phase` (0 where both are 0). With image `y` pointing down, the angle
+/// turns clockwise on screen.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `gy` differs in size from `gx`.
+pub fn orientation<T: Pixel + Into<f32>>(gx: ImageRef<'_, T>, gy: ImageRef<'_, T>) -> Result<Image<f32>> {
+    gy.expect_dims(gx.dims(), "gy")?;
+    let mut out = Image::<f32>::zeros_like(gx);
+    for ((o, a), b) in out.as_mut().rows_mut().zip(gx.rows()).zip(gy.rows()) {
+        for ((o, &a), &b) in o.iter_mut().zip(a).zip(b) {
+            let t = b.into().atan2(a.into());
+            *o = if t < 0.0 { t + std::f32::consts::TAU } else { t };
+            if *o >= std::f32::consts::TAU {
+                *o = 0.0;
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sobel_of_a_ramp_is_constant() {
+        let img = Image::<u8>::from_fn(9, 7, |x, y| (3 * x + 5 * y) as u8).unwrap();
+        let gx = sobel(img.as_ref(), 1, 0, 3, Border::Replicate).unwrap();
+        let gy = sobel(img.as_ref(), 0, 1, 3, Border::Replicate).unwrap();
+        // interior: 2 * slope * (1 + 2 + 1)
+        assert_eq!(gx.get(4, 3), 24);
+        assert_eq!(gy.get(4, 3), 40);
+        // replicate at x = 0: (I(1) - I(0)) * 4 = 12
+        assert_eq!(gx.get(0, 3), 12);
+        let gxx = sobel(img.as_ref(), 2, 0, 3, Border::Reflect101).unwrap();
+        assert_eq!(gxx.get(4, 3), 0);
+        // float version agrees on the interior
+        let f = img.map(|v| v as f32);
+        assert_eq!(sobel_f32(f.as_ref(), 1, 0, 5, Border::Replicate).unwrap().get(4, 3),
+                   sobel(img.as_ref(), 1, 0, 5, Border::Replicate).unwrap().get(4, 3) as f32);
+    }
+
+    #[test]
+    fn laplacian_of_a_quadratic() {
+        // I = x^2: d2I/dx2 = 2 -> ksize 1 gives 2, ksize 3 gives 2 * 4 (kernel scale 4)
+        let img = Image::<u8>::from_fn(7, 5, |x, _| (x * x) as u8).unwrap();
+        assert_eq!(laplacian(img.as_ref(), 1, Border::Replicate).unwrap().get(3, 2), 2);
+        assert_eq!(laplacian(img.as_ref(), 3, Border::Replicate).unwrap().get(3, 2), 8);
+        assert!(laplacian(img.as_ref(), 5, Border::Replicate).is_err());
+    }
+
+    #[test]
+    fn roberts_hand_case() {
+        let img = Image::<u8>::from_vec(2, 2, vec![10, 20, 30, 70]).unwrap();
+        let (g1, g2) = roberts(img.as_ref(), Border::Replicate).unwrap();
+        assert_eq!(g1.get(0, 0), 10 - 70);
+        assert_eq!(g2.get(0, 0), 20 - 30);
+    }
+
+    #[test]
+    fn orientation_quadrants() {
+        let gx = Image::<f32>::from_vec(4, 1, vec![1.0, 0.0, -1.0, 0.0]).unwrap();
+        let gy = Image::<f32>::from_vec(4, 1, vec![0.0, 1.0, 0.0, -1.0]).unwrap();
+        let o = orientation(gx.as_ref(), gy.as_ref()).unwrap();
+        let pi = std::f32::consts::PI;
+        for (got, want) in o.as_slice().iter().zip([0.0, pi / 2.0, pi, 1.5 * pi]) {
+            assert!((got - want).abs() < 1e-6);
+        }
+    }
+}
