@@ -25,11 +25,41 @@ pub enum ThresholdType {
 fn apply<T: Copy + PartialOrd + Default>(v: T, t: T, maxval: T, kind: ThresholdType) -> T {
     let above = v > t;
     match kind {
-        ThresholdType::Binary => if above { maxval } else { T::default() },
-        ThresholdType::BinaryInv => if above { T::default() } else { maxval },
-        ThresholdType::Truncate => if above { t } else { v },
-        ThresholdType::ToZero => if above { v } else { T::default() },
-        ThresholdType::ToZeroInv => if above { T::default() } else { v },
+        ThresholdType::Binary => {
+            if above {
+                maxval
+            } else {
+                T::default()
+            }
+        }
+        ThresholdType::BinaryInv => {
+            if above {
+                T::default()
+            } else {
+                maxval
+            }
+        }
+        ThresholdType::Truncate => {
+            if above {
+                t
+            } else {
+                v
+            }
+        }
+        ThresholdType::ToZero => {
+            if above {
+                v
+            } else {
+                T::default()
+            }
+        }
+        ThresholdType::ToZeroInv => {
+            if above {
+                T::default()
+            } else {
+                v
+            }
+        }
     }
 }
 
@@ -40,7 +70,13 @@ fn apply<T: Copy + PartialOrd + Default>(v: T, t: T, maxval: T, kind: ThresholdT
 /// # Errors
 /// [`ImagingError::SizeMismatch`] if `dst` differs in size,
 /// [`ImagingError::InvalidParameter`] if `thresh` or `maxval` is NaN.
-pub fn threshold_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>, thresh: f64, maxval: f64, kind: ThresholdType) -> Result<()> {
+pub fn threshold_into(
+    src: ImageRef<'_, u8>,
+    mut dst: ImageMut<'_, u8>,
+    thresh: f64,
+    maxval: f64,
+    kind: ThresholdType,
+) -> Result<()> {
     dst.expect_dims(src.dims(), "threshold destination")?;
     if thresh.is_nan() || maxval.is_nan() {
         return Err(ImagingError::param("thresh, maxval", "must not be NaN"));
@@ -74,7 +110,12 @@ pub fn threshold_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>, thresh: 
 /// assert_eq!(t.as_slice(), &[10, 100, 127, 127]);
 /// # Ok::<(), imaging::ImagingError>(())
 /// ```
-pub fn threshold(src: ImageRef<'_, u8>, thresh: f64, maxval: f64, kind: ThresholdType) -> Result<Image<u8>> {
+pub fn threshold(
+    src: ImageRef<'_, u8>,
+    thresh: f64,
+    maxval: f64,
+    kind: ThresholdType,
+) -> Result<Image<u8>> {
     let mut dst = Image::zeros_like(src);
     threshold_into(src, dst.as_mut(), thresh, maxval, kind)?;
     Ok(dst)
@@ -84,7 +125,13 @@ pub fn threshold(src: ImageRef<'_, u8>, thresh: f64, maxval: f64, kind: Threshol
 ///
 /// # Errors
 /// [`ImagingError::SizeMismatch`] if `dst` differs in size.
-pub fn threshold_f32_into(src: ImageRef<'_, f32>, mut dst: ImageMut<'_, f32>, thresh: f32, maxval: f32, kind: ThresholdType) -> Result<()> {
+pub fn threshold_f32_into(
+    src: ImageRef<'_, f32>,
+    mut dst: ImageMut<'_, f32>,
+    thresh: f32,
+    maxval: f32,
+    kind: ThresholdType,
+) -> Result<()> {
     dst.expect_dims(src.dims(), "threshold destination")?;
     for (d, s) in dst.rows_mut().zip(src.rows()) {
         for (d, &s) in d.iter_mut().zip(s) {
@@ -98,7 +145,12 @@ pub fn threshold_f32_into(src: ImageRef<'_, f32>, mut dst: ImageMut<'_, f32>, th
 ///
 /// # Errors
 /// As [`threshold_f32_into`].
-pub fn threshold_f32(src: ImageRef<'_, f32>, thresh: f32, maxval: f32, kind: ThresholdType) -> Result<Image<f32>> {
+pub fn threshold_f32(
+    src: ImageRef<'_, f32>,
+    thresh: f32,
+    maxval: f32,
+    kind: ThresholdType,
+) -> Result<Image<f32>> {
     let mut dst = Image::zeros_like(src);
     threshold_f32_into(src, dst.as_mut(), thresh, maxval, kind)?;
     Ok(dst)
@@ -115,7 +167,12 @@ pub fn otsu_level_from_histogram(hist: &[u64; 256]) -> u8 {
         return 0;
     }
     let scale = 1.0 / total as f64;
-    let mu: f64 = hist.iter().enumerate().map(|(i, &c)| i as f64 * c as f64).sum::<f64>() * scale;
+    let mu: f64 = hist
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| i as f64 * c as f64)
+        .sum::<f64>()
+        * scale;
     let (mut mu1, mut q1) = (0.0f64, 0.0f64);
     let (mut max_sigma, mut max_val) = (0.0f64, 0usize);
     let eps = f32::EPSILON as f64;
@@ -203,7 +260,11 @@ pub fn otsu_level_f32(src: ImageRef<'_, f32>) -> f32 {
 /// assert_eq!(m.as_slice(), &[0, 255, 255, 255, 0, 0]);
 /// # Ok::<(), imaging::ImagingError>(())
 /// ```
-pub fn hysteresis_threshold<T: crate::Pixel + PartialOrd>(src: ImageRef<'_, T>, low: T, high: T) -> Result<Image<u8>> {
+pub fn hysteresis_threshold<T: crate::Pixel + PartialOrd>(
+    src: ImageRef<'_, T>,
+    low: T,
+    high: T,
+) -> Result<Image<u8>> {
     if low > high {
         return Err(ImagingError::param("low", "must not exceed high"));
     }

@@ -30,37 +30,74 @@ fn border(v: &Value) -> Border {
 fn gray(doc: &Value, name: &str) -> Image<u8> {
     let im = &doc["images"][name];
     let s = im["shape"].as_array().unwrap();
-    let (h, w) = (s[0].as_u64().unwrap() as usize, s[1].as_u64().unwrap() as usize);
-    let data = im["data"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect();
+    let (h, w) = (
+        s[0].as_u64().unwrap() as usize,
+        s[1].as_u64().unwrap() as usize,
+    );
+    let data = im["data"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap() as u8)
+        .collect();
     Image::from_vec(w, h, data).unwrap()
 }
 
 fn rgb(doc: &Value) -> Image<[u8; 3]> {
     let im = &doc["images"]["rgb"];
     let s = im["shape"].as_array().unwrap();
-    let (h, w) = (s[0].as_u64().unwrap() as usize, s[1].as_u64().unwrap() as usize);
-    let d: Vec<u8> = im["data"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect();
+    let (h, w) = (
+        s[0].as_u64().unwrap() as usize,
+        s[1].as_u64().unwrap() as usize,
+    );
+    let d: Vec<u8> = im["data"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap() as u8)
+        .collect();
     Image::from_vec(w, h, d.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()).unwrap()
 }
 
 fn gray_f(doc: &Value, name: &str) -> Image<f32> {
     let im = &doc["images_f32"][name];
     let s = im["shape"].as_array().unwrap();
-    let (h, w) = (s[0].as_u64().unwrap() as usize, s[1].as_u64().unwrap() as usize);
-    let data = im["data"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap() as f32).collect();
+    let (h, w) = (
+        s[0].as_u64().unwrap() as usize,
+        s[1].as_u64().unwrap() as usize,
+    );
+    let data = im["data"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap() as f32)
+        .collect();
     Image::from_vec(w, h, data).unwrap()
 }
 
 fn expected_i64(case: &Value) -> Vec<i64> {
-    case["output"].as_array().unwrap().iter().map(|v| v.as_i64().unwrap()).collect()
+    case["output"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_i64().unwrap())
+        .collect()
 }
 fn expected_f64(case: &Value) -> Vec<f64> {
-    case["output"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
+    case["output"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect()
 }
 
 fn gauss_params(p: &Value) -> GaussianParams {
     let ks = p["ksize"].as_array().unwrap();
-    let (kw, kh) = (ks[0].as_u64().unwrap() as usize, ks[1].as_u64().unwrap() as usize);
+    let (kw, kh) = (
+        ks[0].as_u64().unwrap() as usize,
+        ks[1].as_u64().unwrap() as usize,
+    );
     let mut g = GaussianParams::new(p["sigma"].as_f64().unwrap()).with_border(border(&p["border"]));
     if kw > 0 {
         g = g.with_ksize(kw, kh);
@@ -69,7 +106,12 @@ fn gauss_params(p: &Value) -> GaussianParams {
 }
 
 fn cases<'a>(doc: &'a Value, op: &str) -> Vec<&'a Value> {
-    let v: Vec<_> = doc["cases"].as_array().unwrap().iter().filter(|c| c["op"] == op).collect();
+    let v: Vec<_> = doc["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["op"] == op)
+        .collect();
     assert!(!v.is_empty(), "no fixture cases for {op}");
     v
 }
@@ -78,8 +120,17 @@ fn assert_exact(got: Vec<i64>, case: &Value) {
     let want = expected_i64(case);
     assert_eq!(got.len(), want.len(), "output size in {}", case["params"]);
     let diff = got.iter().zip(&want).filter(|(a, b)| a != b).count();
-    let maxd = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).max().unwrap();
-    assert_eq!(diff, 0, "{} differing pixels (max |diff| {maxd}) in {}", diff, case["params"]);
+    let maxd = got
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| (a - b).abs())
+        .max()
+        .unwrap();
+    assert_eq!(
+        diff, 0,
+        "{} differing pixels (max |diff| {maxd}) in {}",
+        diff, case["params"]
+    );
 }
 
 #[test]
@@ -92,7 +143,13 @@ fn gaussian_u8_is_bit_exact() {
     }
     for c in cases(&doc, "gaussian_rgb") {
         let out = filter::gaussian_blur(rgb(&doc).as_ref(), &gauss_params(&c["params"])).unwrap();
-        assert_exact(imaging::pixel::channels(out.as_slice()).iter().map(|&v| v as i64).collect(), c);
+        assert_exact(
+            imaging::pixel::channels(out.as_slice())
+                .iter()
+                .map(|&v| v as i64)
+                .collect(),
+            c,
+        );
     }
 }
 
@@ -103,7 +160,11 @@ fn gaussian_f32_within_1e3() {
         let img = gray_f(&doc, "random_f");
         let out = filter::gaussian_blur_f32(img.as_ref(), &gauss_params(&c["params"])).unwrap();
         for (a, b) in out.as_slice().iter().zip(expected_f64(c)) {
-            assert!((*a as f64 - b).abs() < 1e-3, "{a} vs {b} in {}", c["params"]);
+            assert!(
+                (*a as f64 - b).abs() < 1e-3,
+                "{a} vs {b} in {}",
+                c["params"]
+            );
         }
     }
 }
@@ -114,7 +175,13 @@ fn box_u8_is_exact() {
     for c in cases(&doc, "box") {
         let img = gray(&doc, c["input"].as_str().unwrap());
         let ks = c["params"]["ksize"].as_array().unwrap();
-        let out = filter::box_filter(img.as_ref(), ks[0].as_u64().unwrap() as usize, ks[1].as_u64().unwrap() as usize, border(&c["params"]["border"])).unwrap();
+        let out = filter::box_filter(
+            img.as_ref(),
+            ks[0].as_u64().unwrap() as usize,
+            ks[1].as_u64().unwrap() as usize,
+            border(&c["params"]["border"]),
+        )
+        .unwrap();
         assert_exact(out.as_slice().iter().map(|&v| v as i64).collect(), c);
     }
 }
@@ -131,11 +198,18 @@ fn median_is_exact() {
     for c in cases(&doc, "median_rgb") {
         let k = c["params"]["ksize"].as_u64().unwrap() as usize;
         let out = filter::median_blur(rgb(&doc).as_ref(), k, Border::Replicate).unwrap();
-        assert_exact(imaging::pixel::channels(out.as_slice()).iter().map(|&v| v as i64).collect(), c);
+        assert_exact(
+            imaging::pixel::channels(out.as_slice())
+                .iter()
+                .map(|&v| v as i64)
+                .collect(),
+            c,
+        );
     }
     for c in cases(&doc, "median_f32") {
         let k = c["params"]["ksize"].as_u64().unwrap() as usize;
-        let out = filter::median_blur(gray_f(&doc, "random_f").as_ref(), k, Border::Replicate).unwrap();
+        let out =
+            filter::median_blur(gray_f(&doc, "random_f").as_ref(), k, Border::Replicate).unwrap();
         for (a, b) in out.as_slice().iter().zip(expected_f64(c)) {
             assert!((*a as f64 - b).abs() < 1e-3);
         }
@@ -149,7 +223,14 @@ fn derivatives_are_exact() {
         let p = &c["params"];
         let img = gray(&doc, c["input"].as_str().unwrap());
         let u = |k: &str| p[k].as_u64().unwrap() as usize;
-        let out = edges::sobel(img.as_ref(), u("dx"), u("dy"), u("ksize"), border(&p["border"])).unwrap();
+        let out = edges::sobel(
+            img.as_ref(),
+            u("dx"),
+            u("dy"),
+            u("ksize"),
+            border(&p["border"]),
+        )
+        .unwrap();
         assert_exact(out.as_slice().iter().map(|&v| v as i64).collect(), c);
     }
     for c in cases(&doc, "scharr") {
@@ -162,12 +243,24 @@ fn derivatives_are_exact() {
     for c in cases(&doc, "laplacian") {
         let p = &c["params"];
         let img = gray(&doc, c["input"].as_str().unwrap());
-        let out = edges::laplacian(img.as_ref(), p["ksize"].as_u64().unwrap() as usize, border(&p["border"])).unwrap();
+        let out = edges::laplacian(
+            img.as_ref(),
+            p["ksize"].as_u64().unwrap() as usize,
+            border(&p["border"]),
+        )
+        .unwrap();
         assert_exact(out.as_slice().iter().map(|&v| v as i64).collect(), c);
     }
     for c in cases(&doc, "sobel_f32") {
         let p = &c["params"];
-        let out = edges::sobel_f32(gray_f(&doc, "random_f").as_ref(), 1, 0, 3, border(&p["border"])).unwrap();
+        let out = edges::sobel_f32(
+            gray_f(&doc, "random_f").as_ref(),
+            1,
+            0,
+            3,
+            border(&p["border"]),
+        )
+        .unwrap();
         for (a, b) in out.as_slice().iter().zip(expected_f64(c)) {
             assert!((*a as f64 - b).abs() < 1e-3);
         }
@@ -181,12 +274,22 @@ fn canny_edge_maps_match() {
     for c in cases(&doc, "canny") {
         let p = &c["params"];
         let img = gray(&doc, c["input"].as_str().unwrap());
-        let norm = if p["l2"].as_bool().unwrap() { GradientNorm::L2 } else { GradientNorm::L1 };
-        let params = CannyParams::new(p["low"].as_f64().unwrap(), p["high"].as_f64().unwrap()).with_norm(norm);
+        let norm = if p["l2"].as_bool().unwrap() {
+            GradientNorm::L2
+        } else {
+            GradientNorm::L1
+        };
+        let params = CannyParams::new(p["low"].as_f64().unwrap(), p["high"].as_f64().unwrap())
+            .with_norm(norm);
         let out = edges::canny(img.as_ref(), &params).unwrap();
         let want = expected_i64(c);
         assert_eq!(want.len(), out.as_slice().len());
-        let d = out.as_slice().iter().zip(&want).filter(|(a, b)| **a as i64 != **b).count();
+        let d = out
+            .as_slice()
+            .iter()
+            .zip(&want)
+            .filter(|(a, b)| **a as i64 != **b)
+            .count();
         total += want.len();
         differ += d;
         assert_eq!(d, 0, "canny {} {}", c["input"], p);
@@ -200,6 +303,11 @@ fn otsu_level_matches() {
     let doc = load();
     for c in cases(&doc, "otsu") {
         let img = gray(&doc, c["input"].as_str().unwrap());
-        assert_eq!(threshold::otsu_level(img.as_ref()) as f64, c["value"].as_f64().unwrap(), "{}", c["input"]);
+        assert_eq!(
+            threshold::otsu_level(img.as_ref()) as f64,
+            c["value"].as_f64().unwrap(),
+            "{}",
+            c["input"]
+        );
     }
 }

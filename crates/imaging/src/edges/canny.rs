@@ -63,11 +63,18 @@ const TG22: i32 = 13573; // round(tan(22.5 deg) * 2^15)
 /// # Errors
 /// [`ImagingError::SizeMismatch`] if `dst` differs in size,
 /// [`ImagingError::InvalidParameter`] for NaN or negative thresholds.
-pub fn canny_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>, params: &CannyParams) -> Result<()> {
+pub fn canny_into(
+    src: ImageRef<'_, u8>,
+    mut dst: ImageMut<'_, u8>,
+    params: &CannyParams,
+) -> Result<()> {
     dst.expect_dims(src.dims(), "canny destination")?;
     let (mut low, mut high) = (params.low, params.high);
     if !(low >= 0.0 && high >= 0.0) {
-        return Err(ImagingError::param("low, high", "thresholds must be >= 0 and not NaN"));
+        return Err(ImagingError::param(
+            "low, high",
+            "thresholds must be >= 0 and not NaN",
+        ));
     }
     if low > high {
         std::mem::swap(&mut low, &mut high);
@@ -79,7 +86,10 @@ pub fn canny_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>, params: &Can
         low *= low;
         high *= high;
     }
-    let (low, high) = (low.floor().min(i32::MAX as f64) as i32, high.floor().min(i32::MAX as f64) as i32);
+    let (low, high) = (
+        low.floor().min(i32::MAX as f64) as i32,
+        high.floor().min(i32::MAX as f64) as i32,
+    );
     let (w, h) = src.dims();
     let mut dx = Image::<i16>::zeros_like(src);
     let mut dy = Image::<i16>::zeros_like(src);
@@ -135,7 +145,16 @@ pub fn canny_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>, params: &Can
         }
     }
     while let Some(j) = stack.pop() {
-        for n in [j - pw - 1, j - pw, j - pw + 1, j - 1, j + 1, j + pw - 1, j + pw, j + pw + 1] {
+        for n in [
+            j - pw - 1,
+            j - pw,
+            j - pw + 1,
+            j - 1,
+            j + 1,
+            j + pw - 1,
+            j + pw,
+            j + pw + 1,
+        ] {
             if map[n] == 0 {
                 map[n] = 2;
                 stack.push(n);

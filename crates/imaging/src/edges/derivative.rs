@@ -12,10 +12,16 @@ use crate::pixel::Pixel;
 
 fn sobel_kernels(dx: usize, dy: usize, ksize: usize) -> Result<(Vec<i32>, Vec<i32>)> {
     if dx + dy == 0 {
-        return Err(ImagingError::param("dx, dy", "at least one derivative order must be > 0"));
+        return Err(ImagingError::param(
+            "dx, dy",
+            "at least one derivative order must be > 0",
+        ));
     }
     if dx > 2 || dy > 2 {
-        return Err(ImagingError::param("dx, dy", "derivative orders must be 0, 1 or 2"));
+        return Err(ImagingError::param(
+            "dx, dy",
+            "derivative orders must be 0, 1 or 2",
+        ));
     }
     Ok((deriv_kernel(dx, ksize)?, deriv_kernel(dy, ksize)?))
 }
@@ -102,7 +108,12 @@ pub fn sobel_f32(
     Ok(dst)
 }
 
-fn first_order(dx: usize, dy: usize, deriv: &[i32], smooth: &[i32]) -> Result<(Vec<i32>, Vec<i32>)> {
+fn first_order(
+    dx: usize,
+    dy: usize,
+    deriv: &[i32],
+    smooth: &[i32],
+) -> Result<(Vec<i32>, Vec<i32>)> {
     match (dx, dy) {
         (1, 0) => Ok((deriv.to_vec(), smooth.to_vec())),
         (0, 1) => Ok((smooth.to_vec(), deriv.to_vec())),
@@ -126,12 +137,22 @@ pub fn scharr(src: ImageRef<'_, u8>, dx: usize, dy: usize, border: Border) -> Re
 ///
 /// # Errors
 /// As [`scharr`].
-pub fn scharr_f32(src: ImageRef<'_, f32>, dx: usize, dy: usize, border: Border) -> Result<Image<f32>> {
+pub fn scharr_f32(
+    src: ImageRef<'_, f32>,
+    dx: usize,
+    dy: usize,
+    border: Border,
+) -> Result<Image<f32>> {
     let (kx, ky) = first_order(dx, dy, &[-1, 0, 1], &[3, 10, 3])?;
     sep_filter(src, &kx, &ky, border)
 }
 
-fn sep_filter(src: ImageRef<'_, f32>, kx: &[i32], ky: &[i32], border: Border) -> Result<Image<f32>> {
+fn sep_filter(
+    src: ImageRef<'_, f32>,
+    kx: &[i32],
+    ky: &[i32],
+    border: Border,
+) -> Result<Image<f32>> {
     let mut dst = Image::zeros_like(src);
     sep_filter_into(src, dst.as_mut(), &to_f32(kx), &to_f32(ky), border)?;
     Ok(dst)
@@ -153,7 +174,12 @@ pub fn prewitt(src: ImageRef<'_, u8>, dx: usize, dy: usize, border: Border) -> R
 ///
 /// # Errors
 /// As [`prewitt`].
-pub fn prewitt_f32(src: ImageRef<'_, f32>, dx: usize, dy: usize, border: Border) -> Result<Image<f32>> {
+pub fn prewitt_f32(
+    src: ImageRef<'_, f32>,
+    dx: usize,
+    dy: usize,
+    border: Border,
+) -> Result<Image<f32>> {
     let (kx, ky) = first_order(dx, dy, &[-1, 0, 1], &[1, 1, 1])?;
     sep_filter(src, &kx, &ky, border)
 }
@@ -207,7 +233,10 @@ fn lap_kernel(ksize: usize) -> Result<[[i32; 3]; 3]> {
     match ksize {
         1 => Ok(LAP1),
         3 => Ok(LAP3),
-        _ => Err(ImagingError::param("ksize", "Laplacian aperture must be 1 or 3")),
+        _ => Err(ImagingError::param(
+            "ksize",
+            "Laplacian aperture must be 1 or 3",
+        )),
     }
 }
 
@@ -222,7 +251,13 @@ fn filter3x3<T: Pixel<Channel = T> + Copy + Default, U: Pixel<Channel = U>>(
     let zero = vec![T::default(); w];
     for_each_row(
         dst,
-        || [vec![T::default(); w + 2], vec![T::default(); w + 2], vec![T::default(); w + 2]],
+        || {
+            [
+                vec![T::default(); w + 2],
+                vec![T::default(); w + 2],
+                vec![T::default(); w + 2],
+            ]
+        },
         |bufs, y, out| {
             for (j, b) in bufs.iter_mut().enumerate() {
                 let row = match border.index(y as isize + j as isize - 1, h) {
@@ -242,7 +277,12 @@ fn filter3x3<T: Pixel<Channel = T> + Copy + Default, U: Pixel<Channel = U>>(
 ///
 /// # Errors
 /// [`ImagingError::SizeMismatch`], or [`ImagingError::InvalidParameter`] for another `ksize`.
-pub fn laplacian_into(src: ImageRef<'_, u8>, dst: ImageMut<'_, i16>, ksize: usize, border: Border) -> Result<()> {
+pub fn laplacian_into(
+    src: ImageRef<'_, u8>,
+    dst: ImageMut<'_, i16>,
+    ksize: usize,
+    border: Border,
+) -> Result<()> {
     dst.expect_dims(src.dims(), "laplacian destination")?;
     let k = lap_kernel(ksize)?;
     filter3x3(src, dst, border, |r, out| {
@@ -271,7 +311,12 @@ pub fn laplacian(src: ImageRef<'_, u8>, ksize: usize, border: Border) -> Result<
 ///
 /// # Errors
 /// As [`laplacian_into`].
-pub fn laplacian_f32_into(src: ImageRef<'_, f32>, dst: ImageMut<'_, f32>, ksize: usize, border: Border) -> Result<()> {
+pub fn laplacian_f32_into(
+    src: ImageRef<'_, f32>,
+    dst: ImageMut<'_, f32>,
+    ksize: usize,
+    border: Border,
+) -> Result<()> {
     dst.expect_dims(src.dims(), "laplacian destination")?;
     let k = lap_kernel(ksize)?.map(|r| r.map(|v| v as f32));
     filter3x3(src, dst, border, |r, out| {
@@ -321,7 +366,11 @@ pub enum GradientNorm {
 /// assert_eq!(magnitude(gx.as_ref(), gy.as_ref(), GradientNorm::L1)?.get(1, 1), 7.0);
 /// # Ok::<(), imaging::ImagingError>(())
 /// ```
-pub fn magnitude<T: Pixel + Into<f32>>(gx: ImageRef<'_, T>, gy: ImageRef<'_, T>, norm: GradientNorm) -> Result<Image<f32>> {
+pub fn magnitude<T: Pixel + Into<f32>>(
+    gx: ImageRef<'_, T>,
+    gy: ImageRef<'_, T>,
+    norm: GradientNorm,
+) -> Result<Image<f32>> {
     gy.expect_dims(gx.dims(), "gy")?;
     let mut out = Image::<f32>::zeros_like(gx);
     for ((o, a), b) in out.as_mut().rows_mut().zip(gx.rows()).zip(gy.rows()) {
@@ -342,13 +391,20 @@ pub fn magnitude<T: Pixel + Into<f32>>(gx: ImageRef<'_, T>, gy: ImageRef<'_, T>,
 ///
 /// # Errors
 /// [`ImagingError::SizeMismatch`] if `gy` differs in size from `gx`.
-pub fn orientation<T: Pixel + Into<f32>>(gx: ImageRef<'_, T>, gy: ImageRef<'_, T>) -> Result<Image<f32>> {
+pub fn orientation<T: Pixel + Into<f32>>(
+    gx: ImageRef<'_, T>,
+    gy: ImageRef<'_, T>,
+) -> Result<Image<f32>> {
     gy.expect_dims(gx.dims(), "gy")?;
     let mut out = Image::<f32>::zeros_like(gx);
     for ((o, a), b) in out.as_mut().rows_mut().zip(gx.rows()).zip(gy.rows()) {
         for ((o, &a), &b) in o.iter_mut().zip(a).zip(b) {
             let t = b.into().atan2(a.into());
-            *o = if t < 0.0 { t + std::f32::consts::TAU } else { t };
+            *o = if t < 0.0 {
+                t + std::f32::consts::TAU
+            } else {
+                t
+            };
             if *o >= std::f32::consts::TAU {
                 *o = 0.0;
             }
@@ -375,16 +431,32 @@ mod tests {
         assert_eq!(gxx.get(4, 3), 0);
         // float version agrees on the interior
         let f = img.map(|v| v as f32);
-        assert_eq!(sobel_f32(f.as_ref(), 1, 0, 5, Border::Replicate).unwrap().get(4, 3),
-                   sobel(img.as_ref(), 1, 0, 5, Border::Replicate).unwrap().get(4, 3) as f32);
+        assert_eq!(
+            sobel_f32(f.as_ref(), 1, 0, 5, Border::Replicate)
+                .unwrap()
+                .get(4, 3),
+            sobel(img.as_ref(), 1, 0, 5, Border::Replicate)
+                .unwrap()
+                .get(4, 3) as f32
+        );
     }
 
     #[test]
     fn laplacian_of_a_quadratic() {
         // I = x^2: d2I/dx2 = 2 -> ksize 1 gives 2, ksize 3 gives 2 * 4 (kernel scale 4)
         let img = Image::<u8>::from_fn(7, 5, |x, _| (x * x) as u8).unwrap();
-        assert_eq!(laplacian(img.as_ref(), 1, Border::Replicate).unwrap().get(3, 2), 2);
-        assert_eq!(laplacian(img.as_ref(), 3, Border::Replicate).unwrap().get(3, 2), 8);
+        assert_eq!(
+            laplacian(img.as_ref(), 1, Border::Replicate)
+                .unwrap()
+                .get(3, 2),
+            2
+        );
+        assert_eq!(
+            laplacian(img.as_ref(), 3, Border::Replicate)
+                .unwrap()
+                .get(3, 2),
+            8
+        );
         assert!(laplacian(img.as_ref(), 5, Border::Replicate).is_err());
     }
 

@@ -8,7 +8,10 @@ use crate::pixel::Pixel;
 
 fn check(kw: usize, kh: usize) -> Result<()> {
     if kw == 0 || kh == 0 || kw > 4097 || kh > 4097 {
-        return Err(ImagingError::param("ksize", "box size must be 1..=4097 on each side"));
+        return Err(ImagingError::param(
+            "ksize",
+            "box size must be 1..=4097 on each side",
+        ));
     }
     Ok(())
 }
@@ -43,7 +46,11 @@ pub fn box_filter_into<P: Pixel<Channel = u8>>(
             rows.clear();
             for j in 0..kh {
                 let yy = y as isize + j as isize - ay as isize;
-                rows.push(border.index(yy, src.height()).map(|i| crate::pixel::channels(src.row(i))));
+                rows.push(
+                    border
+                        .index(yy, src.height())
+                        .map(|i| crate::pixel::channels(src.row(i))),
+                );
             }
             let inner = &mut buf[rx * cn..(rx + w) * cn];
             inner.fill(0);
@@ -124,4 +131,55 @@ pub fn box_filter_f32<P: Pixel<Channel = f32>>(
     let mut dst = Image::zeros_like(src);
     box_filter_f32_into(src, dst.as_mut(), kw, kh, border)?;
     Ok(dst)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filter::separable::reference::sep_sum;
+    use crate::geometry::Rect;
+
+    #[test]
+    fn matches_reference_sum_on_views_and_thin_images() {
+        let mut seed = 11u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 56) as u8
+        };
+        for &(w, h) in &[(1, 7), (7, 1), (23, 17), (5, 30)] {
+            let big =
+                Image::<[u8; 3]>::from_fn(w + 3, h + 2, |_, _| [rnd(), rnd(), rnd()]).unwrap();
+            let view = big.view(Rect::new(1, 1, w, h)).unwrap();
+            for (kw, kh) in [(3, 3), (5, 1), (1, 4), (2, 2), (7, 5)] {
+                for b in [
+                    Border::Replicate,
+                    Border::Reflect101,
+                    Border::Reflect,
+                    Border::Zero,
+                ] {
+                    let out = box_filter(view, kw, kh, b).unwrap();
+                    // even sizes: anchor kw/2, i.e. a kernel padded with a zero tap on the right
+                    let pad = |k: usize| {
+                        let mut v = vec![1.0; k];
+                        if k % 2 == 0 {
+                            v.push(0.0);
+                        }
+                        v
+                    };
+                    let s = sep_sum(view, &pad(kw), &pad(kh), b, |v| v as f64);
+                    let want: Vec<u8> = s
+                        .iter()
+                        .map(|&s| (s / (kw * kh) as f64).round_ties_even() as u8)
+                        .collect();
+                    assert_eq!(
+                        crate::pixel::channels(out.as_slice()),
+                        &want[..],
+                        "{w}x{h} {kw}x{kh} {b:?}"
+                    );
+                }
+            }
+        }
+    }
 }

@@ -68,10 +68,17 @@ impl GaussianParams {
     }
 
     fn resolve(&self, depth: Depth) -> Result<((usize, f64), (usize, f64))> {
-        let sy = if self.sigma_y > 0.0 { self.sigma_y } else { self.sigma_x };
+        let sy = if self.sigma_y > 0.0 {
+            self.sigma_y
+        } else {
+            self.sigma_x
+        };
         let (kx, ky) = match self.ksize {
             Some(k) => k,
-            None => (gaussian_ksize(self.sigma_x, depth)?, gaussian_ksize(sy, depth)?),
+            None => (
+                gaussian_ksize(self.sigma_x, depth)?,
+                gaussian_ksize(sy, depth)?,
+            ),
         };
         if kx % 2 == 0 || ky % 2 == 0 || kx == 0 || ky == 0 {
             return Err(ImagingError::param("ksize", "must be odd and positive"));

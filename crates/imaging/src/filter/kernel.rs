@@ -36,7 +36,10 @@ pub fn gaussian_ksize(sigma: f64, depth: Depth) -> Result<usize> {
     };
     let k = (sigma * mul + 1.0).round_ties_even();
     if k > 4097.0 {
-        return Err(ImagingError::param("sigma", "too large (kernel over 4097 taps)"));
+        return Err(ImagingError::param(
+            "sigma",
+            "too large (kernel over 4097 taps)",
+        ));
     }
     Ok((k as usize) | 1)
 }

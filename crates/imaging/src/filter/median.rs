@@ -28,7 +28,13 @@ pub trait MedianChannel: Copy + Default + PartialOrd + Send + Sync + 'static {
     /// by `k/2` pixels), written to `out` (one row of channels). Used for the
     /// sizes without a network.
     #[doc(hidden)]
-    fn large_median_row(rows: &[Vec<Self>], k: usize, cn: usize, out: &mut [Self], scratch: &mut Vec<Self>);
+    fn large_median_row(
+        rows: &[Vec<Self>],
+        k: usize,
+        cn: usize,
+        out: &mut [Self],
+        scratch: &mut Vec<Self>,
+    );
     /// Largest size run by the sorting network rather than `large_median_row`.
     #[doc(hidden)]
     const MAX_NETWORK: usize;
@@ -37,7 +43,14 @@ pub trait MedianChannel: Copy + Default + PartialOrd + Send + Sync + 'static {
     fn median3_row(p: [&[Self]; 3], cn: usize, tmp: &mut [Vec<Self>; 3], out: &mut [Self]);
     /// Network median of one row from `k` padded rows.
     #[doc(hidden)]
-    fn network_row(rows: &[Vec<Self>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[Self; LANES]], out: &mut [Self]);
+    fn network_row(
+        rows: &[Vec<Self>],
+        k: usize,
+        cn: usize,
+        net: &[(usize, usize)],
+        v: &mut [[Self; LANES]],
+        out: &mut [Self],
+    );
 }
 
 impl MedianChannel for u8 {
@@ -56,7 +69,14 @@ impl MedianChannel for u8 {
     fn median3_row(p: [&[u8]; 3], cn: usize, tmp: &mut [Vec<u8>; 3], out: &mut [u8]) {
         median3_u8(p, cn, tmp, out)
     }
-    fn network_row(rows: &[Vec<u8>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[u8; LANES]], out: &mut [u8]) {
+    fn network_row(
+        rows: &[Vec<u8>],
+        k: usize,
+        cn: usize,
+        net: &[(usize, usize)],
+        v: &mut [[u8; LANES]],
+        out: &mut [u8],
+    ) {
         network_row_u8(rows, k, cn, net, v, out)
     }
 }
@@ -70,7 +90,13 @@ impl MedianChannel for f32 {
     fn mx(a: Self, b: Self) -> Self {
         if b > a { b } else { a }
     }
-    fn large_median_row(rows: &[Vec<f32>], k: usize, cn: usize, out: &mut [f32], scratch: &mut Vec<f32>) {
+    fn large_median_row(
+        rows: &[Vec<f32>],
+        k: usize,
+        cn: usize,
+        out: &mut [f32],
+        scratch: &mut Vec<f32>,
+    ) {
         for (j, o) in out.iter_mut().enumerate() {
             scratch.clear();
             for r in rows {
@@ -84,7 +110,14 @@ impl MedianChannel for f32 {
     fn median3_row(p: [&[f32]; 3], cn: usize, tmp: &mut [Vec<f32>; 3], out: &mut [f32]) {
         median3_f32(p, cn, tmp, out)
     }
-    fn network_row(rows: &[Vec<f32>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[f32; LANES]], out: &mut [f32]) {
+    fn network_row(
+        rows: &[Vec<f32>],
+        k: usize,
+        cn: usize,
+        net: &[(usize, usize)],
+        v: &mut [[f32; LANES]],
+        out: &mut [f32],
+    ) {
         network_row_f32(rows, k, cn, net, v, out)
     }
 }
@@ -152,6 +185,7 @@ fn median3_impl<T: MedianChannel>(p: [&[T]; 3], cn: usize, tmp: &mut [Vec<T>; 3]
         *o = med3(a, b, c);
     }
 }
+#[inline(always)]
 fn median3_u8_generic(p: [&[u8]; 3], cn: usize, tmp: &mut [Vec<u8>; 3], out: &mut [u8]) {
     match cn {
         1 => median3_impl(p, 1, tmp, out),
@@ -160,6 +194,7 @@ fn median3_u8_generic(p: [&[u8]; 3], cn: usize, tmp: &mut [Vec<u8>; 3], out: &mu
     }
 }
 dispatch_avx2!(fn median3_u8(p: [&[u8]; 3], cn: usize, tmp: &mut [Vec<u8>; 3], out: &mut [u8]) => median3_u8_generic);
+#[inline(always)]
 fn median3_f32_generic(p: [&[f32]; 3], cn: usize, tmp: &mut [Vec<f32>; 3], out: &mut [f32]) {
     median3_impl(p, cn, tmp, out)
 }
@@ -237,11 +272,27 @@ fn network_row_impl<T: MedianChannel>(
         j0 += len;
     }
 }
-fn network_row_u8_generic(rows: &[Vec<u8>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[u8; LANES]], out: &mut [u8]) {
+#[inline(always)]
+fn network_row_u8_generic(
+    rows: &[Vec<u8>],
+    k: usize,
+    cn: usize,
+    net: &[(usize, usize)],
+    v: &mut [[u8; LANES]],
+    out: &mut [u8],
+) {
     network_row_impl(rows, k, cn, net, v, out)
 }
 dispatch_avx2!(fn network_row_u8(rows: &[Vec<u8>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[u8; LANES]], out: &mut [u8]) => network_row_u8_generic);
-fn network_row_f32_generic(rows: &[Vec<f32>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[f32; LANES]], out: &mut [f32]) {
+#[inline(always)]
+fn network_row_f32_generic(
+    rows: &[Vec<f32>],
+    k: usize,
+    cn: usize,
+    net: &[(usize, usize)],
+    v: &mut [[f32; LANES]],
+    out: &mut [f32],
+) {
     network_row_impl(rows, k, cn, net, v, out)
 }
 dispatch_avx2!(fn network_row_f32(rows: &[Vec<f32>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[f32; LANES]], out: &mut [f32]) => network_row_f32_generic);
@@ -271,14 +322,22 @@ where
     let r = ksize / 2;
     let pw = (w + 2 * r) * cn;
     let use_net = ksize > 3 && ksize <= P::Channel::MAX_NETWORK;
-    let net = if use_net { median_network(ksize * ksize) } else { Vec::new() };
+    let net = if use_net {
+        median_network(ksize * ksize)
+    } else {
+        Vec::new()
+    };
     let zero_row = vec![P::Channel::default(); w * cn];
     for_each_row(
         dst,
         || {
             (
                 vec![vec![P::Channel::default(); pw]; ksize],
-                [vec![P::Channel::default(); pw], vec![P::Channel::default(); pw], vec![P::Channel::default(); pw]],
+                [
+                    vec![P::Channel::default(); pw],
+                    vec![P::Channel::default(); pw],
+                    vec![P::Channel::default(); pw],
+                ],
                 vec![[P::Channel::default(); LANES]; ksize * ksize],
                 Vec::with_capacity(ksize * ksize),
             )
@@ -335,7 +394,11 @@ pub mod reference {
     use super::*;
 
     /// Median by sorting each window (per channel), `Border::index` per tap.
-    pub fn median_blur_ref<P: Pixel>(src: ImageRef<'_, P>, ksize: usize, border: Border) -> Vec<P::Channel>
+    pub fn median_blur_ref<P: Pixel>(
+        src: ImageRef<'_, P>,
+        ksize: usize,
+        border: Border,
+    ) -> Vec<P::Channel>
     where
         P::Channel: MedianChannel,
     {
@@ -371,7 +434,9 @@ mod tests {
     use crate::geometry::Rect;
 
     fn lcg(seed: &mut u64) -> u32 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (*seed >> 33) as u32
     }
 
@@ -383,7 +448,13 @@ mod tests {
         for n in [9usize, 25, 49] {
             let net = median_network(n);
             let mut seed = n as u64;
-            let cases: Vec<u64> = if n == 9 { (0..512).collect() } else { (0..4000).map(|_| (lcg(&mut seed) as u64) << 32 | lcg(&mut seed) as u64).collect() };
+            let cases: Vec<u64> = if n == 9 {
+                (0..512).collect()
+            } else {
+                (0..4000)
+                    .map(|_| (lcg(&mut seed) as u64) << 32 | lcg(&mut seed) as u64)
+                    .collect()
+            };
             for bits in cases {
                 let mut v: Vec<u8> = (0..n).map(|i| ((bits >> (i % 64)) & 1) as u8).collect();
                 let mut sorted = v.clone();
@@ -402,20 +473,41 @@ mod tests {
     fn optimised_matches_reference() {
         let mut seed = 3;
         for &(w, h) in &[(1, 9), (9, 1), (1, 1), (23, 17), (40, 5), (3, 30)] {
-            let big = Image::<u8>::from_fn(w + 4, h + 3, |_, _| (lcg(&mut seed) % 40) as u8 * 6).unwrap();
+            let big =
+                Image::<u8>::from_fn(w + 4, h + 3, |_, _| (lcg(&mut seed) % 40) as u8 * 6).unwrap();
             let view = big.view(Rect::new(2, 1, w, h)).unwrap();
-            let bigc = Image::<[u8; 3]>::from_fn(w + 4, h + 3, |_, _| [lcg(&mut seed) as u8, lcg(&mut seed) as u8, 9]).unwrap();
+            let bigc = Image::<[u8; 3]>::from_fn(w + 4, h + 3, |_, _| {
+                [lcg(&mut seed) as u8, lcg(&mut seed) as u8, 9]
+            })
+            .unwrap();
             let viewc = bigc.view(Rect::new(2, 1, w, h)).unwrap();
             let bigf = big.map(|v| v as f32 * 0.5 - 3.0);
             let viewf = bigf.view(Rect::new(2, 1, w, h)).unwrap();
             for k in [1, 3, 5, 7, 9] {
-                for b in [Border::Replicate, Border::Reflect101, Border::Reflect, Border::Zero] {
+                for b in [
+                    Border::Replicate,
+                    Border::Reflect101,
+                    Border::Reflect,
+                    Border::Zero,
+                ] {
                     let out = median_blur(view, k, b).unwrap();
-                    assert_eq!(out.as_slice(), &reference::median_blur_ref(view, k, b)[..], "u8 {w}x{h} k{k} {b:?}");
+                    assert_eq!(
+                        out.as_slice(),
+                        &reference::median_blur_ref(view, k, b)[..],
+                        "u8 {w}x{h} k{k} {b:?}"
+                    );
                     let out = median_blur(viewc, k, b).unwrap();
-                    assert_eq!(channels(out.as_slice()), &reference::median_blur_ref(viewc, k, b)[..], "rgb {w}x{h} k{k}");
+                    assert_eq!(
+                        channels(out.as_slice()),
+                        &reference::median_blur_ref(viewc, k, b)[..],
+                        "rgb {w}x{h} k{k}"
+                    );
                     let out = median_blur(viewf, k, b).unwrap();
-                    assert_eq!(out.as_slice(), &reference::median_blur_ref(viewf, k, b)[..], "f32 {w}x{h} k{k}");
+                    assert_eq!(
+                        out.as_slice(),
+                        &reference::median_blur_ref(viewf, k, b)[..],
+                        "f32 {w}x{h} k{k}"
+                    );
                 }
             }
         }

@@ -15,3 +15,112 @@ pub use gaussian::{
 pub use kernel::{Depth, deriv_kernel, gaussian_kernel, gaussian_kernel_fixed, gaussian_ksize};
 pub use median::{MedianChannel, median_blur, median_blur_into};
 pub use separable::{sep_filter, sep_filter_i16_into, sep_filter_into, sep_filter_u8_fixed_into};
+
+#[cfg(test)]
+mod props {
+    //! Invariants of the filters, checked on random images.
+    use super::*;
+    use crate::edges;
+    use crate::{Border, Image};
+    use proptest::prelude::*;
+
+    const KEEPING: [Border; 3] = [Border::Replicate, Border::Reflect101, Border::Reflect];
+
+    fn image(max: usize) -> impl Strategy<Value = Image<u8>> {
+        (1..max, 1..max).prop_flat_map(|(w, h)| {
+            proptest::collection::vec(any::<u8>(), w * h)
+                .prop_map(move |d| Image::from_vec(w, h, d).unwrap())
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Both 1-D fixed-point kernels sum to exactly 2^8, so with any border
+        /// that reads image pixels a constant image is returned unchanged,
+        /// bit for bit; the float path returns it within 1e-4 relative.
+        #[test]
+        fn gaussian_keeps_constants(w in 1usize..30, h in 1usize..30, c in any::<u8>(), s in 0.3f64..4.0, b in 0usize..3) {
+            let img = Image::<u8>::filled(w, h, c).unwrap();
+            let out = gaussian_blur(img.as_ref(), &GaussianParams::new(s).with_border(KEEPING[b])).unwrap();
+            prop_assert!(out.as_slice().iter().all(|&v| v == c));
+            let f = Image::<f32>::filled(w, h, c as f32).unwrap();
+            let out = gaussian_blur_f32(f.as_ref(), &GaussianParams::new(s).with_border(KEEPING[b])).unwrap();
+            prop_assert!(out.as_slice().iter().all(|&v| (v - c as f32).abs() <= 1e-4 * c as f32 + 1e-5));
+        }
+
+        /// Every interior pixel keeps total weight 1, so the mean moves only
+        /// through the border bands and the rounding: with Reflect101,
+        /// |mean(out) - mean(in)| <= 255 (2 rx / w + 2 ry / h) + 0.5.
+        #[test]
+        fn gaussian_nearly_keeps_the_mean(img in image(40), s in 0.3f64..2.0) {
+            let p = GaussianParams::new(s);
+            let k = gaussian_ksize(s, Depth::U8).unwrap();
+            let out = gaussian_blur(img.as_ref(), &p).unwrap();
+            let mean = |v: &[u8]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len() as f64;
+            let r = (k / 2) as f64;
+            let bound = 255.0 * (2.0 * r / img.width() as f64 + 2.0 * r / img.height() as f64) + 0.5;
+            prop_assert!((mean(out.as_slice()) - mean(img.as_slice())).abs() <= bound);
+        }
+
+        /// A box filter of a constant image is that constant; the mean filter
+        /// output lies between the image minimum and maximum.
+        #[test]
+        fn box_bounds(img in image(30), kw in 1usize..8, kh in 1usize..8, b in 0usize..3) {
+            let out = box_filter(img.as_ref(), kw, kh, KEEPING[b]).unwrap();
+            let (lo, hi) = (*img.as_slice().iter().min().unwrap(), *img.as_slice().iter().max().unwrap());
+            prop_assert!(out.as_slice().iter().all(|&v| v >= lo && v <= hi));
+        }
+
+        /// Median: constant in, constant out; output within [min, max]; and it
+        /// commutes with the order-reversing map v -> 255 - v (odd windows).
+        #[test]
+        fn median_invariants(img in image(30), k in prop::sample::select(vec![3usize, 5, 7, 9]), b in 0usize..3) {
+            let out = median_blur(img.as_ref(), k, KEEPING[b]).unwrap();
+            let (lo, hi) = (*img.as_slice().iter().min().unwrap(), *img.as_slice().iter().max().unwrap());
+            prop_assert!(out.as_slice().iter().all(|&v| v >= lo && v <= hi));
+            let inv = img.map(|v| 255 - v);
+            let out_inv = median_blur(inv.as_ref(), k, KEEPING[b]).unwrap();
+            prop_assert!(out.as_slice().iter().zip(out_inv.as_slice()).all(|(&a, &b)| a == 255 - b));
+            let c = Image::<u8>::filled(img.width(), img.height(), lo).unwrap();
+            prop_assert!(median_blur(c.as_ref(), k, KEEPING[b]).unwrap().as_slice().iter().all(|&v| v == lo));
+        }
+
+        /// Derivatives of a constant image vanish for borders that read the image.
+        #[test]
+        fn derivatives_of_constants_vanish(w in 1usize..20, h in 1usize..20, c in any::<u8>(), b in 0usize..3) {
+            let img = Image::<u8>::filled(w, h, c).unwrap();
+            for (dx, dy, k) in [(1, 0, 3), (0, 1, 5), (2, 1, 7), (1, 0, 1)] {
+                let g = edges::sobel(img.as_ref(), dx, dy, k, KEEPING[b]).unwrap();
+                prop_assert!(g.as_slice().iter().all(|&v| v == 0));
+            }
+            prop_assert!(edges::laplacian(img.as_ref(), 3, KEEPING[b]).unwrap().as_slice().iter().all(|&v| v == 0));
+        }
+    }
+
+    #[test]
+    fn threads_do_not_change_results() {
+        let img =
+            Image::<u8>::from_fn(256, 160, |x, y| ((x * 7 + y * 13) ^ (x * y)) as u8).unwrap();
+        let run = || {
+            (
+                gaussian_blur(img.as_ref(), &GaussianParams::new(1.3)).unwrap(),
+                median_blur(img.as_ref(), 3, Border::Replicate).unwrap(),
+                median_blur(img.as_ref(), 7, Border::Replicate).unwrap(),
+                edges::sobel(img.as_ref(), 1, 1, 5, Border::Reflect).unwrap(),
+                box_filter(img.as_ref(), 5, 3, Border::Reflect101).unwrap(),
+            )
+        };
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(run);
+        let four = rayon::ThreadPoolBuilder::new()
+            .num_threads(4)
+            .build()
+            .unwrap()
+            .install(run);
+        assert!(one == four);
+    }
+}

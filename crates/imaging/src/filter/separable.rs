@@ -75,11 +75,7 @@ pub(crate) fn gather_rows<'a, P: Pixel>(
     out.clear();
     for j in 0..2 * r + 1 {
         let yy = y as isize + j as isize - r as isize;
-        out.push(
-            border
-                .index(yy, src.height())
-                .map(|i| channels(src.row(i))),
-        );
+        out.push(border.index(yy, src.height()).map(|i| channels(src.row(i))));
     }
 }
 
@@ -126,30 +122,134 @@ fn check_kernel<T>(k: &[T], name: &'static str) -> Result<usize> {
     Ok(k.len() / 2)
 }
 
+// ------------------------------------------------ multiply-accumulate core
+
+/// Wrapping arithmetic for integer accumulators, plain for `f32`.
+pub(crate) trait Mac: Copy + Default {
+    fn wadd(self, o: Self) -> Self;
+    fn wmul(self, o: Self) -> Self;
+}
+macro_rules! mac_int {
+    ($($t:ty),*) => {$(
+        impl Mac for $t {
+            #[inline(always)]
+            fn wadd(self, o: Self) -> Self { self.wrapping_add(o) }
+            #[inline(always)]
+            fn wmul(self, o: Self) -> Self { self.wrapping_mul(o) }
+        }
+    )*};
+}
+mac_int!(u16, u32, i16, i32);
+impl Mac for f32 {
+    #[inline(always)]
+    fn wadd(self, o: Self) -> Self {
+        self + o
+    }
+    #[inline(always)]
+    fn wmul(self, o: Self) -> Self {
+        self * o
+    }
+}
+
+/// `acc[i] += sum_t k_t s_t[i]` over the taps yielded by `taps`, four taps per
+/// pass over the row so the accumulator makes few round trips to memory.
+/// `first` = overwrite `acc` instead of adding (saves a clearing pass).
+#[inline(always)]
+pub(crate) fn mac_row<'s, S: Copy + 's, A: Mac>(
+    acc: &mut [A],
+    taps: impl Iterator<Item = (&'s [S], A)>,
+    conv: impl Fn(S) -> A + Copy,
+) {
+    let n = acc.len();
+    let mut taps = taps.peekable();
+    acc.fill(A::default());
+    loop {
+        let mut g: [(&[S], A); 4] = [(&[], A::default()); 4];
+        let mut c = 0;
+        while c < 4 {
+            match taps.next() {
+                Some((sl, k)) => {
+                    g[c] = (&sl[..n], k);
+                    c += 1;
+                }
+                None => break,
+            }
+        }
+        if c == 0 {
+            return;
+        }
+        match c {
+            4 => {
+                let ((s0, k0), (s1, k1), (s2, k2), (s3, k3)) = (g[0], g[1], g[2], g[3]);
+                let (s0, s1, s2, s3) = (&s0[..n], &s1[..n], &s2[..n], &s3[..n]);
+                for i in 0..n {
+                    acc[i] = acc[i]
+                        .wadd(k0.wmul(conv(s0[i])))
+                        .wadd(k1.wmul(conv(s1[i])))
+                        .wadd(k2.wmul(conv(s2[i])))
+                        .wadd(k3.wmul(conv(s3[i])));
+                }
+            }
+            2 | 3 => {
+                let ((s0, k0), (s1, k1)) = (g[0], g[1]);
+                let (s0, s1) = (&s0[..n], &s1[..n]);
+                for i in 0..n {
+                    acc[i] = acc[i].wadd(k0.wmul(conv(s0[i]))).wadd(k1.wmul(conv(s1[i])));
+                }
+                if c == 3 {
+                    let (s2, k2) = g[2];
+                    let s2 = &s2[..n];
+                    for i in 0..n {
+                        acc[i] = acc[i].wadd(k2.wmul(conv(s2[i])));
+                    }
+                }
+            }
+            _ => {
+                let (s0, k0) = g[0];
+                let s0 = &s0[..n];
+                for i in 0..n {
+                    acc[i] = acc[i].wadd(k0.wmul(conv(s0[i])));
+                }
+            }
+        }
+        if taps.peek().is_none() {
+            return;
+        }
+    }
+}
+
+#[inline(always)]
+fn vert_taps<'s, S, A: Copy>(
+    rows: &'s [Option<&'s [S]>],
+    k: &'s [A],
+) -> impl Iterator<Item = (&'s [S], A)> + 's {
+    rows.iter().zip(k).filter_map(|(r, &k)| r.map(|r| (r, k)))
+}
+
+#[inline(always)]
+fn horiz_taps<'s, S, A: Copy>(
+    buf: &'s [S],
+    k: &'s [A],
+    cn: usize,
+    n: usize,
+) -> impl Iterator<Item = (&'s [S], A)> + 's {
+    k.iter()
+        .enumerate()
+        .map(move |(t, &k)| (&buf[t * cn..t * cn + n], k))
+}
+
 // ---------------------------------------------------------------- f32 passes
 
 #[inline(always)]
 fn vert_f32_impl(rows: &[Option<&[f32]>], k: &[f32], out: &mut [f32]) {
-    out.fill(0.0);
-    for (r, &kk) in rows.iter().zip(k) {
-        if let Some(r) = r {
-            for (o, &v) in out.iter_mut().zip(r.iter()) {
-                *o += kk * v;
-            }
-        }
-    }
+    mac_row(out, vert_taps(rows, k), |v| v);
 }
 dispatch_avx2!(fn vert_f32(rows: &[Option<&[f32]>], k: &[f32], out: &mut [f32]) => vert_f32_impl);
 
 #[inline(always)]
 fn horiz_f32_impl(buf: &[f32], k: &[f32], cn: usize, out: &mut [f32]) {
-    out.fill(0.0);
     let n = out.len();
-    for (t, &kk) in k.iter().enumerate() {
-        for (o, &v) in out.iter_mut().zip(&buf[t * cn..t * cn + n]) {
-            *o += kk * v;
-        }
-    }
+    mac_row(out, horiz_taps(buf, k, cn, n), |v| v);
 }
 dispatch_avx2!(fn horiz_f32(buf: &[f32], k: &[f32], cn: usize, out: &mut [f32]) => horiz_f32_impl);
 
@@ -183,7 +283,12 @@ pub fn sep_filter_into<P: Pixel<Channel = f32>>(
     let (w, cn) = (src.width(), P::CHANNELS);
     for_each_row(
         dst,
-        || (Vec::with_capacity(2 * ry + 1), vec![0.0f32; (w + 2 * rx) * cn]),
+        || {
+            (
+                Vec::with_capacity(2 * ry + 1),
+                vec![0.0f32; (w + 2 * rx) * cn],
+            )
+        },
         |(rows, buf), y, out| {
             gather_rows(src, y, ry, border, rows);
             vert_f32(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
@@ -213,14 +318,7 @@ pub fn sep_filter<P: Pixel<Channel = f32>>(
 
 #[inline(always)]
 fn vert_u8_impl(rows: &[Option<&[u8]>], k: &[u16], out: &mut [u16]) {
-    out.fill(0);
-    for (r, &kk) in rows.iter().zip(k) {
-        if let Some(r) = r {
-            for (o, &v) in out.iter_mut().zip(r.iter()) {
-                *o = o.wrapping_add(kk.wrapping_mul(v as u16));
-            }
-        }
-    }
+    mac_row(out, vert_taps(rows, k), |v| v as u16);
 }
 dispatch_avx2!(fn vert_u8(rows: &[Option<&[u8]>], k: &[u16], out: &mut [u16]) => vert_u8_impl);
 
@@ -228,14 +326,9 @@ dispatch_avx2!(fn vert_u8(rows: &[Option<&[u8]>], k: &[u16], out: &mut [u16]) =>
 fn horiz_u16_impl(buf: &[u16], k: &[u32], cn: usize, acc: &mut [u32], out: &mut [u8]) {
     let n = out.len();
     let acc = &mut acc[..n];
-    acc.fill(1 << 15);
-    for (t, &kk) in k.iter().enumerate() {
-        for (o, &v) in acc.iter_mut().zip(&buf[t * cn..t * cn + n]) {
-            *o = o.wrapping_add(kk.wrapping_mul(v as u32));
-        }
-    }
+    mac_row(acc, horiz_taps(buf, k, cn, n), |v| v as u32);
     for (o, &a) in out.iter_mut().zip(acc.iter()) {
-        *o = (a >> 16).min(255) as u8;
+        *o = ((a + (1 << 15)) >> 16).min(255) as u8;
     }
 }
 dispatch_avx2!(fn horiz_u16(buf: &[u16], k: &[u32], cn: usize, acc: &mut [u32], out: &mut [u8]) => horiz_u16_impl);
@@ -261,7 +354,10 @@ pub fn sep_filter_u8_fixed_into<P: Pixel<Channel = u8>>(
     let ry = check_kernel(ky, "ky")?;
     for (k, name) in [(kx, "kx"), (ky, "ky")] {
         if k.iter().map(|&v| v as u32).sum::<u32>() > 256 {
-            return Err(ImagingError::param(name, "fixed-point kernel must sum to at most 256"));
+            return Err(ImagingError::param(
+                name,
+                "fixed-point kernel must sum to at most 256",
+            ));
         }
     }
     let kx32: Vec<u32> = kx.iter().map(|&v| v as u32).collect();
@@ -289,45 +385,20 @@ pub fn sep_filter_u8_fixed_into<P: Pixel<Channel = u8>>(
 
 #[inline(always)]
 fn vert_i16_impl(rows: &[Option<&[u8]>], k: &[i16], out: &mut [i16]) {
-    out.fill(0);
-    for (r, &kk) in rows.iter().zip(k) {
-        if kk == 0 {
-            continue;
-        }
-        if let Some(r) = r {
-            for (o, &v) in out.iter_mut().zip(r.iter()) {
-                *o = o.wrapping_add(kk.wrapping_mul(v as i16));
-            }
-        }
-    }
+    mac_row(out, vert_taps(rows, k).filter(|t| t.1 != 0), |v| v as i16);
 }
 dispatch_avx2!(fn vert_i16(rows: &[Option<&[u8]>], k: &[i16], out: &mut [i16]) => vert_i16_impl);
 
 #[inline(always)]
 fn horiz_i16_impl(buf: &[i16], k: &[i16], cn: usize, out: &mut [i16]) {
-    out.fill(0);
     let n = out.len();
-    for (t, &kk) in k.iter().enumerate() {
-        if kk == 0 {
-            continue;
-        }
-        for (o, &v) in out.iter_mut().zip(&buf[t * cn..t * cn + n]) {
-            *o = o.wrapping_add(kk.wrapping_mul(v));
-        }
-    }
+    mac_row(out, horiz_taps(buf, k, cn, n).filter(|t| t.1 != 0), |v| v);
 }
 dispatch_avx2!(fn horiz_i16(buf: &[i16], k: &[i16], cn: usize, out: &mut [i16]) => horiz_i16_impl);
 
 #[inline(always)]
 fn vert_i32_impl(rows: &[Option<&[u8]>], k: &[i32], out: &mut [i32]) {
-    out.fill(0);
-    for (r, &kk) in rows.iter().zip(k) {
-        if let Some(r) = r {
-            for (o, &v) in out.iter_mut().zip(r.iter()) {
-                *o = o.wrapping_add(kk.wrapping_mul(v as i32));
-            }
-        }
-    }
+    mac_row(out, vert_taps(rows, k).filter(|t| t.1 != 0), |v| v as i32);
 }
 dispatch_avx2!(fn vert_i32(rows: &[Option<&[u8]>], k: &[i32], out: &mut [i32]) => vert_i32_impl);
 
@@ -335,12 +406,7 @@ dispatch_avx2!(fn vert_i32(rows: &[Option<&[u8]>], k: &[i32], out: &mut [i32]) =
 fn horiz_i32_impl(buf: &[i32], k: &[i32], cn: usize, acc: &mut [i32], out: &mut [i16]) {
     let n = out.len();
     let acc = &mut acc[..n];
-    acc.fill(0);
-    for (t, &kk) in k.iter().enumerate() {
-        for (o, &v) in acc.iter_mut().zip(&buf[t * cn..t * cn + n]) {
-            *o = o.wrapping_add(kk.wrapping_mul(v));
-        }
-    }
+    mac_row(acc, horiz_taps(buf, k, cn, n).filter(|t| t.1 != 0), |v| v);
     for (o, &a) in out.iter_mut().zip(acc.iter()) {
         *o = a.clamp(i16::MIN as i32, i16::MAX as i32) as i16;
     }
@@ -365,13 +431,19 @@ pub fn sep_filter_i16_into<P: Pixel<Channel = u8>, Q: Pixel<Channel = i16>>(
 ) -> Result<()> {
     dst.expect_dims(src.dims(), "sep_filter_i16 destination")?;
     if P::CHANNELS != Q::CHANNELS {
-        return Err(ImagingError::param("dst", "channel count must match the source"));
+        return Err(ImagingError::param(
+            "dst",
+            "channel count must match the source",
+        ));
     }
     let rx = check_kernel(kx, "kx")?;
     let ry = check_kernel(ky, "ky")?;
     let l1 = |k: &[i32]| k.iter().map(|&v| (v as i64).abs()).sum::<i64>();
     if kx.iter().chain(ky).any(|&v| v.unsigned_abs() >= 1 << 15) {
-        return Err(ImagingError::param("kernel", "taps must lie in -32767..32767"));
+        return Err(ImagingError::param(
+            "kernel",
+            "taps must lie in -32767..32767",
+        ));
     }
     let (w, cn) = (src.width(), P::CHANNELS);
     let pw = (w + 2 * rx) * cn;
@@ -390,11 +462,20 @@ pub fn sep_filter_i16_into<P: Pixel<Channel = u8>, Q: Pixel<Channel = i16>>(
         );
     } else {
         if 255 * l1(kx) * l1(ky) > i32::MAX as i64 {
-            return Err(ImagingError::param("kernel", "kernel sums too large for 32-bit accumulation"));
+            return Err(ImagingError::param(
+                "kernel",
+                "kernel sums too large for 32-bit accumulation",
+            ));
         }
         for_each_row(
             dst,
-            || (Vec::with_capacity(2 * ry + 1), vec![0i32; pw], vec![0i32; w * cn]),
+            || {
+                (
+                    Vec::with_capacity(2 * ry + 1),
+                    vec![0i32; pw],
+                    vec![0i32; w * cn],
+                )
+            },
             |(rows, buf, acc), y, out| {
                 gather_rows(src, y, ry, border, rows);
                 vert_i32(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
@@ -434,8 +515,7 @@ pub mod reference {
                         };
                         let row = channels(src.row(yy));
                         for (i, &a) in kx.iter().enumerate() {
-                            if let Some(xx) =
-                                border.index(x as isize + i as isize - rx as isize, w)
+                            if let Some(xx) = border.index(x as isize + i as isize - rx as isize, w)
                             {
                                 s += a * b * to_f64(row[xx * cn + c]);
                             }
@@ -455,11 +535,18 @@ mod tests {
     use crate::geometry::Rect;
 
     fn lcg(seed: &mut u64) -> u32 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (*seed >> 33) as u32
     }
 
-    const BORDERS: [Border; 4] = [Border::Replicate, Border::Reflect101, Border::Reflect, Border::Zero];
+    const BORDERS: [Border; 4] = [
+        Border::Replicate,
+        Border::Reflect101,
+        Border::Reflect,
+        Border::Zero,
+    ];
 
     #[test]
     fn optimised_matches_reference_on_odd_sizes_and_views() {
@@ -485,7 +572,10 @@ mod tests {
                     assert_eq!(*o as u32, ((*s as u32) + (1 << 15)) >> 16, "{w}x{h} {b:?}");
                 }
                 // integer, both accumulators
-                for (kx, ky) in [(vec![-1, 0, 1], vec![1, 2, 1]), (vec![1, 4, 6, 4, 1], vec![-1, -4, -5, 0, 5, 4, 1])] {
+                for (kx, ky) in [
+                    (vec![-1, 0, 1], vec![1, 2, 1]),
+                    (vec![1, 4, 6, 4, 1], vec![-1, -4, -5, 0, 5, 4, 1]),
+                ] {
                     let mut out = Image::<i16>::new(w, h).unwrap();
                     sep_filter_i16_into(view, out.as_mut(), &kx, &ky, b).unwrap();
                     let kxf: Vec<f64> = kx.iter().map(|&v| v as f64).collect();
@@ -517,9 +607,17 @@ mod tests {
 
     #[test]
     fn colour_channels_are_filtered_independently() {
-        let img = Image::<[u8; 3]>::from_fn(7, 5, |x, y| [x as u8 * 10, y as u8 * 20, 200]).unwrap();
+        let img =
+            Image::<[u8; 3]>::from_fn(7, 5, |x, y| [x as u8 * 10, y as u8 * 20, 200]).unwrap();
         let mut out = Image::<[u8; 3]>::new(7, 5).unwrap();
-        sep_filter_u8_fixed_into(img.as_ref(), out.as_mut(), &[64, 128, 64], &[64, 128, 64], Border::Reflect101).unwrap();
+        sep_filter_u8_fixed_into(
+            img.as_ref(),
+            out.as_mut(),
+            &[64, 128, 64],
+            &[64, 128, 64],
+            Border::Reflect101,
+        )
+        .unwrap();
         // a linear ramp is preserved by a symmetric kernel in the interior
         assert_eq!(out.get(3, 2), [30, 40, 200]);
         // Reflect101 at x = 0: (10 + 2*0 + 10)/4 = 5
@@ -531,6 +629,8 @@ mod tests {
         let img = Image::<f32>::new(4, 4).unwrap();
         assert!(sep_filter(img.as_ref(), &[0.5, 0.5], &[1.0], Border::Zero).is_err());
         let mut small = Image::<f32>::new(3, 4).unwrap();
-        assert!(sep_filter_into(img.as_ref(), small.as_mut(), &[1.0], &[1.0], Border::Zero).is_err());
+        assert!(
+            sep_filter_into(img.as_ref(), small.as_mut(), &[1.0], &[1.0], Border::Zero).is_err()
+        );
     }
 }
