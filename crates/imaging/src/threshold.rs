@@ -229,7 +229,7 @@ pub fn otsu_level_f32(src: ImageRef<'_, f32>) -> f32 {
             hi = hi.max(v);
         }
     }
-    if !(hi > lo) {
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return if lo.is_finite() { lo } else { 0.0 };
     }
     let scale = 256.0 / (hi as f64 - lo as f64);

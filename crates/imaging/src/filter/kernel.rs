@@ -22,8 +22,8 @@ pub enum Depth {
 /// # Example
 /// ```
 /// use imaging::filter::{gaussian_ksize, Depth};
-/// assert_eq!(gaussian_ksize(1.1, Depth::U8)?, 7);
-/// assert_eq!(gaussian_ksize(1.1, Depth::F32)?, 9);
+/// assert_eq!(gaussian_ksize(1.1, Depth::U8)?, 9); // round(7.6) | 1
+/// assert_eq!(gaussian_ksize(1.1, Depth::F32)?, 11); // round(9.8) | 1
 /// # Ok::<(), imaging::ImagingError>(())
 /// ```
 pub fn gaussian_ksize(sigma: f64, depth: Depth) -> Result<usize> {

@@ -153,7 +153,7 @@ impl Mac for f32 {
 
 /// `acc[i] += sum_t k_t s_t[i]` over the taps yielded by `taps`, four taps per
 /// pass over the row so the accumulator makes few round trips to memory.
-/// `first` = overwrite `acc` instead of adding (saves a clearing pass).
+/// `acc` is cleared first.
 #[inline(always)]
 pub(crate) fn mac_row<'s, S: Copy + 's, A: Mac>(
     acc: &mut [A],
