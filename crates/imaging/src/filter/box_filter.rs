@@ -1,6 +1,6 @@
 //! Normalised box (mean) filter, OpenCV `blur` / `boxFilter(normalize=true)`.
 
-use super::separable::{fill_padding, for_each_row, sep_filter_into};
+use super::separable::{dispatch_avx2, fill_padding, for_each_row, mac_row, sep_filter_into};
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
@@ -15,6 +15,82 @@ fn check(kw: usize, kh: usize) -> Result<()> {
     }
     Ok(())
 }
+
+#[derive(Clone, Copy)]
+struct BoxGeom {
+    w: usize,
+    cn: usize,
+    kw: usize,
+    rx: usize,
+    ax: usize,
+    scale: f64,
+    area: u32,
+    border: Border,
+}
+
+#[inline(always)]
+fn box_row_impl(
+    rows: &[Option<&[u8]>],
+    buf: &mut [u32],
+    acc: &mut [u32],
+    out: &mut [u8],
+    g: BoxGeom,
+) {
+    let BoxGeom {
+        w,
+        cn,
+        kw,
+        rx,
+        ax,
+        scale,
+        border,
+        ..
+    } = g;
+    let n = w * cn;
+    mac_row(
+        &mut buf[rx * cn..(rx + w) * cn],
+        rows.iter().flatten().map(|r| (*r, 1u32)),
+        |v| v as u32,
+    );
+    fill_padding(buf, w, cn, rx, border);
+    let start = (rx - ax) * cn;
+    let acc = &mut acc[..n];
+    if kw <= 16 {
+        mac_row(
+            acc,
+            (0..kw).map(|i| (&buf[start + i * cn..start + i * cn + n], 1u32)),
+            |v| v,
+        );
+    } else {
+        for c in 0..cn {
+            let mut s: u32 = (0..kw).map(|i| buf[start + i * cn + c]).sum();
+            for x in 0..w {
+                acc[x * cn + c] = s;
+                if x + 1 < w {
+                    let j = start + x * cn + c;
+                    s = s + buf[j + kw * cn] - buf[j];
+                }
+            }
+        }
+    }
+    let area = g.area;
+    if area % 2 == 1 && area < 1 << 15 {
+        // No exact ties: a / area is at least 1 / (2 area) away from a
+        // half-integer, far more than the f32 rounding error, so
+        // round-half-up in f32 equals OpenCV's rounding.
+        let s32 = 1.0 / area as f32;
+        for (o, &a) in out.iter_mut().zip(acc.iter()) {
+            let v = a as f32 * s32 + 0.5;
+            // SAFETY: a <= 255 * area, so v lies in [0.5, 256) and is finite.
+            *o = unsafe { v.to_int_unchecked::<i32>() } as u8;
+        }
+    } else {
+        for (o, &a) in out.iter_mut().zip(acc.iter()) {
+            *o = (a as f64 * scale).round_ties_even().min(255.0) as u8;
+        }
+    }
+}
+dispatch_avx2!(fn box_row(rows: &[Option<&[u8]>], buf: &mut [u32], acc: &mut [u32], out: &mut [u8], g: BoxGeom) => box_row_impl);
 
 /// Mean over a `kw x kh` window (any size, even sizes anchored as OpenCV:
 /// `kw/2` pixels to the left), 8-bit: the integer window sum `S` gives
@@ -40,9 +116,14 @@ pub fn box_filter_into<P: Pixel<Channel = u8>>(
     let scale = 1.0 / (kw * kh) as f64;
     for_each_row(
         dst,
-        || (Vec::with_capacity(kh), vec![0u32; (w + 2 * rx) * cn]),
-        |(rows, buf), y, out| {
-            // rows y - ay .. y - ay + kh
+        || {
+            (
+                Vec::with_capacity(kh),
+                vec![0u32; (w + 2 * rx) * cn],
+                vec![0u32; w * cn],
+            )
+        },
+        |(rows, buf, acc), y, out| {
             rows.clear();
             for j in 0..kh {
                 let yy = y as isize + j as isize - ay as isize;
@@ -52,25 +133,22 @@ pub fn box_filter_into<P: Pixel<Channel = u8>>(
                         .map(|i| crate::pixel::channels(src.row(i))),
                 );
             }
-            let inner = &mut buf[rx * cn..(rx + w) * cn];
-            inner.fill(0);
-            for r in rows.iter().flatten() {
-                for (o, &v) in inner.iter_mut().zip(r.iter()) {
-                    *o += v as u32;
-                }
-            }
-            fill_padding(buf, w, cn, rx, border);
-            let start = (rx - ax) * cn;
-            for c in 0..cn {
-                let mut s: u32 = (0..kw).map(|i| buf[start + i * cn + c]).sum();
-                for x in 0..w {
-                    out[x * cn + c] = (s as f64 * scale).round_ties_even().min(255.0) as u8;
-                    if x + 1 < w {
-                        let j = start + x * cn + c;
-                        s = s + buf[j + kw * cn] - buf[j];
-                    }
-                }
-            }
+            box_row(
+                rows,
+                buf,
+                acc,
+                out,
+                BoxGeom {
+                    w,
+                    cn,
+                    kw,
+                    rx,
+                    ax,
+                    scale,
+                    area: (kw * kh) as u32,
+                    border,
+                },
+            );
         },
     );
     Ok(())

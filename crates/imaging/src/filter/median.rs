@@ -178,11 +178,15 @@ fn median3_impl<T: MedianChannel>(p: [&[T]; 3], cn: usize, tmp: &mut [Vec<T>; 3]
         *h = T::mx(mx, c);
         *m = T::mx(mn, T::mn(mx, c));
     }
-    for (j, o) in out.iter_mut().enumerate() {
-        let a = T::mx(T::mx(lo[j], lo[j + cn]), lo[j + 2 * cn]);
-        let b = med3(mi[j], mi[j + cn], mi[j + 2 * cn]);
-        let c = T::mn(T::mn(hi[j], hi[j + cn]), hi[j + 2 * cn]);
-        *o = med3(a, b, c);
+    let m = out.len();
+    let (l0, l1, l2) = (&lo[..m], &lo[cn..cn + m], &lo[2 * cn..2 * cn + m]);
+    let (m0, m1, m2) = (&mi[..m], &mi[cn..cn + m], &mi[2 * cn..2 * cn + m]);
+    let (h0, h1, h2) = (&hi[..m], &hi[cn..cn + m], &hi[2 * cn..2 * cn + m]);
+    for j in 0..m {
+        let a = T::mx(T::mx(l0[j], l1[j]), l2[j]);
+        let b = med3(m0[j], m1[j], m2[j]);
+        let c = T::mn(T::mn(h0[j], h1[j]), h2[j]);
+        out[j] = med3(a, b, c);
     }
 }
 #[inline(always)]
