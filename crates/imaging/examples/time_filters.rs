@@ -7,11 +7,22 @@ use imaging::filter::{self, GaussianParams};
 use imaging::{Border, Image};
 use std::time::Instant;
 
-/// CPU time of the calling thread in seconds (Linux schedstat), so that a
-/// loaded machine inflates the single-thread numbers less than wall time.
+#[repr(C)]
+struct Timespec {
+    sec: i64,
+    nsec: i64,
+}
+unsafe extern "C" {
+    fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+}
+
+/// CPU time of the calling thread in seconds (`CLOCK_THREAD_CPUTIME_ID`), so
+/// that a loaded machine inflates the single-thread numbers less than wall time.
 fn thread_cpu() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    Some(s.split_whitespace().next()?.parse::<f64>().ok()? * 1e-9)
+    let mut t = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: `t` is a valid, writable timespec; clock 3 is CLOCK_THREAD_CPUTIME_ID on Linux.
+    let rc = unsafe { clock_gettime(3, &mut t) };
+    (rc == 0).then(|| t.sec as f64 + t.nsec as f64 * 1e-9)
 }
 
 fn time(name: &str, reps: usize, mut f: impl FnMut()) {

@@ -162,59 +162,46 @@ pub(crate) fn mac_row<'s, S: Copy + 's, A: Mac>(
 ) {
     let n = acc.len();
     let mut taps = taps.peekable();
-    acc.fill(A::default());
-    loop {
+    let mut first = true;
+    // One loop per (group size, first pass) pair, so each is a plain
+    // vectorisable loop without a branch inside.
+    macro_rules! pass {
+        ($first:expr, $($s:ident $k:ident),+) => {{
+            $(let $s = &$s[..n];)+
+            if $first {
+                for i in 0..n {
+                    acc[i] = A::default()$(.wadd($k.wmul(conv($s[i]))))+;
+                }
+            } else {
+                for i in 0..n {
+                    acc[i] = acc[i]$(.wadd($k.wmul(conv($s[i]))))+;
+                }
+            }
+        }};
+    }
+    while taps.peek().is_some() {
         let mut g: [(&[S], A); 4] = [(&[], A::default()); 4];
         let mut c = 0;
         while c < 4 {
             match taps.next() {
-                Some((sl, k)) => {
-                    g[c] = (&sl[..n], k);
+                Some(t) => {
+                    g[c] = t;
                     c += 1;
                 }
                 None => break,
             }
         }
-        if c == 0 {
-            return;
-        }
+        let [(s0, k0), (s1, k1), (s2, k2), (s3, k3)] = g;
         match c {
-            4 => {
-                let ((s0, k0), (s1, k1), (s2, k2), (s3, k3)) = (g[0], g[1], g[2], g[3]);
-                let (s0, s1, s2, s3) = (&s0[..n], &s1[..n], &s2[..n], &s3[..n]);
-                for i in 0..n {
-                    acc[i] = acc[i]
-                        .wadd(k0.wmul(conv(s0[i])))
-                        .wadd(k1.wmul(conv(s1[i])))
-                        .wadd(k2.wmul(conv(s2[i])))
-                        .wadd(k3.wmul(conv(s3[i])));
-                }
-            }
-            2 | 3 => {
-                let ((s0, k0), (s1, k1)) = (g[0], g[1]);
-                let (s0, s1) = (&s0[..n], &s1[..n]);
-                for i in 0..n {
-                    acc[i] = acc[i].wadd(k0.wmul(conv(s0[i]))).wadd(k1.wmul(conv(s1[i])));
-                }
-                if c == 3 {
-                    let (s2, k2) = g[2];
-                    let s2 = &s2[..n];
-                    for i in 0..n {
-                        acc[i] = acc[i].wadd(k2.wmul(conv(s2[i])));
-                    }
-                }
-            }
-            _ => {
-                let (s0, k0) = g[0];
-                let s0 = &s0[..n];
-                for i in 0..n {
-                    acc[i] = acc[i].wadd(k0.wmul(conv(s0[i])));
-                }
-            }
+            4 => pass!(first, s0 k0, s1 k1, s2 k2, s3 k3),
+            3 => pass!(first, s0 k0, s1 k1, s2 k2),
+            2 => pass!(first, s0 k0, s1 k1),
+            _ => pass!(first, s0 k0),
         }
-        if taps.peek().is_none() {
-            return;
-        }
+        first = false;
+    }
+    if first {
+        acc.fill(A::default());
     }
 }
 
