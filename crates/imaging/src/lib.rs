@@ -20,12 +20,15 @@
 #![deny(missing_docs)]
 
 pub mod border;
+pub mod edges;
 pub mod error;
+pub mod filter;
 pub mod geometry;
 pub mod image;
 pub mod interop;
 pub mod io;
 pub mod pixel;
+pub mod threshold;
 
 pub use border::Border;
 pub use error::{ImagingError, Result};

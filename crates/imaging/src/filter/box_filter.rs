@@ -1,0 +1,263 @@
+//! Normalised box (mean) filter, OpenCV `blur` / `boxFilter(normalize=true)`.
+
+use super::separable::{dispatch_avx2, fill_padding, for_each_row, mac_row, sep_filter_into};
+use crate::border::Border;
+use crate::error::{ImagingError, Result};
+use crate::image::{Image, ImageMut, ImageRef};
+use crate::pixel::Pixel;
+
+fn check(kw: usize, kh: usize) -> Result<()> {
+    if kw == 0 || kh == 0 || kw > 4097 || kh > 4097 {
+        return Err(ImagingError::param(
+            "ksize",
+            "box size must be 1..=4097 on each side",
+        ));
+    }
+    Ok(())
+}
+
+#[derive(Clone, Copy)]
+struct BoxGeom {
+    w: usize,
+    cn: usize,
+    kw: usize,
+    rx: usize,
+    ax: usize,
+    scale: f64,
+    area: u32,
+    border: Border,
+}
+
+#[inline(always)]
+fn box_row_impl(
+    rows: &[Option<&[u8]>],
+    buf: &mut [u32],
+    acc: &mut [u32],
+    out: &mut [u8],
+    g: BoxGeom,
+) {
+    let BoxGeom {
+        w,
+        cn,
+        kw,
+        rx,
+        ax,
+        scale,
+        border,
+        ..
+    } = g;
+    let n = w * cn;
+    mac_row(
+        &mut buf[rx * cn..(rx + w) * cn],
+        rows.iter().flatten().map(|r| (*r, 1u32)),
+        |v| v as u32,
+    );
+    fill_padding(buf, w, cn, rx, border);
+    let start = (rx - ax) * cn;
+    let acc = &mut acc[..n];
+    if kw <= 16 {
+        mac_row(
+            acc,
+            (0..kw).map(|i| (&buf[start + i * cn..start + i * cn + n], 1u32)),
+            |v| v,
+        );
+    } else {
+        for c in 0..cn {
+            let mut s: u32 = (0..kw).map(|i| buf[start + i * cn + c]).sum();
+            for x in 0..w {
+                acc[x * cn + c] = s;
+                if x + 1 < w {
+                    let j = start + x * cn + c;
+                    s = s + buf[j + kw * cn] - buf[j];
+                }
+            }
+        }
+    }
+    let area = g.area;
+    if area % 2 == 1 && area < 1 << 15 {
+        // No exact ties: a / area is at least 1 / (2 area) away from a
+        // half-integer, far more than the f32 rounding error, so
+        // round-half-up in f32 equals OpenCV's rounding.
+        let s32 = 1.0 / area as f32;
+        for (o, &a) in out.iter_mut().zip(acc.iter()) {
+            let v = a as f32 * s32 + 0.5;
+            // SAFETY: a <= 255 * area, so v lies in [0.5, 256) and is finite.
+            *o = unsafe { v.to_int_unchecked::<i32>() } as u8;
+        }
+    } else {
+        for (o, &a) in out.iter_mut().zip(acc.iter()) {
+            *o = (a as f64 * scale).round_ties_even().min(255.0) as u8;
+        }
+    }
+}
+dispatch_avx2!(fn box_row(rows: &[Option<&[u8]>], buf: &mut [u32], acc: &mut [u32], out: &mut [u8], g: BoxGeom) => box_row_impl);
+
+/// Mean over a `kw x kh` window (any size, even sizes anchored as OpenCV:
+/// `kw/2` pixels to the left), 8-bit: the integer window sum `S` gives
+/// `dst = round_half_even(S * (1 / (kw kh)))` as OpenCV's 8-bit `blur`.
+/// Output has the size of `src`.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size,
+/// [`ImagingError::InvalidParameter`] if a side is 0 or above 4097.
+pub fn box_filter_into<P: Pixel<Channel = u8>>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    kw: usize,
+    kh: usize,
+    border: Border,
+) -> Result<()> {
+    dst.expect_dims(src.dims(), "box_filter destination")?;
+    check(kw, kh)?;
+    let (w, cn) = (src.width(), P::CHANNELS);
+    let (ax, ay) = (kw / 2, kh / 2);
+    // pad left by ax and right by kw - 1 - ax: use a symmetric pad of kw - 1.
+    let rx = kw - 1;
+    let scale = 1.0 / (kw * kh) as f64;
+    for_each_row(
+        dst,
+        || {
+            (
+                Vec::with_capacity(kh),
+                vec![0u32; (w + 2 * rx) * cn],
+                vec![0u32; w * cn],
+            )
+        },
+        |(rows, buf, acc), y, out| {
+            rows.clear();
+            for j in 0..kh {
+                let yy = y as isize + j as isize - ay as isize;
+                rows.push(
+                    border
+                        .index(yy, src.height())
+                        .map(|i| crate::pixel::channels(src.row(i))),
+                );
+            }
+            box_row(
+                rows,
+                buf,
+                acc,
+                out,
+                BoxGeom {
+                    w,
+                    cn,
+                    kw,
+                    rx,
+                    ax,
+                    scale,
+                    area: (kw * kh) as u32,
+                    border,
+                },
+            );
+        },
+    );
+    Ok(())
+}
+
+/// Allocating form of [`box_filter_into`].
+///
+/// # Errors
+/// As [`box_filter_into`].
+///
+/// # Example
+/// ```
+/// use imaging::{Border, Image, filter::box_filter};
+/// let img = Image::<u8>::from_vec(3, 1, vec![0, 30, 90])?;
+/// let out = box_filter(img.as_ref(), 3, 1, Border::Replicate)?;
+/// assert_eq!(out.as_slice(), &[10, 40, 70]);
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+pub fn box_filter<P: Pixel<Channel = u8>>(
+    src: ImageRef<'_, P>,
+    kw: usize,
+    kh: usize,
+    border: Border,
+) -> Result<Image<P>> {
+    let mut dst = Image::zeros_like(src);
+    box_filter_into(src, dst.as_mut(), kw, kh, border)?;
+    Ok(dst)
+}
+
+/// Mean over a `kw x kh` window of a float image (odd sizes; a separable
+/// correlation with `1/kw` and `1/kh` taps).
+///
+/// # Errors
+/// As [`box_filter_into`], and [`ImagingError::InvalidParameter`] for even sizes.
+pub fn box_filter_f32_into<P: Pixel<Channel = f32>>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    kw: usize,
+    kh: usize,
+    border: Border,
+) -> Result<()> {
+    check(kw, kh)?;
+    let kx = vec![1.0 / kw as f32; kw];
+    let ky = vec![1.0 / kh as f32; kh];
+    sep_filter_into(src, dst, &kx, &ky, border)
+}
+
+/// Allocating form of [`box_filter_f32_into`].
+///
+/// # Errors
+/// As [`box_filter_f32_into`].
+pub fn box_filter_f32<P: Pixel<Channel = f32>>(
+    src: ImageRef<'_, P>,
+    kw: usize,
+    kh: usize,
+    border: Border,
+) -> Result<Image<P>> {
+    let mut dst = Image::zeros_like(src);
+    box_filter_f32_into(src, dst.as_mut(), kw, kh, border)?;
+    Ok(dst)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filter::separable::reference::sep_sum;
+    use crate::geometry::Rect;
+
+    #[test]
+    fn matches_reference_sum_on_views_and_thin_images() {
+        let mut seed = 11u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 56) as u8
+        };
+        for &(w, h) in &[(1, 7), (7, 1), (23, 17), (5, 30)] {
+            let big =
+                Image::<[u8; 3]>::from_fn(w + 3, h + 2, |_, _| [rnd(), rnd(), rnd()]).unwrap();
+            let view = big.view(Rect::new(1, 1, w, h)).unwrap();
+            for (kw, kh) in [(3, 3), (5, 1), (1, 4), (2, 2), (7, 5)] {
+                for b in [
+                    Border::Replicate,
+                    Border::Reflect101,
+                    Border::Reflect,
+                    Border::Zero,
+                ] {
+                    let out = box_filter(view, kw, kh, b).unwrap();
+                    // even sizes: anchor kw/2, i.e. a kernel padded with a zero tap on the right
+                    let pad = |k: usize| {
+                        let mut v = vec![1.0; k];
+                        if k % 2 == 0 {
+                            v.push(0.0);
+                        }
+                        v
+                    };
+                    let s = sep_sum(view, &pad(kw), &pad(kh), b, |v| v as f64);
+                    let want: Vec<u8> = s
+                        .iter()
+                        .map(|&s| (s / (kw * kh) as f64).round_ties_even() as u8)
+                        .collect();
+                    assert_eq!(
+                        crate::pixel::channels(out.as_slice()),
+                        &want[..],
+                        "{w}x{h} {kw}x{kh} {b:?}"
+                    );
+                }
+            }
+        }
+    }
+}
