@@ -3,7 +3,8 @@
 
 use super::inputs::Inputs;
 use anyhow::Result;
-use imaging::{Image, Rgb8};
+use imaging::filter::{self, GaussianParams};
+use imaging::{Border, Image, Rgb8, edges};
 use std::path::Path;
 
 /// A named, repeatable operation.
@@ -65,6 +66,43 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
             run: Box::new(move || {
                 imaging::color::rgb_to_gray_into(rgb.as_ref(), out.as_mut()).expect("sizes match")
             }),
+        });
+    }
+    let g = input.gray.clone();
+    let gaussian = |name: &'static str, k: usize, sigma: f64| {
+        let g = g.clone();
+        let mut out = Image::<u8>::zeros_like(g.as_ref());
+        let p = GaussianParams::new(sigma).with_ksize(k, k);
+        Case {
+            name,
+            run: Box::new(move || filter::gaussian_blur_into(g.as_ref(), out.as_mut(), &p).expect("valid")),
+        }
+    };
+    cases.push(gaussian("gaussian_5x5", 5, 1.1));
+    cases.push(gaussian("gaussian_9x9", 9, 2.0));
+    {
+        let g = g.clone();
+        let mut out = Image::<i16>::zeros_like(g.as_ref());
+        cases.push(Case {
+            name: "sobel_dx",
+            run: Box::new(move || edges::sobel_into(g.as_ref(), out.as_mut(), 1, 0, 3, Border::Reflect101).expect("valid")),
+        });
+    }
+    for (name, k) in [("median_3x3", 3), ("median_5x5", 5)] {
+        let g = g.clone();
+        let mut out = Image::<u8>::zeros_like(g.as_ref());
+        cases.push(Case {
+            name,
+            run: Box::new(move || filter::median_blur_into(g.as_ref(), out.as_mut(), k, Border::Replicate).expect("valid")),
+        });
+    }
+    {
+        let g = g.clone();
+        let mut out = Image::<u8>::zeros_like(g.as_ref());
+        let p = edges::CannyParams::new(50.0, 150.0);
+        cases.push(Case {
+            name: "canny",
+            run: Box::new(move || edges::canny_into(g.as_ref(), out.as_mut(), &p).expect("valid")),
         });
     }
     Ok(cases)
