@@ -25,6 +25,7 @@ pub mod geometry;
 pub mod image;
 pub mod interop;
 pub mod pixel;
+pub mod synth;
 
 pub use border::Border;
 pub use error::{ImagingError, Result};
