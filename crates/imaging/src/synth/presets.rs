@@ -266,7 +266,7 @@ const PALETTES: [[[f32; 3]; 3]; 5] = [
 fn tex(palette: usize, seed: u64) -> Texture {
     Texture::Noise(NoiseTexture::new(
         PALETTES[palette % PALETTES.len()],
-        3.0,
+        4.0,
         3,
         seed,
     ))
