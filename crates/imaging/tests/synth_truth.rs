@@ -1,15 +1,18 @@
 //! The synthetic generator's ground truth is exact: flow, masks, areas, boxes.
 
 use imaging::synth::{
-    Camera, Deform, Frame, Motion, ObjectSpec, Preset, PresetOptions, Scene, SceneBuilder, Shadow, Shape, Texture,
-    class,
+    Camera, Deform, Frame, Motion, ObjectSpec, Preset, PresetOptions, Scene, SceneBuilder, Shadow,
+    Shape, Texture, class,
 };
 use imaging::{BoxF, Image};
 
 /// Bilinear sample of channel `ch` at `(x, y)` (must be inside the image).
 fn bilinear(img: &Image<[u8; 3]>, x: f64, y: f64, ch: usize) -> f64 {
     let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-    let (x1, y1) = ((x0 + 1).min(img.width() - 1), (y0 + 1).min(img.height() - 1));
+    let (x1, y1) = (
+        (x0 + 1).min(img.width() - 1),
+        (y0 + 1).min(img.height() - 1),
+    );
     let (fx, fy) = (x - x0 as f64, y - y0 as f64);
     let g = |x: usize, y: usize| img.get(x, y)[ch] as f64;
     let a = g(x0, y0) + (g(x1, y0) - g(x0, y0)) * fx;
@@ -47,7 +50,10 @@ fn warp_error(scene: &Scene, t: usize, extra: [f64; 2]) -> (f64, usize) {
                 // Static surface: the warp would be trivially exact.
                 continue;
             }
-            let (px, py) = (x as f64 + u as f64 + extra[0], y as f64 + v as f64 + extra[1]);
+            let (px, py) = (
+                x as f64 + u as f64 + extra[0],
+                y as f64 + v as f64 + extra[1],
+            );
             if px < 1.0 || py < 1.0 || px > (w - 2) as f64 || py > (h - 2) as f64 {
                 continue;
             }
@@ -88,25 +94,35 @@ fn warping_by_ground_truth_flow_reproduces_the_next_frame_for_every_motion() {
         (Preset::Battery2, "several objects"),
     ];
     for (preset, what) in cases {
-        let scene = preset.scene(&PresetOptions::new().size(160, 120).frames(12)).unwrap();
+        let scene = preset
+            .scene(&PresetOptions::new().size(160, 120).frames(12))
+            .unwrap();
         for t in [0, 5, 10] {
             let (err, n) = warp_error(&scene, t, [0.0, 0.0]);
             let (bad, _) = warp_error(&scene, t, [0.5, 0.5]);
             eprintln!("{what} t={t}: warp error {err:.3} (wrong flow {bad:.3}) over {n} px");
             assert!(n > 200, "{what} t={t}: only {n} pixels compared");
             assert!(err < 1.0, "{what} t={t}: mean abs warp error {err:.3}");
-            assert!(bad > 2.0 * err, "{what} t={t}: a wrong flow is not detected ({bad:.3} vs {err:.3})");
+            assert!(
+                bad > 2.0 * err,
+                "{what} t={t}: a wrong flow is not detected ({bad:.3} vs {err:.3})"
+            );
         }
     }
 }
 
 #[test]
 fn sub_pixel_translation_flow_is_the_displacement() {
-    let scene = Preset::Translation.scene(&PresetOptions::new().size(40, 30).frames(5)).unwrap();
+    let scene = Preset::Translation
+        .scene(&PresetOptions::new().size(40, 30).frames(5))
+        .unwrap();
     for t in 0..4 {
         let gt = scene.flow(t).unwrap();
         for (f, v) in gt.flow.as_slice().iter().zip(gt.valid.as_slice()) {
-            assert!((f[0] - 0.37).abs() < 1e-5 && (f[1] + 0.21).abs() < 1e-5, "{f:?}");
+            assert!(
+                (f[0] - 0.37).abs() < 1e-5 && (f[1] + 0.21).abs() < 1e-5,
+                "{f:?}"
+            );
             // Every point moves less than half a pixel: it stays in view.
             assert_eq!(*v, 255);
         }
@@ -141,7 +157,11 @@ fn sub_pixel_translation_flow_is_the_displacement() {
             if ids.get(x, y) == 1 {
                 assert_eq!(gt.valid.get(x, y), 255);
             } else if owner_next == 1 && ids.get(x, y) == 0 {
-                assert_eq!(gt.valid.get(x, y), 0, "background at {x},{y} is covered at t+1");
+                assert_eq!(
+                    gt.valid.get(x, y),
+                    0,
+                    "background at {x},{y} is covered at t+1"
+                );
             }
         }
     }
@@ -156,8 +176,18 @@ fn masks_colours_and_boxes_match_hand_computed_coverage() {
     let scene = SceneBuilder::new(40, 24)
         .frames(1)
         .background(Texture::Flat([0.0; 3]))
-        .object(ObjectSpec::new(class::BOX, Shape::rectangle(20.5, 10.5), Texture::Flat(red), Motion::at(20.5, 10.5)))
-        .object(ObjectSpec::new(class::BALL, Shape::circle(4.0), Texture::Flat(white), Motion::at(28.0, 15.0)))
+        .object(ObjectSpec::new(
+            class::BOX,
+            Shape::rectangle(20.5, 10.5),
+            Texture::Flat(red),
+            Motion::at(20.5, 10.5),
+        ))
+        .object(ObjectSpec::new(
+            class::BALL,
+            Shape::circle(4.0),
+            Texture::Flat(white),
+            Motion::at(28.0, 15.0),
+        ))
         .build()
         .unwrap();
     let f = scene.render_frame(0).unwrap();
@@ -166,7 +196,13 @@ fn masks_colours_and_boxes_match_hand_computed_coverage() {
     for y in 0..24 {
         for x in 0..40 {
             let (fx, fy) = (x as f64, y as f64);
-            let want = if in_disc(fx, fy) { 2 } else if in_rect(fx, fy) { 1 } else { 0 };
+            let want = if in_disc(fx, fy) {
+                2
+            } else if in_rect(fx, fy) {
+                1
+            } else {
+                0
+            };
             assert_eq!(f.ids.get(x, y), want, "id at {x},{y}");
         }
     }
@@ -179,7 +215,9 @@ fn masks_colours_and_boxes_match_hand_computed_coverage() {
     let rect = &f.objects[0];
     assert_eq!(rect.full_area, 20.5 * 10.5);
     assert_eq!(rect.in_view_area, 20.5 * 10.5);
-    assert!(rect.visible_area < rect.in_view_area && rect.visibility < 1.0 && rect.visibility > 0.8);
+    assert!(
+        rect.visible_area < rect.in_view_area && rect.visibility < 1.0 && rect.visibility > 0.8
+    );
     assert_eq!(rect.bbox_visible, Some(BoxF::new(11.0, 6.0, 20.0, 10.0)));
     let b = rect.bbox_full;
     assert!((b.x - 10.75).abs() < 1e-4 && (b.y - 5.75).abs() < 1e-4);
@@ -187,7 +225,10 @@ fn masks_colours_and_boxes_match_hand_computed_coverage() {
     let disc = &f.objects[1];
     assert!((disc.visible_area - 16.0 * std::f32::consts::PI).abs() < 1.0);
     assert_eq!(disc.centroid.map(|c| (c.x, c.y)), Some((28.0, 15.0)));
-    assert_eq!(disc.pixels, f.ids.as_slice().iter().filter(|&&i| i == 2).count());
+    assert_eq!(
+        disc.pixels,
+        f.ids.as_slice().iter().filter(|&&i| i == 2).count()
+    );
 }
 
 #[test]
@@ -196,13 +237,24 @@ fn shadows_darken_the_background_and_are_masked() {
         .frames(2)
         .background(Texture::Flat([200.0; 3]))
         .object(
-            ObjectSpec::new(class::BOX, Shape::rectangle(10.0, 10.0), Texture::Flat([0.0, 0.0, 255.0]), Motion::at(15.0, 12.0))
-                .with_shadow(Shadow { offset: [6.0, 4.0], darkness: 0.5 }),
+            ObjectSpec::new(
+                class::BOX,
+                Shape::rectangle(10.0, 10.0),
+                Texture::Flat([0.0, 0.0, 255.0]),
+                Motion::at(15.0, 12.0),
+            )
+            .with_shadow(Shadow {
+                offset: [6.0, 4.0],
+                darkness: 0.5,
+            }),
         )
         .build()
         .unwrap();
     let f = scene.render_frame(0).unwrap();
-    let sh = f.shadow.as_ref().expect("scene with shadows has a shadow mask");
+    let sh = f
+        .shadow
+        .as_ref()
+        .expect("scene with shadows has a shadow mask");
     // (24, 19): in the shifted square [16, 26] x [11, 21], not in the object [10, 20] x [7, 17].
     assert_eq!(sh.get(24, 19), 255);
     assert_eq!(f.image.get(24, 19), [100, 100, 100]);
@@ -213,8 +265,13 @@ fn shadows_darken_the_background_and_are_masked() {
 
 #[test]
 fn battery_1b_object_enters_and_leaves() {
-    let scene = Preset::Battery1b.scene(&PresetOptions::new().size(80, 60).frames(20)).unwrap();
-    let vis: Vec<f32> = scene.sequence().map(|f| f.unwrap().objects[0].visibility).collect();
+    let scene = Preset::Battery1b
+        .scene(&PresetOptions::new().size(80, 60).frames(20))
+        .unwrap();
+    let vis: Vec<f32> = scene
+        .sequence()
+        .map(|f| f.unwrap().objects[0].visibility)
+        .collect();
     assert_eq!(vis.len(), 20);
     assert_eq!(vis[0], 0.0);
     assert_eq!(vis[19], 0.0);
@@ -225,7 +282,9 @@ fn battery_1b_object_enters_and_leaves() {
 
 #[test]
 fn battery_1c_has_a_partial_occlusion() {
-    let scene = Preset::Battery1c.scene(&PresetOptions::new().size(80, 60).frames(30)).unwrap();
+    let scene = Preset::Battery1c
+        .scene(&PresetOptions::new().size(80, 60).frames(30))
+        .unwrap();
     let mut frame = scene.new_frame();
     let mut occluded = 0;
     for t in 0..30 {
@@ -241,10 +300,17 @@ fn battery_1c_has_a_partial_occlusion() {
 
 #[test]
 fn battery_1a_object_is_always_fully_visible() {
-    let scene = Preset::Battery1a.scene(&PresetOptions::new().size(80, 60).frames(25)).unwrap();
+    let scene = Preset::Battery1a
+        .scene(&PresetOptions::new().size(80, 60).frames(25))
+        .unwrap();
     for f in scene.sequence() {
         let f = f.unwrap();
-        assert!(f.objects[0].visibility > 0.97, "frame {}: {}", f.index, f.objects[0].visibility);
+        assert!(
+            f.objects[0].visibility > 0.97,
+            "frame {}: {}",
+            f.index,
+            f.objects[0].visibility
+        );
     }
 }
 
@@ -253,8 +319,13 @@ fn deformation_keeps_area_and_flow_is_valid_inside() {
     let scene = SceneBuilder::new(60, 60)
         .frames(4)
         .object(
-            ObjectSpec::new(class::BLOB, Shape::blob(15.0, 3), Texture::Flat([250.0; 3]), Motion::at(30.0, 30.0))
-                .with_deform(Deform::new(3.0, 25.0, 7.0)),
+            ObjectSpec::new(
+                class::BLOB,
+                Shape::blob(15.0, 3),
+                Texture::Flat([250.0; 3]),
+                Motion::at(30.0, 30.0),
+            )
+            .with_deform(Deform::new(3.0, 25.0, 7.0)),
         )
         .camera(Camera::fixed())
         .build()
@@ -264,6 +335,10 @@ fn deformation_keeps_area_and_flow_is_valid_inside() {
         let f = scene.render_frame(t).unwrap();
         let o = &f.objects[0];
         assert!((o.full_area - area0).abs() < 1e-3);
-        assert!((o.visible_area - area0).abs() < 0.01 * area0, "t={t}: {} vs {area0}", o.visible_area);
+        assert!(
+            (o.visible_area - area0).abs() < 0.01 * area0,
+            "t={t}: {} vs {area0}",
+            o.visible_area
+        );
     }
 }

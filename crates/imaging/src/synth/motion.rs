@@ -213,7 +213,8 @@ impl Motion {
 
 /// A non-rigid, exactly invertible, area-preserving deformation of the
 /// material frame: two shears,
-/// `q1 = (m.x + a(t) sin(k m.y), m.y)`, then `q = (q1.x, q1.y + b(t) sin(k q1.x))`,
+/// `q1 = (m.x + a(t) sin(k m.y), m.y)`, then `q = (q1.x, q1.y + b(t) sin(k q1.x))`
+/// (`sin` evaluated by [`wave`], identical on every platform),
 /// with `k = 2 pi / wavelength`, `a(t) = amplitude sin(2 pi t / period + phase)`
 /// and `b(t) = amplitude cos(2 pi t / period + phase)`. Each shear has unit
 /// Jacobian determinant and a closed-form inverse, so ground-truth flow and
@@ -276,16 +277,47 @@ impl Deform {
     }
 }
 
+/// `sin(x)` by range reduction and an odd Taylor polynomial of degree 13
+/// (absolute error below 1e-9). Pure arithmetic, hence identical on every
+/// platform (libm's `sin` is not guaranteed to be) and inlined into the
+/// per-sample deformation.
+#[inline]
+pub fn wave(x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let q = x * (1.0 / TAU) + 0.5;
+    let k = q as i64;
+    let k = if (k as f64) > q { k - 1 } else { k };
+    let mut r = x - k as f64 * TAU;
+    if r > FRAC_PI_2 {
+        r = PI - r;
+    } else if r < -FRAC_PI_2 {
+        r = -PI - r;
+    }
+    let r2 = r * r;
+    let mut p = 1.0 / 6_227_020_800.0;
+    for d in [
+        -1.0 / 39_916_800.0,
+        1.0 / 362_880.0,
+        -1.0 / 5040.0,
+        1.0 / 120.0,
+        -1.0 / 6.0,
+        1.0,
+    ] {
+        p = p * r2 + d;
+    }
+    p * r
+}
+
 #[inline]
 pub(crate) fn apply_coeffs(c: [f64; 3], m: [f64; 2]) -> [f64; 2] {
-    let x = m[0] + c[0] * (c[2] * m[1]).sin();
-    [x, m[1] + c[1] * (c[2] * x).sin()]
+    let x = m[0] + c[0] * wave(c[2] * m[1]);
+    [x, m[1] + c[1] * wave(c[2] * x)]
 }
 
 #[inline]
 pub(crate) fn invert_coeffs(c: [f64; 3], q: [f64; 2]) -> [f64; 2] {
-    let y = q[1] - c[1] * (c[2] * q[0]).sin();
-    [q[0] - c[0] * (c[2] * y).sin(), y]
+    let y = q[1] - c[1] * wave(c[2] * q[0]);
+    [q[0] - c[0] * wave(c[2] * y), y]
 }
 
 #[cfg(test)]
@@ -319,6 +351,15 @@ mod tests {
                 / (4.0 * h * h);
             assert!((j - 1.0).abs() < 1e-6, "det {j}");
         }
+    }
+
+    #[test]
+    fn wave_is_sine() {
+        for i in -2000..2000 {
+            let x = i as f64 * 0.0137;
+            assert!((wave(x) - x.sin()).abs() < 1e-9, "{x}");
+        }
+        assert!((wave(1e4) - 1e4f64.sin()).abs() < 1e-9);
     }
 
     #[test]

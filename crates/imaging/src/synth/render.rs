@@ -21,6 +21,7 @@ use super::motion::{Similarity, apply_coeffs, invert_coeffs};
 use super::rng::{gaussian_from_hash, splitmix64};
 use super::scene::Scene;
 use super::shape::PreparedShape;
+use super::texture::NoiseCache;
 use super::{FlowTruth, Frame, ObjectTruth};
 use crate::{BoxF, FlowVec, Image, ImageMut, ImagingError, Point2, Result, Rgb8};
 use rayon::prelude::*;
@@ -28,6 +29,8 @@ use rayon::prelude::*;
 /// Key of a sample: owner id (0 = background) in the low byte, `SHADOW` when
 /// a background sample lies in a shadow.
 const SHADOW: u32 = 0x100;
+/// Signature bit: the point lies in some object's shadow.
+const SIG_SHADOW: u64 = 1 << 63;
 /// Boundary points used to bound each object per frame.
 const BOUNDARY_POINTS: usize = 256;
 /// Safety margin (pixels) around the sampled bounds of an object.
@@ -246,15 +249,49 @@ impl<'a> Prepared<'a> {
         }
     }
 
+    /// Bit `i` set when object `i` contains image point `p`, [`SIG_SHADOW`]
+    /// when `p` lies in a shadow region (scenes of at most 63 objects).
     #[inline]
-    fn colour(&self, s: &Sample) -> [f32; 3] {
-        if s.key & 0xFF == 0 {
-            let c = self.scene.background.eval(s.m[0], s.m[1]);
+    fn signature(&self, st: &FrameState, cands: &[u8], shadows: &[u8], p: [f64; 2]) -> u64 {
+        let mut sig = 0u64;
+        for &i in cands {
+            if self.hit(st, i as usize, p).is_some() {
+                sig |= 1 << i;
+            }
+        }
+        for &i in shadows {
+            let o = &st.objs[i as usize];
+            let (inv, _, _) = o.shadow.expect("shadow candidate");
+            let q = inv.apply(p);
+            let m = match o.deform {
+                Some(c) => invert_coeffs(c, q),
+                None => q,
+            };
+            if self.shapes[i as usize].contains(m[0], m[1]) {
+                sig |= SIG_SHADOW;
+                break;
+            }
+        }
+        sig
+    }
+
+    /// Colour of a sample; `caches` = (background, objects) lattice caches.
+    #[inline]
+    fn colour(&self, s: &Sample, caches: &mut [NoiseCache; 2]) -> [f32; 3] {
+        let id = s.key & 0xFF;
+        if id == 0 {
+            let c = self
+                .scene
+                .background
+                .eval_cached(s.m[0], s.m[1], &mut caches[0], 0);
             [c[0] * s.darkness, c[1] * s.darkness, c[2] * s.darkness]
         } else {
-            self.scene.objects[(s.key - 1) as usize]
-                .texture
-                .eval(s.m[0], s.m[1])
+            self.scene.objects[(id - 1) as usize].texture.eval_cached(
+                s.m[0],
+                s.m[1],
+                &mut caches[1],
+                id,
+            )
         }
     }
 
@@ -300,38 +337,79 @@ impl<'a> Prepared<'a> {
         let noise_seed = splitmix64(s.seed ^ 0xA0A0_5EED);
         let sigma = s.noise_sigma;
         let (mut cands, mut shadows) = ([0u8; 256], [0u8; 256]);
+        let mut caches = [NoiseCache::new(), NoiseCache::new()];
         let mut subs = [Sample {
             key: 0,
             m: [0.0; 2],
             darkness: 1.0,
         }; 64];
         let fy = y as f64;
+        // Corner signatures of the previous pixel's right edge (top, bottom).
+        let signatures = st.objs.len() <= 63;
+        let (mut left, mut corners_ok) = ([0u64; 2], false);
         for x in 0..rgb.len() {
             let fx = x as f64;
             let (nc, ns) = Self::candidates(st, fx, fy, &mut cands, &mut shadows);
             let (cands, shadows) = (&cands[..nc], &shadows[..ns]);
             let centre = self.classify(st, cands, shadows, [fx, fy], None);
             let c = if nc == 0 && ns == 0 {
-                self.colour(&centre)
+                corners_ok = false;
+                self.colour(&centre, &mut caches)
             } else {
-                let mut uniform = true;
-                for j in 0..ss {
-                    for i in 0..ss {
-                        let p = [
-                            fx - 0.5 + (i as f64 + 0.5) * inv_ss,
-                            fy - 0.5 + (j as f64 + 0.5) * inv_ss,
+                // Shortcut: when the four corners and the centre see the same
+                // set of surfaces (and shadow state), the pixel is treated as
+                // uniformly covered (features thinner than a pixel that touch
+                // neither a corner nor the centre are the only ones missed).
+                let uniform_by_corners = signatures && {
+                    if !corners_ok {
+                        left = [
+                            self.signature(st, cands, shadows, [fx - 0.5, fy - 0.5]),
+                            self.signature(st, cands, shadows, [fx - 0.5, fy + 0.5]),
                         ];
-                        let sm = self.classify(st, cands, shadows, p, Some(counts));
-                        uniform &= sm.key == centre.key;
-                        subs[j * ss + i] = sm;
+                    }
+                    let right = [
+                        self.signature(st, cands, shadows, [fx + 0.5, fy - 0.5]),
+                        self.signature(st, cands, shadows, [fx + 0.5, fy + 0.5]),
+                    ];
+                    let sc = self.signature(st, cands, shadows, [fx, fy]);
+                    let same = left == [sc, sc] && right == [sc, sc];
+                    left = right;
+                    corners_ok = true;
+                    if same {
+                        let full = (ss * ss) as u32;
+                        let n = st.objs.len();
+                        let objs = sc & !SIG_SHADOW;
+                        for &i in cands {
+                            if objs >> i & 1 == 1 {
+                                counts[n + i as usize] += full;
+                            }
+                        }
+                        if objs != 0 {
+                            counts[63 - objs.leading_zeros() as usize] += full;
+                        }
+                    }
+                    same
+                };
+                let mut uniform = true;
+                if !uniform_by_corners {
+                    for j in 0..ss {
+                        for i in 0..ss {
+                            let p = [
+                                fx - 0.5 + (i as f64 + 0.5) * inv_ss,
+                                fy - 0.5 + (j as f64 + 0.5) * inv_ss,
+                            ];
+                            let sm = self.classify(st, cands, shadows, p, Some(counts));
+                            uniform &= sm.key == centre.key;
+                            subs[j * ss + i] = sm;
+                        }
                     }
                 }
                 if uniform {
-                    self.colour(&centre)
+                    self.colour(&centre, &mut caches)
                 } else {
                     let mut acc = [0.0f32; 3];
                     for sm in &subs[..ss * ss] {
-                        let c = self.colour(sm);
+                        let c = self.colour(sm, &mut caches);
                         acc = [acc[0] + c[0], acc[1] + c[1], acc[2] + c[2]];
                     }
                     [acc[0] * inv_n, acc[1] * inv_n, acc[2] * inv_n]
@@ -351,7 +429,8 @@ impl<'a> Prepared<'a> {
                             noise_seed ^ idx.wrapping_mul(0xD1B5_4A32_D192_ED03),
                         ));
                 }
-                out[ch] = (v + 0.5).floor().clamp(0.0, 255.0) as u8;
+                // Round half up and saturate (truncation of a non-negative value is floor).
+                out[ch] = (v + 0.5).clamp(0.0, 255.0) as u8;
             }
             rgb[x] = out;
         }

@@ -67,6 +67,15 @@ pub enum Texture {
     },
 }
 
+/// `floor(x)` as an integer and a float, without a libm call (baseline
+/// x86-64 has no rounding instruction); exact for |x| < 2^62.
+#[inline]
+fn floor_i(x: f64) -> (i64, f64) {
+    let i = x as i64;
+    let i = if (i as f64) > x { i - 1 } else { i };
+    (i, i as f64)
+}
+
 /// Quintic fade, C2-continuous at lattice lines.
 #[inline]
 fn fade(t: f64) -> f64 {
@@ -76,9 +85,8 @@ fn fade(t: f64) -> f64 {
 /// Value noise in `[0, 1)` at `(x, y)` in lattice units.
 #[inline]
 pub(crate) fn value_noise(seed: u64, x: f64, y: f64) -> f64 {
-    let xf = x.floor();
-    let yf = y.floor();
-    let (xi, yi) = (xf as i64, yf as i64);
+    let (xi, xf) = floor_i(x);
+    let (yi, yf) = floor_i(y);
     let (fx, fy) = (fade(x - xf), fade(y - yf));
     let v00 = unit_f64(hash2(seed, xi, yi));
     let v10 = unit_f64(hash2(seed, xi + 1, yi));
@@ -88,6 +96,96 @@ pub(crate) fn value_noise(seed: u64, x: f64, y: f64) -> f64 {
     let b = v01 + (v11 - v01) * fx;
     a + (b - a) * fy
 }
+
+/// The four lattice values of the last cell one octave looked up.
+#[derive(Debug, Clone, Copy)]
+struct CellCache {
+    xi: i64,
+    yi: i64,
+    v: [f64; 4],
+}
+
+const EMPTY_CELL: CellCache = CellCache {
+    xi: i64::MIN,
+    yi: i64::MIN,
+    v: [0.0; 4],
+};
+
+/// Lattice values of the most recently visited cells of each octave, for one
+/// texture (`owner`). Neighbouring pixels mostly fall in the same cells, so a
+/// renderer that walks a row reuses them instead of rehashing; cached values
+/// are the same hashes, so results are bit-identical with or without it.
+#[derive(Debug, Clone)]
+pub(crate) struct NoiseCache {
+    owner: u32,
+    cells: [CellCache; 10],
+}
+
+impl NoiseCache {
+    pub(crate) fn new() -> Self {
+        NoiseCache {
+            owner: u32::MAX,
+            cells: [EMPTY_CELL; 10],
+        }
+    }
+}
+
+/// [`value_noise`] through a one-cell cache; the octave seed is derived lazily.
+#[inline]
+fn value_noise_cached(seed: impl Fn() -> u64, x: f64, y: f64, c: &mut CellCache) -> f64 {
+    let (xi, xf) = floor_i(x);
+    let (yi, yf) = floor_i(y);
+    if xi != c.xi || yi != c.yi {
+        let s = seed();
+        if yi == c.yi && xi == c.xi + 1 {
+            c.v = [
+                c.v[1],
+                unit_f64(hash2(s, xi + 1, yi)),
+                c.v[3],
+                unit_f64(hash2(s, xi + 1, yi + 1)),
+            ];
+        } else if yi == c.yi && xi + 1 == c.xi {
+            c.v = [
+                unit_f64(hash2(s, xi, yi)),
+                c.v[0],
+                unit_f64(hash2(s, xi, yi + 1)),
+                c.v[2],
+            ];
+        } else {
+            c.v = [
+                unit_f64(hash2(s, xi, yi)),
+                unit_f64(hash2(s, xi + 1, yi)),
+                unit_f64(hash2(s, xi, yi + 1)),
+                unit_f64(hash2(s, xi + 1, yi + 1)),
+            ];
+        }
+        c.xi = xi;
+        c.yi = yi;
+    }
+    let (fx, fy) = (fade(x - xf), fade(y - yf));
+    let [v00, v10, v01, v11] = c.v;
+    let a = v00 + (v10 - v00) * fx;
+    let b = v01 + (v11 - v01) * fx;
+    a + (b - a) * fy
+}
+
+/// [`fbm`] through `cells` (one per octave).
+fn fbm_cached(seed: u64, x: f64, y: f64, cell: f64, octaves: u32, cells: &mut [CellCache]) -> f64 {
+    let mut inv = 1.0 / (cell * (1u64 << (octaves - 1)) as f64);
+    let mut amp = 1.0;
+    let (mut sum, mut norm) = (0.0, 0.0);
+    for (o, c) in cells.iter_mut().enumerate().take(octaves as usize) {
+        let s = || splitmix64(seed.wrapping_add(o as u64));
+        sum += amp * value_noise_cached(s, x * inv + 0.37 * o as f64, y * inv + 0.61 * o as f64, c);
+        norm += amp;
+        amp *= PERSISTENCE;
+        inv *= 2.0;
+    }
+    sum / norm
+}
+
+/// Amplitude ratio between successive octaves (finer octaves weaker).
+const PERSISTENCE: f64 = 0.62;
 
 /// Fractal sum of `octaves` value-noise octaves, finest spacing `cell`,
 /// amplitude proportional to spacing, normalised to `[0, 1)`.
@@ -100,7 +198,7 @@ fn fbm(seed: u64, x: f64, y: f64, cell: f64, octaves: u32) -> f64 {
         // Offset each octave so lattice lines of different octaves do not align.
         sum += amp * value_noise(s, x * inv + 0.37 * o as f64, y * inv + 0.61 * o as f64);
         norm += amp;
-        amp *= 0.5;
+        amp *= PERSISTENCE;
         inv *= 2.0;
     }
     sum / norm
@@ -109,7 +207,8 @@ fn fbm(seed: u64, x: f64, y: f64, cell: f64, octaves: u32) -> f64 {
 /// Cubic smoothstep from `e0` to `e1` (C1, flat at both ends).
 #[inline]
 fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
-    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    // `1 / (e1 - e0)` folds to a constant at the (inlined) call sites.
+    let t = ((x - e0) * (1.0 / (e1 - e0))).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
 }
 
@@ -145,6 +244,32 @@ impl Texture {
                 lerp3(colors[0], colors[1], t as f32)
             }
         }
+    }
+
+    /// [`Texture::eval`] through a lattice cache tagged `owner` (the cache is
+    /// reset when the owner changes). Bit-identical to `eval`.
+    #[inline]
+    pub(crate) fn eval_cached(
+        &self,
+        x: f64,
+        y: f64,
+        cache: &mut NoiseCache,
+        owner: u32,
+    ) -> [f32; 3] {
+        let Texture::Noise(n) = self else {
+            return self.eval(x, y);
+        };
+        if cache.owner != owner {
+            cache.owner = owner;
+            cache.cells = [EMPTY_CELL; 10];
+        }
+        let (detail_cells, tint_cells) = cache.cells.split_at_mut(8);
+        let detail = fbm_cached(n.seed, x, y, n.cell, n.octaves, detail_cells);
+        let t = smoothstep(0.2, 0.8, detail) as f32;
+        let c = lerp3(n.colors[0], n.colors[1], t);
+        let coarse = n.cell * (1u64 << n.octaves) as f64;
+        let tint = fbm_cached(splitmix64(n.seed ^ 0x5EED), x, y, coarse, 2, tint_cells);
+        lerp3(c, n.colors[2], 0.8 * smoothstep(0.35, 0.75, tint) as f32)
     }
 
     /// The same texture with its seed mixed with `salt` (flat and stripe textures are unchanged).
@@ -211,5 +336,11 @@ mod tests {
             hi = hi.max(a[0]);
         }
         assert!(hi - lo > 100.0, "texture too flat: {lo}..{hi}");
+        // The cached evaluation (as the renderer walks rows) is bit-identical.
+        let mut cache = NoiseCache::new();
+        for i in 0..3000 {
+            let (x, y) = (i as f64 * 0.31 - 200.0, (i / 40) as f64 * 0.7 - 9.0);
+            assert_eq!(t.eval_cached(x, y, &mut cache, 0), t.eval(x, y));
+        }
     }
 }
