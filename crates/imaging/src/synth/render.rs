@@ -29,8 +29,6 @@ use rayon::prelude::*;
 /// Key of a sample: owner id (0 = background) in the low byte, `SHADOW` when
 /// a background sample lies in a shadow.
 const SHADOW: u32 = 0x100;
-/// Signature bit: the point lies in some object's shadow.
-const SIG_SHADOW: u64 = 1 << 63;
 /// Boundary points used to bound each object per frame.
 const BOUNDARY_POINTS: usize = 256;
 /// Safety margin (pixels) around the sampled bounds of an object.
@@ -48,6 +46,12 @@ struct ObjState {
     full_box: BoxF,
     full_area: f64,
     position: [f64; 2],
+    /// Radius, in deformed-material units, of a disc around the material
+    /// point of a pixel centre that holds the material points of the whole
+    /// pixel square: half the pixel diagonal over the scale, times the
+    /// Lipschitz bound `(1 + |a| k)(1 + |b| k)` of the inverse deformation,
+    /// plus a relative safety factor.
+    margin: f64,
     /// Shadow: image point -> deformed material point of the shifted outline, bounds, darkness.
     shadow: Option<(Similarity, [f64; 4], f32)>,
 }
@@ -90,14 +94,17 @@ fn overlaps(b: &[f64; 4], x: f64, y: f64) -> bool {
 #[derive(Debug)]
 struct Prepared<'a> {
     scene: &'a Scene,
+    /// Plain path: every candidate pixel fully supersampled, textures without cache.
+    reference: bool,
     shapes: Vec<PreparedShape>,
     boundaries: Vec<Vec<[f64; 2]>>,
 }
 
 impl<'a> Prepared<'a> {
-    fn new(scene: &'a Scene) -> Self {
+    fn new(scene: &'a Scene, reference: bool) -> Self {
         Prepared {
             scene,
+            reference,
             shapes: scene
                 .objects
                 .iter()
@@ -144,6 +151,11 @@ impl<'a> Prepared<'a> {
                     (fwd.inverse(), expand(sb), sh.darkness)
                 });
                 let scale = pose.scale() * zoom;
+                let lipschitz = deform.map_or(1.0, |c| {
+                    (1.0 + (c[0] * c[2]).abs()) * (1.0 + (c[1] * c[2]).abs())
+                });
+                let margin =
+                    std::f64::consts::FRAC_1_SQRT_2 / scale * lipschitz * (1.0 + 1e-6) + 1e-9;
                 ObjState {
                     img_to_def: def_to_img.inverse(),
                     def_to_img,
@@ -157,6 +169,7 @@ impl<'a> Prepared<'a> {
                     ),
                     full_area: o.shape.area() * scale * scale,
                     position: cam.apply(o.motion.position_at(t)),
+                    margin,
                     shadow,
                 }
             })
@@ -249,36 +262,43 @@ impl<'a> Prepared<'a> {
         }
     }
 
-    /// Bit `i` set when object `i` contains image point `p`, [`SIG_SHADOW`]
-    /// when `p` lies in a shadow region (scenes of at most 63 objects).
+    /// Whether the pixel square around `p` is certainly entirely inside or
+    /// entirely outside each candidate object and shadow (see `margin`).
     #[inline]
-    fn signature(&self, st: &FrameState, cands: &[u8], shadows: &[u8], p: [f64; 2]) -> u64 {
-        let mut sig = 0u64;
-        for &i in cands {
-            if self.hit(st, i as usize, p).is_some() {
-                sig |= 1 << i;
-            }
-        }
-        for &i in shadows {
+    fn certain(&self, st: &FrameState, cands: &[u8], shadows: &[u8], p: [f64; 2]) -> bool {
+        let test = |i: u8, inv: &Similarity| {
             let o = &st.objs[i as usize];
-            let (inv, _, _) = o.shadow.expect("shadow candidate");
             let q = inv.apply(p);
             let m = match o.deform {
                 Some(c) => invert_coeffs(c, q),
                 None => q,
             };
-            if self.shapes[i as usize].contains(m[0], m[1]) {
-                sig |= SIG_SHADOW;
-                break;
-            }
-        }
-        sig
+            self.shapes[i as usize]
+                .classify_disc(m[0], m[1], o.margin)
+                .is_some()
+        };
+        cands
+            .iter()
+            .all(|&i| test(i, &st.objs[i as usize].img_to_def))
+            && shadows
+                .iter()
+                .all(|&i| test(i, &st.objs[i as usize].shadow.expect("shadow candidate").0))
     }
 
     /// Colour of a sample; `caches` = (background, objects) lattice caches.
     #[inline]
     fn colour(&self, s: &Sample, caches: &mut [NoiseCache; 2]) -> [f32; 3] {
         let id = s.key & 0xFF;
+        if self.reference {
+            return if id == 0 {
+                let c = self.scene.background.eval(s.m[0], s.m[1]);
+                [c[0] * s.darkness, c[1] * s.darkness, c[2] * s.darkness]
+            } else {
+                self.scene.objects[(id - 1) as usize]
+                    .texture
+                    .eval(s.m[0], s.m[1])
+            };
+        }
         if id == 0 {
             let c = self
                 .scene
@@ -344,54 +364,36 @@ impl<'a> Prepared<'a> {
             darkness: 1.0,
         }; 64];
         let fy = y as f64;
-        // Corner signatures of the previous pixel's right edge (top, bottom).
-        let signatures = st.objs.len() <= 63;
-        let (mut left, mut corners_ok) = ([0u64; 2], false);
         for x in 0..rgb.len() {
             let fx = x as f64;
             let (nc, ns) = Self::candidates(st, fx, fy, &mut cands, &mut shadows);
             let (cands, shadows) = (&cands[..nc], &shadows[..ns]);
             let centre = self.classify(st, cands, shadows, [fx, fy], None);
             let c = if nc == 0 && ns == 0 {
-                corners_ok = false;
                 self.colour(&centre, &mut caches)
             } else {
-                // Shortcut: when the four corners and the centre see the same
-                // set of surfaces (and shadow state), the pixel is treated as
-                // uniformly covered (features thinner than a pixel that touch
-                // neither a corner nor the centre are the only ones missed).
-                let uniform_by_corners = signatures && {
-                    if !corners_ok {
-                        left = [
-                            self.signature(st, cands, shadows, [fx - 0.5, fy - 0.5]),
-                            self.signature(st, cands, shadows, [fx - 0.5, fy + 0.5]),
-                        ];
-                    }
-                    let right = [
-                        self.signature(st, cands, shadows, [fx + 0.5, fy - 0.5]),
-                        self.signature(st, cands, shadows, [fx + 0.5, fy + 0.5]),
-                    ];
-                    let sc = self.signature(st, cands, shadows, [fx, fy]);
-                    let same = left == [sc, sc] && right == [sc, sc];
-                    left = right;
-                    corners_ok = true;
-                    if same {
-                        let full = (ss * ss) as u32;
-                        let n = st.objs.len();
-                        let objs = sc & !SIG_SHADOW;
-                        for &i in cands {
-                            if objs >> i & 1 == 1 {
-                                counts[n + i as usize] += full;
+                // Shortcut: when the disc around the pixel centre that holds
+                // the whole pixel square is certainly inside or outside every
+                // candidate (and shadow), the pixel is uniformly covered and
+                // needs no subsamples: same result as supersampling, cheaper.
+                let uniform_by_bounds =
+                    !self.reference && self.certain(st, cands, shadows, [fx, fy]);
+                if uniform_by_bounds {
+                    let full = (ss * ss) as u32;
+                    let n = st.objs.len();
+                    let mut front = true;
+                    for &i in cands.iter().rev() {
+                        if self.hit(st, i as usize, [fx, fy]).is_some() {
+                            counts[n + i as usize] += full;
+                            if front {
+                                counts[i as usize] += full;
+                                front = false;
                             }
                         }
-                        if objs != 0 {
-                            counts[63 - objs.leading_zeros() as usize] += full;
-                        }
                     }
-                    same
-                };
+                }
                 let mut uniform = true;
-                if !uniform_by_corners {
+                if !uniform_by_bounds {
                     for j in 0..ss {
                         for i in 0..ss {
                             let p = [
@@ -534,9 +536,26 @@ impl Scene {
     /// # Errors
     /// [`ImagingError::InvalidParameter`] if `t >= frames`.
     pub fn render_frame_into(&self, t: usize, frame: &mut Frame) -> Result<()> {
+        self.render_impl(t, frame, false)
+    }
+
+    /// Reference renderer for tests: every pixel near an object fully
+    /// supersampled (no uniform-pixel shortcut) and textures evaluated
+    /// without the lattice cache. Same output as [`Scene::render_frame`].
+    ///
+    /// # Errors
+    /// As [`Scene::render_frame_into`].
+    #[doc(hidden)]
+    pub fn render_frame_reference(&self, t: usize) -> Result<Frame> {
+        let mut f = self.new_frame();
+        self.render_impl(t, &mut f, true)?;
+        Ok(f)
+    }
+
+    fn render_impl(&self, t: usize, frame: &mut Frame, reference: bool) -> Result<()> {
         self.check_t(t, "t", false)?;
         frame.check_size(self)?;
-        let prep = Prepared::new(self);
+        let prep = Prepared::new(self, reference);
         let st = prep.state(t as f64);
         let n = self.objects.len();
         let chunk = (2 * n).max(1);
@@ -651,7 +670,7 @@ impl Scene {
         valid
             .as_ref()
             .expect_dims((self.width, self.height), "valid")?;
-        let prep = Prepared::new(self);
+        let prep = Prepared::new(self, false);
         let (st0, st1) = (prep.state(t as f64), prep.state(t as f64 + 1.0));
         flow.par_rows_mut()
             .zip(valid.par_rows_mut())

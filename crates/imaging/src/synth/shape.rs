@@ -223,6 +223,8 @@ pub(crate) enum PreparedShape {
         radius: f64,
         rmax2: f64,
         terms: Vec<(u32, f64, f64)>,
+        /// Bound `R sum |a_k| k` on `|dr/dphi|`.
+        slope: f64,
     },
 }
 
@@ -254,8 +256,94 @@ impl PreparedShape {
                             )
                         })
                         .collect(),
+                    slope: radius
+                        * harmonics
+                            .iter()
+                            .map(|h| h.amplitude.abs() * h.order as f64)
+                            .sum::<f64>(),
                 }
             }
+        }
+    }
+
+    /// Whether every point within distance `d` of `(x, y)` is inside
+    /// (`Some(true)`), every one outside (`Some(false)`), or either (`None`).
+    /// Conservative: `Some` is only returned when it is certain.
+    #[inline]
+    pub(crate) fn classify_disc(&self, x: f64, y: f64, d: f64) -> Option<bool> {
+        let (ax, ay) = (x.abs(), y.abs());
+        match self {
+            PreparedShape::Ellipse { irx, iry } => {
+                // Monotone in |x| and |y| per quadrant: test the far and near corners of the box around the disc.
+                let (fx, fy) = ((ax + d) * irx, (ay + d) * iry);
+                if fx * fx + fy * fy < 1.0 {
+                    return Some(true);
+                }
+                let (nx, ny) = ((ax - d).max(0.0) * irx, (ay - d).max(0.0) * iry);
+                (nx * nx + ny * ny > 1.0).then_some(false)
+            }
+            PreparedShape::Rectangle { hw, hh } => {
+                if ax + d < *hw && ay + d < *hh {
+                    Some(true)
+                } else if ax - d > *hw || ay - d > *hh {
+                    Some(false)
+                } else {
+                    None
+                }
+            }
+            PreparedShape::Radial {
+                radius,
+                terms,
+                slope,
+                ..
+            } if x * x + y * y > d * d => {
+                // Points of the disc lie within angle asin(d/r) <= (pi/2)(d/r)
+                // of the centre's direction, where the outline radius differs
+                // from r(phi) by at most slope * angle.
+                let r = (x * x + y * y).sqrt();
+                let rphi = radial_at(*radius, terms, x / r, y / r);
+                let spread = slope * std::f64::consts::FRAC_PI_2 * d / r;
+                if r + d < rphi - spread {
+                    Some(true)
+                } else if r - d > rphi + spread {
+                    Some(false)
+                } else {
+                    None
+                }
+            }
+            PreparedShape::Polygon(_) | PreparedShape::Radial { .. } => {
+                let (rin, rout) = self.radii();
+                let r = (x * x + y * y).sqrt();
+                if r + d < rin {
+                    Some(true)
+                } else if r - d > rout {
+                    Some(false)
+                } else {
+                    None
+                }
+            }
+        }
+    }
+
+    /// Radii of a centred disc inside the shape and one containing it.
+    fn radii(&self) -> (f64, f64) {
+        match self {
+            PreparedShape::Radial { radius, rmax2, .. } => {
+                let rmax = rmax2.sqrt();
+                (2.0 * radius - rmax, rmax)
+            }
+            PreparedShape::Polygon(p) => {
+                let rout = p.iter().map(|v| v[0].hypot(v[1])).fold(0.0, f64::max);
+                let rin = if polygon_contains(p, 0.0, 0.0) {
+                    (0..p.len())
+                        .map(|i| segment_distance(p[i], p[(i + 1) % p.len()]))
+                        .fold(f64::MAX, f64::min)
+                } else {
+                    0.0
+                };
+                (rin, rout)
+            }
+            _ => (0.0, f64::MAX),
         }
     }
 
@@ -273,6 +361,7 @@ impl PreparedShape {
                 radius,
                 rmax2,
                 terms,
+                ..
             } => {
                 let r2 = x * x + y * y;
                 if r2 == 0.0 {
@@ -282,19 +371,24 @@ impl PreparedShape {
                     return false;
                 }
                 let r = r2.sqrt();
-                let (c, s) = (x / r, y / r);
-                let mut f = 1.0;
-                for &(order, ac, as_) in terms {
-                    let (mut re, mut im) = (1.0, 0.0);
-                    for _ in 0..order {
-                        (re, im) = (re * c - im * s, re * s + im * c);
-                    }
-                    f += re * ac - im * as_;
-                }
-                radius * f >= r
+                radial_at(*radius, terms, x / r, y / r) >= r
             }
         }
     }
+}
+
+/// Outline radius in direction `(c, s)` from precomputed terms `(k, a cos p, a sin p)`.
+#[inline]
+fn radial_at(radius: f64, terms: &[(u32, f64, f64)], c: f64, s: f64) -> f64 {
+    let mut f = 1.0;
+    for &(order, ac, as_) in terms {
+        let (mut re, mut im) = (1.0, 0.0);
+        for _ in 0..order {
+            (re, im) = (re * c - im * s, re * s + im * c);
+        }
+        f += re * ac - im * as_;
+    }
+    radius * f
 }
 
 /// `R (1 + sum a_k cos(k phi + p_k))` for the direction `(c, s) = (cos phi, sin phi)`,
@@ -311,6 +405,18 @@ fn radial_radius(radius: f64, harmonics: &[Harmonic], c: f64, s: f64) -> f64 {
         r += h.amplitude * (re * pc - im * ps);
     }
     radius * r
+}
+
+/// Distance from the origin to the segment `a b`.
+fn segment_distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 > 0.0 {
+        (-(a[0] * dx + a[1] * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a[0] + t * dx).hypot(a[1] + t * dy)
 }
 
 fn polygon_contains(p: &[[f64; 2]], x: f64, y: f64) -> bool {
@@ -398,6 +504,39 @@ mod tests {
                 assert!(s.contains(p[0] - 1e-6 * u, p[1] - 1e-6 * v), "{s:?} {p:?}");
                 assert!(!s.contains(p[0] + 1e-6 * u, p[1] + 1e-6 * v), "{s:?} {p:?}");
             }
+        }
+    }
+
+    #[test]
+    fn disc_classification_is_conservative() {
+        let shapes = [
+            Shape::ellipse(9.0, 5.0),
+            Shape::rectangle(12.0, 7.0),
+            Shape::polygon(vec![[0.0, -9.0], [8.0, 6.0], [-8.0, 6.0]]),
+            Shape::star(7.0, 5, 0.3),
+            Shape::blob(8.0, 42),
+        ];
+        for s in &shapes {
+            let p = PreparedShape::new(s);
+            let mut certain = 0;
+            for i in 0..4000 {
+                let (x, y) = ((i % 80) as f64 * 0.3 - 12.0, (i / 80) as f64 * 0.5 - 12.0);
+                let d = 0.3 + (i % 7) as f64 * 0.1;
+                if let Some(inside) = p.classify_disc(x, y, d) {
+                    certain += 1;
+                    for k in 0..32 {
+                        let a = k as f64 * std::f64::consts::TAU / 32.0;
+                        for r in [0.0, 0.5 * d, d] {
+                            assert_eq!(
+                                s.contains(x + r * a.cos(), y + r * a.sin()),
+                                inside,
+                                "{s:?} at {x},{y} d {d}"
+                            );
+                        }
+                    }
+                }
+            }
+            assert!(certain > 1500, "{s:?}: only {certain} certain");
         }
     }
 
