@@ -29,6 +29,10 @@ fn presets_have_unique_names_and_round_trip() {
         assert!(Preset::from_name(name).is_some(), "{name} missing");
     }
     assert_eq!(Preset::from_name("nope"), None);
+    assert_eq!(
+        Preset::Translation.info().to_string(),
+        "translation  textured plane translating by (0.37, -0.21) px per frame: flow is that constant (320x240, 10 frames)"
+    );
 }
 
 #[test]

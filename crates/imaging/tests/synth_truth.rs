@@ -342,3 +342,52 @@ fn deformation_keeps_area_and_flow_is_valid_inside() {
         );
     }
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+
+        /// Any sub-pixel translation of a textured, rotated object: the flow
+        /// inside it is the displacement, on the background it is zero, and
+        /// the id mask is the analytic inside test of the ellipse at the pixel centres.
+        #[test]
+        fn object_translation_flow_and_mask(
+            cx in 10.0f64..30.0, cy in 10.0f64..20.0,
+            dx in -0.99f64..0.99, dy in -0.99f64..0.99,
+            rx in 3.0f64..9.0, ry in 3.0f64..9.0, angle in 0.0f64..3.0,
+            seed in 0u64..1000,
+        ) {
+            let tex = Texture::Noise(imaging::synth::NoiseTexture::new(
+                [[0.0; 3], [255.0; 3], [255.0, 0.0, 0.0]], 4.0, 3, seed));
+            let scene = SceneBuilder::new(40, 30)
+                .frames(2)
+                .seed(seed)
+                .object(ObjectSpec::new(class::BALL, Shape::ellipse(rx, ry), tex,
+                    Motion::at(cx, cy).velocity(dx, dy).rotation(angle, 0.0)))
+                .build()
+                .unwrap();
+            let f = scene.render_frame(0).unwrap();
+            let gt = scene.flow(0).unwrap();
+            let (c, s) = (angle.cos(), angle.sin());
+            for y in 0..30 {
+                for x in 0..40 {
+                    // Material coordinates of the pixel centre: rotate back by the angle.
+                    let (px, py) = (x as f64 - cx, y as f64 - cy);
+                    let (mx, my) = (c * px + s * py, -s * px + c * py);
+                    let q = (mx / rx).powi(2) + (my / ry).powi(2);
+                    if (q - 1.0).abs() < 1e-9 {
+                        continue; // on the outline: either answer is right
+                    }
+                    let inside = q < 1.0;
+                    prop_assert_eq!(f.ids.get(x, y), inside as u8);
+                    let want = if inside { [dx, dy] } else { [0.0, 0.0] };
+                    let [u, v] = gt.flow.get(x, y);
+                    prop_assert!((u as f64 - want[0]).abs() < 1e-5 && (v as f64 - want[1]).abs() < 1e-5);
+                }
+            }
+        }
+    }
+}

@@ -23,7 +23,7 @@
 //!
 //! [`Preset`]s cover the thesis experiment battery (cases 1a-c, 2-6) and
 //! scenes for flow, focus of expansion, background subtraction and tracking;
-//! [`presets`] lists them. [`Scene::sequence`] streams frames one at a time,
+//! [`presets()`] lists them. [`Scene::sequence`] streams frames one at a time,
 //! each with its flow to the next, for writers of benchmark layouts.
 //!
 //! # Example

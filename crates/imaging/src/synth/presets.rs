@@ -181,6 +181,17 @@ static PRESETS: [PresetInfo; 15] = [
     ),
 ];
 
+/// One line as `pursuit synth --list` prints it: name, description, default size and length.
+impl std::fmt::Display for PresetInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{:<12} {} ({}x{}, {} frames)",
+            self.name, self.description, self.width, self.height, self.frames
+        )
+    }
+}
+
 /// All presets, in the order `pursuit synth --list` prints them.
 pub fn presets() -> &'static [PresetInfo] {
     &PRESETS
