@@ -29,8 +29,6 @@ use rayon::prelude::*;
 /// Key of a sample: owner id (0 = background) in the low byte, `SHADOW` when
 /// a background sample lies in a shadow.
 const SHADOW: u32 = 0x100;
-/// Boundary points used to bound each object per frame.
-const BOUNDARY_POINTS: usize = 256;
 /// Safety margin (pixels) around the sampled bounds of an object.
 const MARGIN: f64 = 1.0;
 
@@ -90,14 +88,14 @@ fn overlaps(b: &[f64; 4], x: f64, y: f64) -> bool {
     b[0] <= x + 0.5 && b[2] >= x - 0.5 && b[1] <= y + 0.5 && b[3] >= y - 0.5
 }
 
-/// Per-scene precomputed data shared by all frames.
+/// The scene and the rendering mode.
 #[derive(Debug)]
 struct Prepared<'a> {
     scene: &'a Scene,
     /// Plain path: every candidate pixel fully supersampled, textures without cache.
     reference: bool,
-    shapes: Vec<PreparedShape>,
-    boundaries: Vec<Vec<[f64; 2]>>,
+    /// Inside tests of the objects (from the scene).
+    shapes: &'a [PreparedShape],
 }
 
 impl<'a> Prepared<'a> {
@@ -105,16 +103,7 @@ impl<'a> Prepared<'a> {
         Prepared {
             scene,
             reference,
-            shapes: scene
-                .objects
-                .iter()
-                .map(|o| PreparedShape::new(&o.shape))
-                .collect(),
-            boundaries: scene
-                .objects
-                .iter()
-                .map(|o| o.shape.boundary(BOUNDARY_POINTS))
-                .collect(),
+            shapes: &scene.prepared,
         }
     }
 
@@ -125,7 +114,7 @@ impl<'a> Prepared<'a> {
         let objs = s
             .objects
             .iter()
-            .zip(&self.boundaries)
+            .zip(&s.boundaries)
             .map(|(o, boundary)| {
                 let pose = o.motion.pose_at(t);
                 let def_to_img = cam.then_after(&pose);

@@ -6,6 +6,9 @@ use super::shape::Shape;
 use super::texture::{NoiseTexture, Texture};
 use crate::{ImagingError, Result};
 
+/// Outline points sampled per object to bound it in each frame.
+const BOUNDARY_POINTS: usize = 256;
+
 /// Object class ids used by the presets, and their names ([`class_name`]).
 pub mod class {
     /// Round objects (circles, ellipses).
@@ -233,6 +236,10 @@ pub struct Scene {
     pub(crate) noise_sigma: f32,
     pub(crate) illumination: Illumination,
     pub(crate) supersample: usize,
+    /// Inside-test forms of the object shapes (same order as `objects`).
+    pub(crate) prepared: Vec<super::shape::PreparedShape>,
+    /// Outline samples of the object shapes, for per-frame bounds.
+    pub(crate) boundaries: Vec<Vec<[f64; 2]>>,
 }
 
 impl Scene {
@@ -450,7 +457,17 @@ impl SceneBuilder {
                 "values must be finite and the zoom positive over the sequence",
             ));
         }
+        let prepared = objects
+            .iter()
+            .map(|o| super::shape::PreparedShape::new(&o.shape))
+            .collect();
+        let boundaries = objects
+            .iter()
+            .map(|o| o.shape.boundary(BOUNDARY_POINTS))
+            .collect();
         Ok(Scene {
+            prepared,
+            boundaries,
             width: self.width,
             height: self.height,
             frames: self.frames,
