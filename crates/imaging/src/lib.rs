@@ -20,14 +20,19 @@
 #![deny(missing_docs)]
 
 pub mod border;
+pub mod color;
+pub mod draw;
 pub mod edges;
 pub mod error;
 pub mod filter;
+pub mod flow_color;
 pub mod geometry;
+pub mod histogram;
 pub mod image;
 pub mod interop;
 pub mod io;
 pub mod pixel;
+pub mod synth;
 pub mod threshold;
 
 pub use border::Border;
@@ -45,7 +50,3 @@ pub type RgbImage = Image<Rgb8>;
 /// Dense flow field: `(u, v)` per pixel.
 pub type FlowField = Image<FlowVec>;
 
-pub mod color;
-pub mod draw;
-pub mod flow_color;
-pub mod histogram;
