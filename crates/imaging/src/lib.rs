@@ -49,4 +49,3 @@ pub type GrayImageF = Image<f32>;
 pub type RgbImage = Image<Rgb8>;
 /// Dense flow field: `(u, v)` per pixel.
 pub type FlowField = Image<FlowVec>;
-

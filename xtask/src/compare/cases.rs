@@ -75,7 +75,9 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
         let p = GaussianParams::new(sigma).with_ksize(k, k);
         Case {
             name,
-            run: Box::new(move || filter::gaussian_blur_into(g.as_ref(), out.as_mut(), &p).expect("valid")),
+            run: Box::new(move || {
+                filter::gaussian_blur_into(g.as_ref(), out.as_mut(), &p).expect("valid")
+            }),
         }
     };
     cases.push(gaussian("gaussian_5x5", 5, 1.1));
@@ -85,7 +87,10 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
         let mut out = Image::<i16>::zeros_like(g.as_ref());
         cases.push(Case {
             name: "sobel_dx",
-            run: Box::new(move || edges::sobel_into(g.as_ref(), out.as_mut(), 1, 0, 3, Border::Reflect101).expect("valid")),
+            run: Box::new(move || {
+                edges::sobel_into(g.as_ref(), out.as_mut(), 1, 0, 3, Border::Reflect101)
+                    .expect("valid")
+            }),
         });
     }
     for (name, k) in [("median_3x3", 3), ("median_5x5", 5)] {
@@ -93,7 +98,10 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
         let mut out = Image::<u8>::zeros_like(g.as_ref());
         cases.push(Case {
             name,
-            run: Box::new(move || filter::median_blur_into(g.as_ref(), out.as_mut(), k, Border::Replicate).expect("valid")),
+            run: Box::new(move || {
+                filter::median_blur_into(g.as_ref(), out.as_mut(), k, Border::Replicate)
+                    .expect("valid")
+            }),
         });
     }
     {

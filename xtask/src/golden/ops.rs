@@ -1,13 +1,194 @@
-//! The operations a golden case can name, and the inputs it can start from.
+//! The operations a golden case can name, and the inputs they start from.
+//!
+//! Inputs come from the synthetic scene generator: `input = PRESET` with
+//! optional `frame`, `size = WxH`, `seed`. Each op produces one output: an
+//! image (compared with a tolerance) or a text snapshot (floats rounded to
+//! fixed decimals, compared exactly).
 
 use super::case::Case;
 use super::compare::Output;
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
+use imaging::synth::{Frame, Preset, PresetOptions};
+use imaging::{Border, Image, edges, filter, threshold};
+use std::fmt::Write as _;
+
+/// The synthetic frame a case starts from.
+fn input_frame(case: &Case) -> Result<(imaging::synth::Scene, Frame)> {
+    let name = case.str("input")?;
+    let preset = Preset::from_name(name).ok_or_else(|| anyhow!("unknown preset `{name}`"))?;
+    let mut opts = PresetOptions::new();
+    if let Some(size) = case.fields.get("size") {
+        let (w, h) = size
+            .split_once('x')
+            .ok_or_else(|| anyhow!("size `{size}`: expected WxH"))?;
+        opts = opts.size(w.parse()?, h.parse()?);
+    }
+    if let Some(seed) = case.fields.get("seed") {
+        opts = opts.seed(seed.parse()?);
+    }
+    let scene = preset.scene(&opts).context("building the scene")?;
+    let t = case.get("frame", 0usize)?;
+    let frame = scene.render_frame(t).context("rendering")?;
+    Ok((scene, frame))
+}
+
+fn gray_of(frame: &Frame) -> Image<u8> {
+    imaging::color::rgb_to_gray(frame.image.as_ref())
+}
+
+fn border(case: &Case) -> Result<Border> {
+    Ok(
+        match case.get("border", "reflect101".to_string())?.as_str() {
+            "reflect101" => Border::Reflect101,
+            "replicate" => Border::Replicate,
+            "reflect" => Border::Reflect,
+            "zero" => Border::Zero,
+            b => bail!("unknown border `{b}`"),
+        },
+    )
+}
+
+/// Saturating absolute value to u8, for showing derivatives as images.
+fn abs_u8(img: &Image<i16>) -> Image<u8> {
+    img.map(|v| v.unsigned_abs().min(255) as u8)
+}
 
 /// Runs a case's operation on its input.
 pub fn run(case: &Case) -> Result<Output> {
     let op = case.str("op")?;
-    match op {
+    let (scene, frame) = input_frame(case)?;
+    Ok(match op {
+        "render" => Output::Rgb(frame.image.clone()),
+        "ids" => Output::Gray(frame.ids.map(|v| v.saturating_mul(40))),
+        "truth" => Output::Text(truth_text(&frame)),
+        "flow_color" => {
+            let t = scene.flow(frame.index)?;
+            Output::Rgb(imaging::flow_color::flow_to_color(t.flow.as_ref(), None)?)
+        }
+        "flow_stats" => Output::Text(flow_stats(&scene.flow(frame.index)?)),
+        "gray" => Output::Gray(gray_of(&frame)),
+        "gaussian_blur" => {
+            let p = filter::GaussianParams::new(case.req("sigma")?).with_border(border(case)?);
+            Output::Rgb(filter::gaussian_blur(frame.image.as_ref(), &p)?)
+        }
+        "median_blur" => Output::Rgb(filter::median_blur(
+            frame.image.as_ref(),
+            case.req("ksize")?,
+            Border::Replicate,
+        )?),
+        "sobel" => {
+            let g = gray_of(&frame);
+            let d = edges::sobel(
+                g.as_ref(),
+                case.get("dx", 1)?,
+                case.get("dy", 0)?,
+                case.get("ksize", 3)?,
+                border(case)?,
+            )?;
+            Output::Gray(abs_u8(&d))
+        }
+        "laplacian" => {
+            let g = gray_of(&frame);
+            Output::Gray(abs_u8(&edges::laplacian(
+                g.as_ref(),
+                case.get("ksize", 3)?,
+                border(case)?,
+            )?))
+        }
+        "canny" => {
+            let g = gray_of(&frame);
+            let p = edges::CannyParams::new(case.req("low")?, case.req("high")?);
+            Output::Gray(edges::canny(g.as_ref(), &p)?)
+        }
+        "otsu" => {
+            let g = gray_of(&frame);
+            let level = threshold::otsu_level(g.as_ref());
+            let mask = threshold::threshold(
+                g.as_ref(),
+                level as f64,
+                255.0,
+                threshold::ThresholdType::Binary,
+            )?;
+            let on = mask.as_slice().iter().filter(|&&v| v != 0).count();
+            Output::Text(format!(
+                "level {level}\nforeground {on} of {}\n",
+                mask.as_slice().len()
+            ))
+        }
+        "hsv" => Output::Rgb(imaging::color::rgb_to_hsv(frame.image.as_ref())),
+        "annotate" => Output::Rgb(annotate(&frame)?),
         other => bail!("unknown op `{other}`"),
+    })
+}
+
+/// Per-object ground truth as text, floats to two decimals.
+fn truth_text(frame: &Frame) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "frame {} ({}x{})",
+        frame.index,
+        frame.image.width(),
+        frame.image.height()
+    );
+    for o in &frame.objects {
+        let b = o.bbox_full;
+        let _ = write!(
+            s,
+            "id {} class {} full [{:.2} {:.2} {:.2} {:.2}] visibility {:.3} pixels {}",
+            o.id, o.class, b.x, b.y, b.w, b.h, o.visibility, o.pixels
+        );
+        match (o.bbox_visible, o.centroid) {
+            (Some(v), Some(c)) => {
+                let _ = writeln!(
+                    s,
+                    " visible [{:.2} {:.2} {:.2} {:.2}] centroid ({:.2}, {:.2})",
+                    v.x, v.y, v.w, v.h, c.x, c.y
+                );
+            }
+            _ => {
+                let _ = writeln!(s, " not visible");
+            }
+        }
     }
+    s
+}
+
+fn flow_stats(t: &imaging::synth::FlowTruth) -> String {
+    let n = t.flow.as_slice().len() as f64;
+    let (mut su, mut sv, mut smax) = (0f64, 0f64, 0f64);
+    for v in t.flow.as_slice() {
+        su += v[0] as f64;
+        sv += v[1] as f64;
+        smax = smax.max((v[0] as f64).hypot(v[1] as f64));
+    }
+    let valid = t.valid.as_slice().iter().filter(|&&v| v != 0).count();
+    format!(
+        "mean u {:.3} v {:.3}\nmax magnitude {:.3}\nvalid {} of {}\n",
+        su / n,
+        sv / n,
+        smax,
+        valid,
+        n as usize
+    )
+}
+
+/// The frame with its ground-truth boxes, ids and class names drawn on it.
+fn annotate(frame: &Frame) -> Result<Image<imaging::Rgb8>> {
+    let mut img = frame.image.clone();
+    for o in &frame.objects {
+        let Some(b) = o.bbox_visible else { continue };
+        let c = imaging::draw::palette_color(o.id as u32);
+        imaging::draw::draw_box(img.as_mut(), b, c, 1);
+        let label = format!("{} {}", o.id, imaging::synth::class_name(o.class));
+        imaging::draw::draw_text(
+            img.as_mut(),
+            (b.x as i64, b.y as i64 - 9),
+            &label,
+            c,
+            1,
+            Some([0, 0, 0]),
+        );
+    }
+    Ok(img)
 }
