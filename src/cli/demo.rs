@@ -1,17 +1,273 @@
 //! `pursuit demo`: the built-in synthetic scene through the pipeline.
+//!
+//! Renders a preset of the scene generator, runs each capability on it,
+//! and writes `frames/frame_NNNN.png` (annotated frame beside its flow
+//! picture), `demo.gif`, `summary.json` and `summary.txt` to the output
+//! folder, saying in one line per step what it did and how long it took.
 
-use anyhow::Result;
+use super::progress;
+use anyhow::{Context, Result, anyhow};
 use clap::Args;
-use std::path::PathBuf;
+use imaging::components::{BlobStats, ComponentsScratch, Connectivity, connected_components_into};
+use imaging::morphology::{MorphOp, StructuringElement, morphology_ex_into};
+use imaging::synth::{Frame, Preset, PresetOptions};
+use imaging::{Image, Rgb8, draw, filter};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// Options of `pursuit demo`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Output folder.
+    /// Output folder (created if missing).
     #[arg(long, default_value = "pursuit-demo")]
     out: PathBuf,
+    /// Scene preset (see `pursuit synth --list`).
+    #[arg(long, default_value = "battery-2")]
+    preset: String,
+    /// Number of frames (default: the preset's).
+    #[arg(long)]
+    frames: Option<usize>,
+    /// Frame size as WIDTHxHEIGHT (default: the preset's).
+    #[arg(long)]
+    size: Option<String>,
+    /// Scene seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
-pub fn run(_a: DemoArgs) -> Result<()> {
+/// Parses `WIDTHxHEIGHT`.
+pub fn parse_size(s: &str) -> Result<(usize, usize)> {
+    let (w, h) = s
+        .split_once('x')
+        .ok_or_else(|| anyhow!("size `{s}`: expected WIDTHxHEIGHT, e.g. 320x240"))?;
+    let w: usize = w.parse().map_err(|_| anyhow!("size `{s}`: bad width"))?;
+    let h: usize = h.parse().map_err(|_| anyhow!("size `{s}`: bad height"))?;
+    if w == 0 || h == 0 {
+        return Err(anyhow!("size `{s}`: width and height must be positive"));
+    }
+    Ok((w, h))
+}
+
+/// Looks a preset up by name, listing the valid names when it is unknown.
+pub fn preset_by_name(name: &str) -> Result<Preset> {
+    Preset::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = Preset::all().map(|p| p.name()).collect();
+        anyhow!("unknown preset `{name}`; valid presets: {}", names.join(", "))
+    })
+}
+
+struct Step {
+    name: &'static str,
+    what: String,
+    seconds: f64,
+}
+
+fn step(steps: &mut Vec<Step>, name: &'static str, what: String, start: Instant) {
+    let seconds = start.elapsed().as_secs_f64();
+    println!("{name:<10} {what} ({:.1} ms)", seconds * 1e3);
+    steps.push(Step { name, what, seconds });
+}
+
+/// Moving-object blobs from two consecutive gray frames: Gaussian blur,
+/// absolute difference over a threshold, closing, connected components.
+struct MotionBlobs {
+    prev: Option<Image<u8>>,
+    blurred: Image<u8>,
+    mask: Image<u8>,
+    cleaned: Image<u8>,
+    labels: Image<u32>,
+    scratch: ComponentsScratch,
+    element: StructuringElement,
+    threshold: u8,
+    min_area: usize,
+}
+
+impl MotionBlobs {
+    fn new(w: usize, h: usize) -> Result<Self> {
+        Ok(MotionBlobs {
+            prev: None,
+            blurred: Image::new(w, h)?,
+            mask: Image::new(w, h)?,
+            cleaned: Image::new(w, h)?,
+            labels: Image::new(w, h)?,
+            scratch: ComponentsScratch::new(),
+            element: StructuringElement::new(imaging::morphology::ElementShape::Ellipse, 5, 5)?,
+            threshold: 20,
+            min_area: 30,
+        })
+    }
+
+    fn update(&mut self, gray: &Image<u8>, blobs: &mut Vec<BlobStats>) -> Result<()> {
+        filter::gaussian_blur_into(gray.as_ref(), self.blurred.as_mut(), &filter::GaussianParams::new(1.0))?;
+        blobs.clear();
+        let Some(prev) = &mut self.prev else {
+            self.prev = Some(self.blurred.clone());
+            return Ok(());
+        };
+        for ((m, &a), &b) in self.mask.as_mut_slice().iter_mut().zip(self.blurred.as_slice()).zip(prev.as_slice()) {
+            *m = if a.abs_diff(b) >= self.threshold { 255 } else { 0 };
+        }
+        morphology_ex_into(self.mask.as_ref(), self.cleaned.as_mut(), MorphOp::Close, &self.element, 1)?;
+        connected_components_into(self.cleaned.as_ref(), self.labels.as_mut(), Connectivity::Eight, &mut self.scratch, blobs)?;
+        blobs.retain(|b| b.area >= self.min_area);
+        prev.as_mut_slice().copy_from_slice(self.blurred.as_slice());
+        Ok(())
+    }
+}
+
+/// Side-by-side panel: annotated frame | flow picture.
+fn compose(frame: &Frame, flow_rgb: &Image<Rgb8>, blobs: &[BlobStats], panel: &mut Image<Rgb8>) -> Result<()> {
+    let (w, h) = frame.image.dims();
+    panel.ensure_size(2 * w, h)?;
+    for y in 0..h {
+        let row = panel.row_mut(y);
+        row[..w].copy_from_slice(frame.image.row(y));
+        row[w..].copy_from_slice(flow_rgb.row(y));
+    }
+    for o in &frame.objects {
+        if let Some(b) = o.bbox_visible {
+            draw::draw_box(panel.as_mut(), b, [255, 255, 255], 1);
+        }
+    }
+    for (i, b) in blobs.iter().enumerate() {
+        let c = draw::palette_color(i as u32 + 1);
+        draw::draw_rect(panel.as_mut(), b.bbox, c, 1);
+    }
+    let label = format!("frame {}  blobs {}", frame.index, blobs.len());
+    draw::draw_text(panel.as_mut(), (2, 2), &label, [255, 255, 0], 1, Some([0, 0, 0]));
+    draw::draw_text(panel.as_mut(), (w as i64 + 2, 2), "ground-truth flow", [0, 0, 0], 1, Some([255, 255, 255]));
+    Ok(())
+}
+
+fn write_gif(path: &Path, frames: &[Image<Rgb8>]) -> Result<()> {
+    let first = frames.first().ok_or_else(|| anyhow!("no frames to write"))?;
+    let (w, h) = (first.width() as u16, first.height() as u16);
+    let mut file = imaging::io::AtomicFile::create(path)?;
+    {
+        let mut enc = gif::Encoder::new(file.writer(), w, h, &[]).context("GIF header")?;
+        enc.set_repeat(gif::Repeat::Infinite).context("GIF header")?;
+        for f in frames {
+            let bytes: &[u8] = imaging::pixel::channels(f.as_slice());
+            let mut gf = gif::Frame::from_rgb_speed(w, h, bytes, 20);
+            gf.delay = 8;
+            enc.write_frame(&gf).context("writing a GIF frame")?;
+        }
+    }
+    file.commit()?;
+    Ok(())
+}
+
+pub fn run(a: DemoArgs) -> Result<()> {
+    let preset = preset_by_name(&a.preset)?;
+    let mut opts = PresetOptions::new().seed(a.seed);
+    if let Some(n) = a.frames {
+        opts = opts.frames(n);
+    }
+    if let Some(s) = &a.size {
+        let (w, h) = parse_size(s)?;
+        opts = opts.size(w, h);
+    }
+    let scene = preset.scene(&opts)?;
+    let (w, h) = (scene.width(), scene.height());
+    let n = scene.frames();
+    let frames_dir = a.out.join("frames");
+    std::fs::create_dir_all(&frames_dir).with_context(|| format!("creating {}", frames_dir.display()))?;
+    println!("scene      preset {} ({}), {n} frames of {w}x{h}, seed {}", preset.name(), preset.description(), a.seed);
+
+    let mut steps = Vec::new();
+    let (mut t_render, mut t_flow, mut t_detect, mut t_draw, mut t_write) = (0f64, 0f64, 0f64, 0f64, 0f64);
+    let mut frame = scene.new_frame();
+    let mut flow = imaging::synth::FlowTruth::new(w, h)?;
+    let mut flow_rgb = Image::<Rgb8>::new(w, h)?;
+    let mut gray = Image::<u8>::new(w, h)?;
+    let mut detector = MotionBlobs::new(w, h)?;
+    let mut blobs = Vec::new();
+    let mut panel = Image::<Rgb8>::new(2 * w, h)?;
+    let mut gif_frames = Vec::new();
+    let (mut hits, mut gt_visible) = (0usize, 0usize);
+    let bar = progress::bar(Some(n as u64), "demo");
+    for t in 0..n {
+        let s = Instant::now();
+        scene.render_frame_into(t, &mut frame)?;
+        t_render += s.elapsed().as_secs_f64();
+
+        let s = Instant::now();
+        if t + 1 < n {
+            scene.flow_into(t, flow.flow.as_mut(), flow.valid.as_mut())?;
+            imaging::flow_color::flow_to_color_into(flow.flow.as_ref(), None, flow_rgb.as_mut())?;
+        }
+        t_flow += s.elapsed().as_secs_f64();
+
+        let s = Instant::now();
+        imaging::color::rgb_to_gray_into(frame.image.as_ref(), gray.as_mut())?;
+        detector.update(&gray, &mut blobs)?;
+        t_detect += s.elapsed().as_secs_f64();
+        if t > 0 {
+            for o in frame.objects.iter().filter(|o| o.pixels > 0) {
+                gt_visible += 1;
+                let c = o.centroid.unwrap_or(o.position);
+                if blobs.iter().any(|b| b.bbox.contains(c.x.max(0.0) as usize, c.y.max(0.0) as usize)) {
+                    hits += 1;
+                }
+            }
+        }
+
+        let s = Instant::now();
+        compose(&frame, &flow_rgb, &blobs, &mut panel)?;
+        t_draw += s.elapsed().as_secs_f64();
+
+        let s = Instant::now();
+        imaging::io::save_png_rgb(frames_dir.join(format!("frame_{t:04}.png")), panel.as_ref())?;
+        if t % 2 == 0 {
+            gif_frames.push(panel.clone());
+        }
+        t_write += s.elapsed().as_secs_f64();
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let per = |t: f64| t * 1e3 / n as f64;
+    for (name, what, secs) in [
+        ("render", format!("rendered {n} frames with exact ground truth ({:.2} ms/frame)", per(t_render)), t_render),
+        ("flow", format!("ground-truth flow of {} frame pairs in the Middlebury colour code ({:.2} ms/frame)", n - 1, per(t_flow)), t_flow),
+        (
+            "detect",
+            format!(
+                "frame differencing + closing + connected components: {hits} of {gt_visible} visible objects covered by a blob ({:.2} ms/frame)",
+                per(t_detect)
+            ),
+            t_detect,
+        ),
+        ("annotate", format!("drew ground-truth boxes, blobs and labels ({:.2} ms/frame)", per(t_draw)), t_draw),
+        ("frames", format!("wrote {n} PNGs to {}", frames_dir.display()), t_write),
+    ] {
+        println!("{name:<10} {what} ({:.1} ms)", secs * 1e3);
+        steps.push(Step { name, what, seconds: secs });
+    }
+
+    let s = Instant::now();
+    let gif_path = a.out.join("demo.gif");
+    write_gif(&gif_path, &gif_frames)?;
+    step(&mut steps, "gif", format!("wrote {} ({} frames)", gif_path.display(), gif_frames.len()), s);
+
+    let summary = serde_json::json!({
+        "preset": preset.name(),
+        "frames": n,
+        "width": w,
+        "height": h,
+        "seed": a.seed,
+        "detection": {"method": "frame-difference", "objects_covered": hits, "objects_visible": gt_visible},
+        "steps": steps.iter().map(|s| serde_json::json!({"step": s.name, "what": s.what, "seconds": s.seconds})).collect::<Vec<_>>(),
+    });
+    let json_path = a.out.join("summary.json");
+    imaging::io::write_atomic_io(&json_path, |w| {
+        use std::io::Write;
+        writeln!(w, "{}", serde_json::to_string_pretty(&summary).unwrap_or_default())
+    })?;
+    let text: String = steps.iter().map(|s| format!("{:<10} {} ({:.1} ms)\n", s.name, s.what, s.seconds * 1e3)).collect();
+    imaging::io::write_atomic_io(a.out.join("summary.txt"), |w| {
+        use std::io::Write;
+        w.write_all(text.as_bytes())
+    })?;
+    println!("summary    {} and summary.txt", json_path.display());
     Ok(())
 }
