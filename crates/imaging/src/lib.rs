@@ -25,6 +25,9 @@ pub mod geometry;
 pub mod image;
 pub mod interop;
 pub mod pixel;
+pub mod pyramid;
+pub mod sample;
+pub mod warp;
 
 pub use border::Border;
 pub use error::{ImagingError, Result};

@@ -1,0 +1,277 @@
+//! Row kernels shared by warps and remaps: given the source position of every
+//! pixel of one output row, gather and blend source pixels.
+//!
+//! Two position formats:
+//! - fixed (`[i32; 2]` in units of `1 / 2^bits` pixel, `bits` 5 for
+//!   interpolation and 0 for nearest): OpenCV's `INTER_BITS = 5` scheme,
+//!   used for `u8` channels; bilinear blends in integers with weights
+//!   `(32 - fx)(32 - fy)`, ... summing to 1024, rounded `(s + 512) >> 10`
+//!   (equal to OpenCV's `INTER_REMAP_COEF_BITS = 15` weights, which are these times 32);
+//! - float (`[f32; 2]`, exact positions) for float channels.
+
+use super::WarpBorder;
+use crate::border::Border;
+use crate::image::ImageRef;
+use crate::pixel::{Pixel, channels, channels_mut};
+use crate::sample::{Channel, cubic_weights};
+
+/// Fixed-point fraction bits of interpolated positions (OpenCV `INTER_BITS`).
+pub(crate) const INTER_BITS: u32 = 5;
+const TAB: i32 = 1 << INTER_BITS;
+/// Float positions are clamped to +-FAR so integer conversion cannot overflow.
+pub(crate) const FAR: f32 = 1.0e7;
+
+/// Maps a non-finite or huge float coordinate to a safe far-outside value.
+#[inline(always)]
+pub(crate) fn sanitize(v: f32) -> f32 {
+    if v.is_nan() { -FAR } else { v.clamp(-FAR, FAR) }
+}
+
+/// Channel index of tap `(ix, iy)` under `border`, or `None` (constant).
+#[inline]
+fn tap_index(ix: i64, iy: i64, w: usize, h: usize, border: &WarpBorder<impl Pixel>) -> Option<(usize, usize)> {
+    let b = match border {
+        WarpBorder::Constant(_) => Border::Zero,
+        WarpBorder::Replicate => Border::Replicate,
+        WarpBorder::Reflect101 => Border::Reflect101,
+    };
+    let cx = ix.clamp(-(1 << 40), 1 << 40) as isize;
+    let cy = iy.clamp(-(1 << 40), 1 << 40) as isize;
+    Some((b.index(cx, w)?, b.index(cy, h)?))
+}
+
+/// The channels of tap `(ix, iy)`: a source pixel or the constant.
+#[inline]
+fn tap<'a, P: Pixel>(
+    src: ImageRef<'a, P>,
+    cval: &'a [P::Channel],
+    ix: i64,
+    iy: i64,
+    border: &WarpBorder<P>,
+) -> &'a [P::Channel] {
+    let cn = P::CHANNELS;
+    match tap_index(ix, iy, src.width(), src.height(), border) {
+        Some((sx, sy)) => &channels(src.row(sy))[sx * cn..sx * cn + cn],
+        None => cval,
+    }
+}
+
+fn constant<P: Pixel>(border: &WarpBorder<P>) -> P {
+    match border {
+        WarpBorder::Constant(p) => *p,
+        _ => P::default(),
+    }
+}
+
+/// Nearest neighbour from integer positions.
+pub(crate) fn row_nearest<P: Pixel>(
+    src: ImageRef<'_, P>,
+    coords: &[[i32; 2]],
+    out: &mut [P],
+    border: &WarpBorder<P>,
+) {
+    let (w, h) = (src.width() as i32, src.height() as i32);
+    let cval = constant(border);
+    let cv = channels(std::slice::from_ref(&cval));
+    for (o, &[x, y]) in out.iter_mut().zip(coords) {
+        if x >= 0 && y >= 0 && x < w && y < h {
+            *o = src.row(y as usize)[x as usize];
+        } else {
+            let t = tap(src, cv, x as i64, y as i64, border);
+            *o = bytemuck::pod_read_unaligned(bytemuck::cast_slice(t));
+        }
+    }
+}
+
+/// Bilinear from 1/32-pixel fixed positions, integer blend (`u8` channels).
+pub(crate) fn row_linear_fixed<P: Pixel>(
+    src: ImageRef<'_, P>,
+    coords: &[[i32; 2]],
+    out: &mut [P],
+    border: &WarpBorder<P>,
+) where
+    P::Channel: Channel,
+{
+    let cn = P::CHANNELS;
+    let (w, h) = (src.width() as i32, src.height() as i32);
+    let cval = constant(border);
+    let cv = channels(std::slice::from_ref(&cval));
+    let oc = channels_mut(out);
+    for (o, &[x, y]) in oc.chunks_exact_mut(cn).zip(coords) {
+        let (ix, iy) = (x >> INTER_BITS, y >> INTER_BITS);
+        let (fx, fy) = (x & (TAB - 1), y & (TAB - 1));
+        let w00 = (TAB - fx) * (TAB - fy);
+        let w10 = fx * (TAB - fy);
+        let w01 = (TAB - fx) * fy;
+        let w11 = fx * fy;
+        if ix >= 0 && iy >= 0 && ix < w - 1 && iy < h - 1 {
+            let b = ix as usize * cn;
+            let r0 = &channels(src.row(iy as usize))[b..b + 2 * cn];
+            let r1 = &channels(src.row(iy as usize + 1))[b..b + 2 * cn];
+            for c in 0..cn {
+                let s = r0[c].to_i32() * w00
+                    + r0[cn + c].to_i32() * w10
+                    + r1[c].to_i32() * w01
+                    + r1[cn + c].to_i32() * w11;
+                o[c] = P::Channel::from_i32((s + 512) >> 10);
+            }
+        } else {
+            let (ix, iy) = (ix as i64, iy as i64);
+            let t00 = tap(src, cv, ix, iy, border);
+            let t10 = tap(src, cv, ix + 1, iy, border);
+            let t01 = tap(src, cv, ix, iy + 1, border);
+            let t11 = tap(src, cv, ix + 1, iy + 1, border);
+            for c in 0..cn {
+                let s = t00[c].to_i32() * w00
+                    + t10[c].to_i32() * w10
+                    + t01[c].to_i32() * w01
+                    + t11[c].to_i32() * w11;
+                o[c] = P::Channel::from_i32((s + 512) >> 10);
+            }
+        }
+    }
+}
+
+/// Bicubic from 1/32-pixel fixed positions; weights from a 32-entry table.
+pub(crate) fn row_cubic_fixed<P: Pixel>(
+    src: ImageRef<'_, P>,
+    coords: &[[i32; 2]],
+    out: &mut [P],
+    border: &WarpBorder<P>,
+    table: &[[f32; 4]; TAB as usize],
+) where
+    P::Channel: Channel,
+{
+    let cn = P::CHANNELS;
+    let (w, h) = (src.width() as i32, src.height() as i32);
+    let cval = constant(border);
+    let cv = channels(std::slice::from_ref(&cval));
+    let oc = channels_mut(out);
+    for (o, &[x, y]) in oc.chunks_exact_mut(cn).zip(coords) {
+        let (ix, iy) = (x >> INTER_BITS, y >> INTER_BITS);
+        let wx = &table[(x & (TAB - 1)) as usize];
+        let wy = &table[(y & (TAB - 1)) as usize];
+        cubic_blend(src, cv, ix as i64, iy as i64, wx, wy, w, h, o, border);
+    }
+}
+
+/// Shared 4x4 blend (interior fast path, border slow path).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn cubic_blend<P: Pixel>(
+    src: ImageRef<'_, P>,
+    cv: &[P::Channel],
+    ix: i64,
+    iy: i64,
+    wx: &[f32; 4],
+    wy: &[f32; 4],
+    w: i32,
+    h: i32,
+    o: &mut [P::Channel],
+    border: &WarpBorder<P>,
+) where
+    P::Channel: Channel,
+{
+    let cn = P::CHANNELS;
+    if ix >= 1 && iy >= 1 && ix + 2 < w as i64 && iy + 2 < h as i64 {
+        let b = (ix as usize - 1) * cn;
+        let rows: [&[P::Channel]; 4] =
+            std::array::from_fn(|j| &channels(src.row(iy as usize + j - 1))[b..b + 4 * cn]);
+        for (c, o) in o.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for (r, wyj) in rows.iter().zip(wy) {
+                let v = r[c].to_f32() * wx[0]
+                    + r[cn + c].to_f32() * wx[1]
+                    + r[2 * cn + c].to_f32() * wx[2]
+                    + r[3 * cn + c].to_f32() * wx[3];
+                s += wyj * v;
+            }
+            *o = P::Channel::from_f32(s);
+        }
+    } else {
+        let t: [[&[P::Channel]; 4]; 4] = std::array::from_fn(|j| {
+            std::array::from_fn(|i| tap(src, cv, ix + i as i64 - 1, iy + j as i64 - 1, border))
+        });
+        for (c, o) in o.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for (t, wyj) in t.iter().zip(wy) {
+                let v = t[0][c].to_f32() * wx[0]
+                    + t[1][c].to_f32() * wx[1]
+                    + t[2][c].to_f32() * wx[2]
+                    + t[3][c].to_f32() * wx[3];
+                s += wyj * v;
+            }
+            *o = P::Channel::from_f32(s);
+        }
+    }
+}
+
+/// Table of cubic weights at the 32 fixed fractions.
+pub(crate) fn cubic_table(a: f32) -> [[f32; 4]; TAB as usize] {
+    std::array::from_fn(|f| cubic_weights(f as f32 / TAB as f32, a))
+}
+
+/// Bilinear from exact float positions (float channels).
+pub(crate) fn row_linear_float<P: Pixel>(
+    src: ImageRef<'_, P>,
+    coords: &[[f32; 2]],
+    out: &mut [P],
+    border: &WarpBorder<P>,
+) where
+    P::Channel: Channel,
+{
+    let cn = P::CHANNELS;
+    let (w, h) = (src.width() as i32, src.height() as i32);
+    let cval = constant(border);
+    let cv = channels(std::slice::from_ref(&cval));
+    let oc = channels_mut(out);
+    for (o, &[x, y]) in oc.chunks_exact_mut(cn).zip(coords) {
+        let (x0, y0) = (x.floor(), y.floor());
+        let (a, b) = (x - x0, y - y0);
+        let (ix, iy) = (x0 as i32, y0 as i32);
+        if ix >= 0 && iy >= 0 && ix < w - 1 && iy < h - 1 {
+            let s = ix as usize * cn;
+            let r0 = &channels(src.row(iy as usize))[s..s + 2 * cn];
+            let r1 = &channels(src.row(iy as usize + 1))[s..s + 2 * cn];
+            for c in 0..cn {
+                let top = r0[c].to_f32() + a * (r0[cn + c].to_f32() - r0[c].to_f32());
+                let bot = r1[c].to_f32() + a * (r1[cn + c].to_f32() - r1[c].to_f32());
+                o[c] = P::Channel::from_f32(top + b * (bot - top));
+            }
+        } else {
+            let (ix, iy) = (ix as i64, iy as i64);
+            let t00 = tap(src, cv, ix, iy, border);
+            let t10 = tap(src, cv, ix + 1, iy, border);
+            let t01 = tap(src, cv, ix, iy + 1, border);
+            let t11 = tap(src, cv, ix + 1, iy + 1, border);
+            for c in 0..cn {
+                let top = t00[c].to_f32() * (1.0 - a) + t10[c].to_f32() * a;
+                let bot = t01[c].to_f32() * (1.0 - a) + t11[c].to_f32() * a;
+                o[c] = P::Channel::from_f32(top * (1.0 - b) + bot * b);
+            }
+        }
+    }
+}
+
+/// Bicubic from exact float positions.
+pub(crate) fn row_cubic_float<P: Pixel>(
+    src: ImageRef<'_, P>,
+    coords: &[[f32; 2]],
+    out: &mut [P],
+    border: &WarpBorder<P>,
+    a: f32,
+) where
+    P::Channel: Channel,
+{
+    let cn = P::CHANNELS;
+    let (w, h) = (src.width() as i32, src.height() as i32);
+    let cval = constant(border);
+    let cv = channels(std::slice::from_ref(&cval));
+    let oc = channels_mut(out);
+    for (o, &[x, y]) in oc.chunks_exact_mut(cn).zip(coords) {
+        let (x0, y0) = (x.floor(), y.floor());
+        let wx = cubic_weights(x - x0, a);
+        let wy = cubic_weights(y - y0, a);
+        cubic_blend(src, cv, x0 as i64, y0 as i64, &wx, &wy, w, h, o, border);
+    }
+}

@@ -1,0 +1,442 @@
+//! Geometric warps: transforms ([`Translation`], [`Similarity`], [`Affine`],
+//! [`Homography`]), image warps by a transform ([`warp_into`]) and remapping
+//! by per-pixel maps ([`remap_into`]).
+//!
+//! # Direction
+//! [`warp_into`] takes the **forward** transform `T`, mapping *source*
+//! coordinates to *destination* coordinates, like `cv2.warpAffine(src, M, size)`
+//! / `cv2.warpPerspective` *without* `WARP_INVERSE_MAP`: it computes
+//! `dst(q) = src(T^-1(q))` for every destination pixel `q`.
+//! [`warp_inverse_into`] takes the map from *destination* to *source*
+//! directly (OpenCV's `WARP_INVERSE_MAP` flag): `dst(q) = src(M(q))`.
+//!
+//! # Numerics (what each pixel type does)
+//! - `u8` channels follow OpenCV's 8-bit scheme: source positions are quantised
+//!   to 1/32 pixel (`INTER_BITS = 5`; affine positions through OpenCV's
+//!   `AB_BITS = 10` fixed-point increments, perspective and remap positions by
+//!   rounding `32 x`), and bilinear blending is done in integers with weights
+//!   `(32 - fx)(32 - fy)` etc. (OpenCV's `INTER_REMAP_COEF_BITS = 15` weights
+//!   divided by 32: the same result), rounded to nearest. Bicubic uses the
+//!   same quantised positions with `f32` weights.
+//! - float channels use exact (unquantised) `f32` positions and `f32`
+//!   blending, more accurate than OpenCV, which quantises float images to
+//!   1/32 pixel too (differences up to `|gradient| / 64`).
+//! - Nearest rounds positions to the nearest pixel.
+//!
+//! Rows are computed in parallel (rayon), one task per row: results do not
+//! depend on the thread count.
+
+mod kernel;
+pub mod remap;
+pub mod transform;
+
+pub use remap::{remap, remap_into, remap_xy, remap_xy_into};
+pub use transform::{Affine, Homography, Similarity, Transform2D, Translation};
+
+use crate::error::{ImagingError, Result};
+use crate::image::{Image, ImageMut, ImageRef};
+use crate::pixel::Pixel;
+use crate::sample::{Channel, Interpolation};
+use kernel::{INTER_BITS, sanitize};
+use rayon::prelude::*;
+
+/// What a warp reads for source positions outside the image.
+///
+/// The default is `Constant(zero)`, OpenCV's default for `warpAffine`,
+/// `warpPerspective` and `remap` (`BORDER_CONSTANT`, value 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum WarpBorder<P> {
+    /// Outside taps read this value (OpenCV `BORDER_CONSTANT`).
+    Constant(P),
+    /// Outside taps read the nearest edge pixel (OpenCV `BORDER_REPLICATE`).
+    Replicate,
+    /// Outside taps mirror without repeating the edge (OpenCV `BORDER_REFLECT_101`).
+    Reflect101,
+}
+
+impl<P: Default> Default for WarpBorder<P> {
+    fn default() -> Self {
+        WarpBorder::Constant(P::default())
+    }
+}
+
+/// Source positions of one destination row, in the two formats of the kernels.
+pub(crate) trait CoordSource: Sync {
+    /// Fixed positions in units of `1 / 2^bits` pixel (`bits` is 0 or 5).
+    fn fixed(&self, y: usize, bits: u32, out: &mut [[i32; 2]]);
+    /// Exact float positions (sanitised: finite, within +-1e7).
+    fn float(&self, y: usize, out: &mut [[f32; 2]]);
+}
+
+/// Runs the row kernels over `dst`, in parallel.
+pub(crate) fn run<P: Pixel, G: CoordSource>(
+    src: ImageRef<'_, P>,
+    mut dst: ImageMut<'_, P>,
+    coords: &G,
+    interp: Interpolation,
+    border: WarpBorder<P>,
+) -> Result<()>
+where
+    P::Channel: Channel,
+{
+    if let Interpolation::Bicubic { a } = interp
+        && !a.is_finite()
+    {
+        return Err(ImagingError::param("interpolation", "bicubic `a` must be finite"));
+    }
+    let w = dst.width();
+    let fixed = P::Channel::FIXED_POINT;
+    let table = match interp {
+        Interpolation::Bicubic { a } => kernel::cubic_table(a),
+        _ => [[0.0; 4]; 32],
+    };
+    dst.par_rows_mut().for_each_init(
+        || (vec![[0i32; 2]; w], vec![[0f32; 2]; w]),
+        |(ibuf, fbuf), (y, out)| match interp {
+            Interpolation::Nearest => {
+                coords.fixed(y, 0, ibuf);
+                kernel::row_nearest(src, ibuf, out, &border);
+            }
+            Interpolation::Bilinear if fixed => {
+                coords.fixed(y, INTER_BITS, ibuf);
+                kernel::row_linear_fixed(src, ibuf, out, &border);
+            }
+            Interpolation::Bicubic { .. } if fixed => {
+                coords.fixed(y, INTER_BITS, ibuf);
+                kernel::row_cubic_fixed(src, ibuf, out, &border, &table);
+            }
+            Interpolation::Bilinear => {
+                coords.float(y, fbuf);
+                kernel::row_linear_float(src, fbuf, out, &border);
+            }
+            Interpolation::Bicubic { a } => {
+                coords.float(y, fbuf);
+                kernel::row_cubic_float(src, fbuf, out, &border, a);
+            }
+        },
+    );
+    Ok(())
+}
+
+/// cvRound of a double into i32, saturating (NaN -> i32::MIN, far outside).
+#[inline(always)]
+fn round_i32(v: f64) -> i32 {
+    if v.is_nan() {
+        i32::MIN
+    } else {
+        v.round_ties_even() as i32
+    }
+}
+
+/// Inverse affine map (dst -> src) with OpenCV's fixed-point increments.
+struct AffineCoords {
+    m: [[f64; 3]; 2],
+    // Per-column OpenCV increments `round(m00 x 1024)`, `round(m10 x 1024)`.
+    adelta: Vec<i32>,
+    bdelta: Vec<i32>,
+}
+
+const AB_BITS: u32 = 10;
+const AB_SCALE: f64 = (1 << AB_BITS) as f64;
+
+impl AffineCoords {
+    fn new(m: [[f64; 3]; 2], width: usize) -> Self {
+        let adelta = (0..width).map(|x| round_i32(m[0][0] * x as f64 * AB_SCALE)).collect();
+        let bdelta = (0..width).map(|x| round_i32(m[1][0] * x as f64 * AB_SCALE)).collect();
+        AffineCoords { m, adelta, bdelta }
+    }
+}
+
+impl CoordSource for AffineCoords {
+    fn fixed(&self, y: usize, bits: u32, out: &mut [[i32; 2]]) {
+        let m = &self.m;
+        let shift = AB_BITS - bits;
+        let round_delta = 1i32 << (shift - 1);
+        let y = y as f64;
+        let x0 = round_i32((m[0][1] * y + m[0][2]) * AB_SCALE).wrapping_add(round_delta);
+        let y0 = round_i32((m[1][1] * y + m[1][2]) * AB_SCALE).wrapping_add(round_delta);
+        for ((o, &a), &b) in out.iter_mut().zip(&self.adelta).zip(&self.bdelta) {
+            *o = [x0.wrapping_add(a) >> shift, y0.wrapping_add(b) >> shift];
+        }
+    }
+    fn float(&self, y: usize, out: &mut [[f32; 2]]) {
+        let m = &self.m;
+        let y = y as f64;
+        let (bx, by) = (m[0][1] * y + m[0][2], m[1][1] * y + m[1][2]);
+        for (x, o) in out.iter_mut().enumerate() {
+            let x = x as f64;
+            *o = [
+                sanitize((m[0][0] * x + bx) as f32),
+                sanitize((m[1][0] * x + by) as f32),
+            ];
+        }
+    }
+}
+
+/// Inverse perspective map (dst -> src), OpenCV's per-pixel division.
+struct PerspectiveCoords {
+    m: [[f64; 3]; 3],
+}
+
+impl CoordSource for PerspectiveCoords {
+    fn fixed(&self, y: usize, bits: u32, out: &mut [[i32; 2]]) {
+        let m = &self.m;
+        let y = y as f64;
+        let scale = (1u32 << bits) as f64;
+        let (x0, y0, w0) = (
+            m[0][1] * y + m[0][2],
+            m[1][1] * y + m[1][2],
+            m[2][1] * y + m[2][2],
+        );
+        let lim = |v: f64| v.clamp(i32::MIN as f64, i32::MAX as f64);
+        for (x, o) in out.iter_mut().enumerate() {
+            let x = x as f64;
+            let w = w0 + m[2][0] * x;
+            let w = if w != 0.0 { scale / w } else { 0.0 };
+            *o = [
+                round_i32(lim((x0 + m[0][0] * x) * w)),
+                round_i32(lim((y0 + m[1][0] * x) * w)),
+            ];
+        }
+    }
+    fn float(&self, y: usize, out: &mut [[f32; 2]]) {
+        let m = &self.m;
+        let y = y as f64;
+        let (x0, y0, w0) = (
+            m[0][1] * y + m[0][2],
+            m[1][1] * y + m[1][2],
+            m[2][1] * y + m[2][2],
+        );
+        for (x, o) in out.iter_mut().enumerate() {
+            let x = x as f64;
+            let w = w0 + m[2][0] * x;
+            let w = if w != 0.0 { 1.0 / w } else { f64::NAN };
+            *o = [
+                sanitize(((x0 + m[0][0] * x) * w) as f32),
+                sanitize(((y0 + m[1][0] * x) * w) as f32),
+            ];
+        }
+    }
+}
+
+/// Warps `src` into `dst` by the map `inverse` from destination to source
+/// coordinates: `dst(q) = src(inverse(q))` (OpenCV's `WARP_INVERSE_MAP`).
+/// Affine maps take OpenCV's `warpAffine` path, others `warpPerspective`'s.
+///
+/// # Errors
+/// [`ImagingError::InvalidParameter`] for a non-finite map or bicubic parameter.
+pub fn warp_inverse_into<P: Pixel, T: Transform2D>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    inverse: &T,
+    interp: Interpolation,
+    border: WarpBorder<P>,
+) -> Result<()>
+where
+    P::Channel: Channel,
+{
+    let h = inverse.to_homography();
+    if h.m.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(ImagingError::param("transform", "matrix entries must be finite"));
+    }
+    match inverse.to_affine() {
+        Some(a) => {
+            let c = AffineCoords::new(a.m, dst.width());
+            run(src, dst, &c, interp, border)
+        }
+        None => run(src, dst, &PerspectiveCoords { m: h.m }, interp, border),
+    }
+}
+
+/// Warps `src` into `dst` by the **forward** transform `t` (source ->
+/// destination): `dst(q) = src(t^-1(q))`, as `cv2.warpAffine(src, M, dsize)`
+/// or `cv2.warpPerspective(src, H, dsize)` with default flags. The inverse is
+/// computed in `f64` (OpenCV's `invertAffineTransform` formulas for affine maps).
+///
+/// # Errors
+/// [`ImagingError::InvalidParameter`] if `t` is not invertible or not finite.
+///
+/// # Example
+/// ```
+/// use imaging::{Image, sample::Interpolation, warp::{warp_into, Translation, WarpBorder}};
+/// let src = Image::<u8>::from_fn(4, 1, |x, _| 10 * x as u8)?;
+/// let mut dst = Image::<u8>::new(4, 1)?;
+/// // Shift right by one pixel: dst(x) = src(x - 1).
+/// warp_into(src.as_ref(), dst.as_mut(), &Translation::new(1.0, 0.0),
+///           Interpolation::Bilinear, WarpBorder::Constant(0))?;
+/// assert_eq!(dst.row(0), &[0, 0, 10, 20]);
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+pub fn warp_into<P: Pixel, T: Transform2D>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    t: &T,
+    interp: Interpolation,
+    border: WarpBorder<P>,
+) -> Result<()>
+where
+    P::Channel: Channel,
+{
+    let not_invertible = || ImagingError::param("transform", "must be invertible");
+    match t.to_affine() {
+        Some(a) => {
+            let inv = a.inverse().ok_or_else(not_invertible)?;
+            warp_inverse_into(src, dst, &inv, interp, border)
+        }
+        None => {
+            let inv = t.to_homography().inverse().ok_or_else(not_invertible)?;
+            warp_inverse_into(src, dst, &inv, interp, border)
+        }
+    }
+}
+
+/// Allocating [`warp_into`] with a destination of `dst_size = (width, height)`.
+///
+/// # Errors
+/// As [`warp_into`], plus [`ImagingError::ZeroSize`] for an empty `dst_size`.
+pub fn warp<P: Pixel, T: Transform2D>(
+    src: ImageRef<'_, P>,
+    t: &T,
+    dst_size: (usize, usize),
+    interp: Interpolation,
+    border: WarpBorder<P>,
+) -> Result<Image<P>>
+where
+    P::Channel: Channel,
+{
+    let mut dst = Image::new(dst_size.0, dst_size.1)?;
+    warp_into(src, dst.as_mut(), t, interp, border)?;
+    Ok(dst)
+}
+
+/// Plain per-pixel reference of the warps (referee of the row kernels).
+#[doc(hidden)]
+pub mod reference {
+    use super::*;
+
+    /// `dst(q) = src(inverse(q))` for one-channel `u8`, straight from the
+    /// definition: the position is quantised to 1/32 by rounding `32 x`
+    /// (not through OpenCV's 1/1024 increments), then blended in `f64`.
+    pub fn warp_inverse_bilinear_u8<T: Transform2D>(
+        src: ImageRef<'_, u8>,
+        dst_size: (usize, usize),
+        inverse: &T,
+        cval: u8,
+    ) -> Image<u8> {
+        let (w, h) = src.dims();
+        let get = |x: i64, y: i64| -> f64 {
+            if x < 0 || y < 0 || x >= w as i64 || y >= h as i64 {
+                cval as f64
+            } else {
+                src.get(x as usize, y as usize) as f64
+            }
+        };
+        Image::from_fn(dst_size.0, dst_size.1, |x, y| {
+            let (sx, sy) = inverse.apply(x as f64, y as f64);
+            let (qx, qy) = ((sx * 32.0).round(), (sy * 32.0).round());
+            let (ix, iy) = ((qx / 32.0).floor(), (qy / 32.0).floor());
+            let (a, b) = (qx / 32.0 - ix, qy / 32.0 - iy);
+            let (ix, iy) = (ix as i64, iy as i64);
+            let v = (1.0 - a) * (1.0 - b) * get(ix, iy)
+                + a * (1.0 - b) * get(ix + 1, iy)
+                + (1.0 - a) * b * get(ix, iy + 1)
+                + a * b * get(ix + 1, iy + 1);
+            (v + 0.5).floor() as u8
+        })
+        .unwrap_or_else(|_| unreachable!("non-empty"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Rect;
+    use proptest::prelude::*;
+
+    fn noise(w: usize, h: usize, seed: u32) -> Image<u8> {
+        let mut s = seed.wrapping_mul(2654435761).wrapping_add(7);
+        Image::from_fn(w, h, |_, _| {
+            s ^= s << 13;
+            s ^= s >> 17;
+            s ^= s << 5;
+            (s >> 24) as u8
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn fast_warps_match_reference_on_odd_sizes() {
+        let maps = [
+            Affine::from(Similarity::about(3.0, 2.0, 1.1, 0.3)),
+            Affine::new([[0.7, 0.2, 1.3], [-0.1, 1.2, -0.6]]),
+        ];
+        for &(w, h) in &[(1, 1), (1, 9), (9, 1), (7, 5), (23, 17)] {
+            let big = noise(w + 2, h + 3, (w * 7 + h) as u32);
+            let v = big.view(Rect::new(1, 2, w, h)).unwrap();
+            for m in &maps {
+                let mut dst = Image::new(w + 1, h).unwrap();
+                warp_inverse_into(v, dst.as_mut(), m, Interpolation::Bilinear, WarpBorder::Constant(9)).unwrap();
+                let r = reference::warp_inverse_bilinear_u8(v, (w + 1, h), m, 9);
+                // Quantisation through 1/1024 increments may differ from rounding 32x
+                // by one 1/32 step: at most a few levels on noise, usually none.
+                let diff = dst.as_slice().iter().zip(r.as_slice()).filter(|(a, b)| a != b).count();
+                assert!(diff * 10 <= dst.as_slice().len(), "{w}x{h}: {diff} differ");
+                // Same quantisation (perspective path rounds 32x too): exact.
+                let mut dp = Image::new(w + 1, h).unwrap();
+                let hm = m.to_homography();
+                run(v, dp.as_mut(), &PerspectiveCoords { m: hm.m }, Interpolation::Bilinear, WarpBorder::Constant(9)).unwrap();
+                assert_eq!(dp, r, "{w}x{h}");
+            }
+        }
+    }
+
+    #[test]
+    fn float_warp_matches_sample() {
+        let src = noise(11, 8, 5).map(|p| p as f32);
+        let m = Affine::new([[0.9, 0.1, 0.41], [-0.2, 1.1, 0.33]]);
+        for interp in [Interpolation::Bilinear, Interpolation::bicubic(), Interpolation::Nearest] {
+            let mut dst = Image::new(11, 8).unwrap();
+            warp_inverse_into(src.as_ref(), dst.as_mut(), &m, interp, WarpBorder::Replicate).unwrap();
+            for y in 0..8 {
+                for x in 0..11 {
+                    let (sx, sy) = m.apply(x as f64, y as f64);
+                    let e = crate::sample::sample(src.as_ref(), sx as f32, sy as f32, interp, crate::Border::Replicate);
+                    assert!((dst.get(x, y) - e).abs() < 1e-3, "{interp:?} {x},{y}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn singular_or_nan_transforms_are_errors() {
+        let src = noise(4, 4, 1);
+        let mut dst = Image::new(4, 4).unwrap();
+        let sing = Affine::new([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0]]);
+        assert!(warp_into(src.as_ref(), dst.as_mut(), &sing, Interpolation::Bilinear, WarpBorder::Replicate).is_err());
+        let nan = Affine::new([[f64::NAN, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+        assert!(warp_inverse_into(src.as_ref(), dst.as_mut(), &nan, Interpolation::Bilinear, WarpBorder::Replicate).is_err());
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn integer_translation_and_identity_are_exact(w in 1usize..12, h in 1usize..12, tx in -3i32..4, ty in -3i32..4, seed in 0u32..1000) {
+            let src = noise(w, h, seed);
+            let srcf = src.map(|p| p as f32);
+            for interp in [Interpolation::Nearest, Interpolation::Bilinear, Interpolation::bicubic()] {
+                let t = Translation::new(tx as f64, ty as f64);
+                let d = warp(src.as_ref(), &t, (w, h), interp, WarpBorder::Constant(0)).unwrap();
+                let df = warp(srcf.as_ref(), &t, (w, h), interp, WarpBorder::Constant(0.0)).unwrap();
+                for y in 0..h {
+                    for x in 0..w {
+                        let (sx, sy) = (x as i64 - tx as i64, y as i64 - ty as i64);
+                        let e = src.as_ref().try_get(sx, sy).unwrap_or(0);
+                        prop_assert_eq!(d.get(x, y), e);
+                        prop_assert_eq!(df.get(x, y), e as f32);
+                    }
+                }
+            }
+        }
+    }
+}
