@@ -23,9 +23,11 @@ pub mod border;
 pub mod error;
 pub mod geometry;
 pub mod image;
+pub mod integral;
 pub mod interop;
 pub mod pixel;
 pub mod pyramid;
+pub mod resize;
 pub mod sample;
 pub mod warp;
 

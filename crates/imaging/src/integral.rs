@@ -1,0 +1,271 @@
+//! Integral images (summed-area tables, Crow 1984; Viola & Jones 2001) of sums
+//! and squared sums, for O(1) box sums, means and variances (fast NCC
+//! template matching, box filters, Haar-like features).
+//!
+//! Layout as `cv2.integral`: for a `w x h` image the tables are
+//! `(w + 1) x (h + 1)` with a zero first row and column,
+//! `S(x, y) = sum_{x' < x, y' < y} I(x', y')`, so the box `[x0, x1) x [y0, y1)`
+//! sums to `S(x1, y1) - S(x0, y1) - S(x1, y0) + S(x0, y0)`.
+//!
+//! `u8` sums are `u32` (OpenCV's default `CV_32S` depth) and squared sums
+//! `f64` (OpenCV's default `CV_64F`; integers, exact below 2^53, i.e. for any
+//! image under 1.3e11 pixels).
+//! The `u32` table wraps modulo 2^32 on very large images, but box sums are
+//! computed with wrapping arithmetic, so any box of at most 16,843,009 pixels
+//! (whose true sum is below 2^32) is still exact. Float images use `f64` tables.
+
+use crate::error::Result;
+use crate::geometry::Rect;
+use crate::image::{Image, ImageMut, ImageRef};
+
+/// Sum table of a `u8` image into `sum` (`(w + 1) x (h + 1)`), as `cv2.integral(src)`.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`](crate::ImagingError::SizeMismatch) if `sum` is not `(w + 1, h + 1)`.
+pub fn integral_into(src: ImageRef<'_, u8>, mut sum: ImageMut<'_, u32>) -> Result<()> {
+    let (w, h) = src.dims();
+    sum.expect_dims((w + 1, h + 1), "integral sum")?;
+    sum.row_mut(0).fill(0);
+    let mut prev = vec![0u32; w + 1];
+    for y in 0..h {
+        let s = src.row(y);
+        let out = sum.row_mut(y + 1);
+        out[0] = 0;
+        let mut acc = 0u32;
+        for ((o, &p), &u) in out[1..].iter_mut().zip(s).zip(&prev[1..]) {
+            acc = acc.wrapping_add(p as u32);
+            *o = acc.wrapping_add(u);
+        }
+        prev.copy_from_slice(out);
+    }
+    Ok(())
+}
+
+/// Squared-sum table of a `u8` image into `sq` (`(w + 1) x (h + 1)`), as the
+/// `sqsum` output of `cv2.integral2` (`f64`, exact integers).
+///
+/// # Errors
+/// As [`integral_into`].
+pub fn integral_sq_into(src: ImageRef<'_, u8>, mut sq: ImageMut<'_, f64>) -> Result<()> {
+    let (w, h) = src.dims();
+    sq.expect_dims((w + 1, h + 1), "integral sq")?;
+    sq.row_mut(0).fill(0.0);
+    let mut prev = vec![0f64; w + 1];
+    for y in 0..h {
+        let s = src.row(y);
+        let out = sq.row_mut(y + 1);
+        out[0] = 0.0;
+        let mut acc = 0u64;
+        for ((o, &p), &u) in out[1..].iter_mut().zip(s).zip(&prev[1..]) {
+            acc += (p as u32 * p as u32) as u64;
+            *o = acc as f64 + u;
+        }
+        prev.copy_from_slice(out);
+    }
+    Ok(())
+}
+
+/// Sum and squared-sum tables of an `f32` image, accumulated in `f64`.
+///
+/// # Errors
+/// As [`integral_into`].
+pub fn integral_f64_into(
+    src: ImageRef<'_, f32>,
+    mut sum: ImageMut<'_, f64>,
+    mut sq: ImageMut<'_, f64>,
+) -> Result<()> {
+    let (w, h) = src.dims();
+    sum.expect_dims((w + 1, h + 1), "integral sum")?;
+    sq.expect_dims((w + 1, h + 1), "integral sq")?;
+    sum.row_mut(0).fill(0.0);
+    sq.row_mut(0).fill(0.0);
+    for y in 0..h {
+        let s = src.row(y);
+        let (mut a, mut b) = (0f64, 0f64);
+        for x in 0..w {
+            let p = s[x] as f64;
+            a += p;
+            b += p * p;
+            let (us, uq) = (sum.row(y)[x + 1], sq.row(y)[x + 1]);
+            sum.row_mut(y + 1)[x + 1] = a + us;
+            sq.row_mut(y + 1)[x + 1] = b + uq;
+        }
+        sum.row_mut(y + 1)[0] = 0.0;
+        sq.row_mut(y + 1)[0] = 0.0;
+    }
+    Ok(())
+}
+
+/// Allocating [`integral_into`].
+pub fn integral(src: ImageRef<'_, u8>) -> Image<u32> {
+    let mut sum = Image::filled(src.width() + 1, src.height() + 1, 0)
+        .unwrap_or_else(|_| unreachable!("non-empty"));
+    // Sizes match by construction.
+    let _ = integral_into(src, sum.as_mut());
+    sum
+}
+
+/// Sum and squared-sum integral images of a `u8` image with O(1) box queries.
+/// Buffers are reused across [`IntegralImage::compute`] calls of one size.
+///
+/// # Example
+/// ```
+/// use imaging::{Image, Rect, integral::IntegralImage};
+/// let img = Image::<u8>::from_fn(4, 3, |x, y| (x + 4 * y) as u8)?;
+/// let mut ii = IntegralImage::new();
+/// ii.compute(img.as_ref())?;
+/// // Box x 1..3, y 1..3: 5 + 6 + 9 + 10 = 30.
+/// assert_eq!(ii.box_sum(Rect::new(1, 1, 2, 2)), Some(30));
+/// assert_eq!(ii.box_mean(Rect::new(1, 1, 2, 2)), Some(7.5));
+/// assert_eq!(ii.box_variance(Rect::new(1, 1, 2, 2)), Some(4.25));
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct IntegralImage {
+    sum: Image<u32>,
+    sq: Image<f64>,
+}
+
+impl Default for IntegralImage {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl IntegralImage {
+    /// Empty tables (for a 0x0 image: every box query returns `None`).
+    pub fn new() -> Self {
+        let sum = Image::<u32>::filled(1, 1, 0).unwrap_or_else(|_| unreachable!("1x1"));
+        let sq = Image::<f64>::zeros_like(sum.as_ref());
+        IntegralImage { sum, sq }
+    }
+
+    /// Computes both tables for `src`, reusing buffers when the size is unchanged.
+    ///
+    /// # Errors
+    /// [`ImagingError::TooLarge`](crate::ImagingError::TooLarge) if `(w + 1)(h + 1)` overflows.
+    pub fn compute(&mut self, src: ImageRef<'_, u8>) -> Result<()> {
+        let (w, h) = (src.width() + 1, src.height() + 1);
+        self.sum.ensure_size(w, h)?;
+        self.sq.ensure_size(w, h)?;
+        integral_into(src, self.sum.as_mut())?;
+        integral_sq_into(src, self.sq.as_mut())
+    }
+
+    /// The sum table (`(w + 1) x (h + 1)`).
+    pub fn sum_table(&self) -> &Image<u32> {
+        &self.sum
+    }
+
+    /// The squared-sum table (`(w + 1) x (h + 1)`).
+    pub fn sq_table(&self) -> &Image<f64> {
+        &self.sq
+    }
+
+    #[inline]
+    fn corners(&self, r: Rect) -> Option<(usize, usize, usize, usize)> {
+        let (x1, y1) = (r.x.checked_add(r.width)?, r.y.checked_add(r.height)?);
+        (r.width > 0 && r.height > 0 && x1 < self.sum.width() && y1 < self.sum.height())
+            .then_some((r.x, r.y, x1, y1))
+    }
+
+    /// Sum of the pixels in `rect`, or `None` if `rect` is empty or leaves the image.
+    #[inline]
+    pub fn box_sum(&self, rect: Rect) -> Option<u64> {
+        let (x0, y0, x1, y1) = self.corners(rect)?;
+        let s = &self.sum;
+        let v = s
+            .get(x1, y1)
+            .wrapping_sub(s.get(x0, y1))
+            .wrapping_sub(s.get(x1, y0))
+            .wrapping_add(s.get(x0, y0));
+        Some(v as u64)
+    }
+
+    /// Sum of squared pixels in `rect`, or `None` as [`IntegralImage::box_sum`].
+    #[inline]
+    pub fn box_sq_sum(&self, rect: Rect) -> Option<u64> {
+        let (x0, y0, x1, y1) = self.corners(rect)?;
+        let s = &self.sq;
+        Some((s.get(x1, y1) + s.get(x0, y0) - s.get(x0, y1) - s.get(x1, y0)) as u64)
+    }
+
+    /// Mean of the pixels in `rect`.
+    #[inline]
+    pub fn box_mean(&self, rect: Rect) -> Option<f64> {
+        Some(self.box_sum(rect)? as f64 / rect.area() as f64)
+    }
+
+    /// Population variance `E[I^2] - E[I]^2` of the pixels in `rect`,
+    /// computed exactly in integers as `(n sum(I^2) - sum(I)^2) / n^2`.
+    #[inline]
+    pub fn box_variance(&self, rect: Rect) -> Option<f64> {
+        let s = self.box_sum(rect)? as u128;
+        let q = self.box_sq_sum(rect)? as u128;
+        let n = rect.area() as u128;
+        Some((n * q - s * s) as f64 / (n * n) as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn img(w: usize, h: usize, seed: u32) -> Image<u8> {
+        let mut s = seed.wrapping_mul(2654435761).wrapping_add(11);
+        Image::from_fn(w, h, |_, _| {
+            s ^= s << 13;
+            s ^= s >> 17;
+            s ^= s << 5;
+            (s >> 24) as u8
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn hand_table_and_f64_agree() {
+        let a = Image::<u8>::from_vec(2, 2, vec![1, 2, 3, 4]).unwrap();
+        assert_eq!(integral(a.as_ref()).as_slice(), &[0, 0, 0, 0, 1, 3, 0, 4, 10]);
+        let f = a.map(|p| p as f32);
+        let mut s = Image::<f64>::new(3, 3).unwrap();
+        let mut q = Image::<f64>::new(3, 3).unwrap();
+        integral_f64_into(f.as_ref(), s.as_mut(), q.as_mut()).unwrap();
+        assert_eq!(s.as_slice(), &[0., 0., 0., 0., 1., 3., 0., 4., 10.]);
+        assert_eq!(q.get(2, 2), 30.0);
+        let mut bad = Image::<u32>::new(2, 3).unwrap();
+        assert!(integral_into(a.as_ref(), bad.as_mut()).is_err());
+        let mut ii = IntegralImage::new();
+        assert_eq!(ii.box_sum(Rect::new(0, 0, 1, 1)), None);
+        ii.compute(a.as_ref()).unwrap();
+        assert_eq!(ii.box_sum(Rect::new(0, 0, 2, 2)), Some(10));
+        assert_eq!(ii.box_sum(Rect::new(1, 0, 2, 1)), None);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn box_queries_equal_brute_force(w in 1usize..15, h in 1usize..15, seed in 0u32..1000,
+                                          a in 0usize..15, b in 0usize..15, c in 1usize..15, d in 1usize..15) {
+            let im = img(w, h, seed);
+            let mut ii = IntegralImage::new();
+            ii.compute(im.as_ref()).unwrap();
+            let (x, y) = (a % w, b % h);
+            let r = Rect::new(x, y, 1 + (c - 1) % (w - x), 1 + (d - 1) % (h - y));
+            let mut s = 0u64;
+            let mut q = 0u64;
+            for yy in r.y..r.y + r.height {
+                for xx in r.x..r.x + r.width {
+                    let p = im.get(xx, yy) as u64;
+                    s += p;
+                    q += p * p;
+                }
+            }
+            prop_assert_eq!(ii.box_sum(r), Some(s));
+            prop_assert_eq!(ii.box_sq_sum(r), Some(q));
+            let n = r.area() as f64;
+            let var = q as f64 / n - (s as f64 / n).powi(2);
+            prop_assert!((ii.box_variance(r).unwrap() - var).abs() < 1e-6);
+        }
+    }
+}
