@@ -226,7 +226,10 @@ mod tests {
     #[test]
     fn hand_table_and_f64_agree() {
         let a = Image::<u8>::from_vec(2, 2, vec![1, 2, 3, 4]).unwrap();
-        assert_eq!(integral(a.as_ref()).as_slice(), &[0, 0, 0, 0, 1, 3, 0, 4, 10]);
+        assert_eq!(
+            integral(a.as_ref()).as_slice(),
+            &[0, 0, 0, 0, 1, 3, 0, 4, 10]
+        );
         let f = a.map(|p| p as f32);
         let mut s = Image::<f64>::new(3, 3).unwrap();
         let mut q = Image::<f64>::new(3, 3).unwrap();

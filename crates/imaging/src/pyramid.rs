@@ -124,7 +124,10 @@ fn reflect101(i: isize, n: usize) -> usize {
 ///
 /// # Errors
 /// [`ImagingError::SizeMismatch`] if `dst` is not `((w + 1) / 2, (h + 1) / 2)`.
-pub fn pyr_down_into<P: PyramidPixel>(src: ImageRef<'_, P>, mut dst: ImageMut<'_, P>) -> Result<()> {
+pub fn pyr_down_into<P: PyramidPixel>(
+    src: ImageRef<'_, P>,
+    mut dst: ImageMut<'_, P>,
+) -> Result<()> {
     let (w, h) = src.dims();
     dst.expect_dims(pyr_down_size(w, h), "pyr_down dst")?;
     let dw = dst.width();
@@ -265,7 +268,12 @@ impl<P: PyramidPixel> GaussianPyramid<P> {
     ///
     /// # Errors
     /// [`ImagingError::InvalidParameter`] if `max_levels` is 0.
-    pub fn build(&mut self, src: ImageRef<'_, P>, max_levels: usize, min_size: usize) -> Result<()> {
+    pub fn build(
+        &mut self,
+        src: ImageRef<'_, P>,
+        max_levels: usize,
+        min_size: usize,
+    ) -> Result<()> {
         if max_levels == 0 {
             return Err(ImagingError::param("max_levels", "must be at least 1"));
         }
@@ -417,7 +425,10 @@ mod tests {
         let mut p = GaussianPyramid::<u8>::new();
         p.build(img.as_ref(), 10, 5).unwrap();
         let dims: Vec<_> = p.levels().iter().map(|l| l.dims()).collect();
-        assert_eq!(dims, vec![(40, 30), (20, 15), (10, 8), (5, 4)][..3].to_vec());
+        assert_eq!(
+            dims,
+            vec![(40, 30), (20, 15), (10, 8), (5, 4)][..3].to_vec()
+        );
         let ptr = p.level(1).as_slice().as_ptr();
         p.build(img.as_ref(), 10, 5).unwrap();
         assert_eq!(p.level(1).as_slice().as_ptr(), ptr);

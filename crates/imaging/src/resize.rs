@@ -130,7 +130,11 @@ where
 ///
 /// # Errors
 /// [`ImagingError::ZeroSize`](crate::ImagingError::ZeroSize) if a side is 0.
-pub fn resize_bilinear<P: Pixel>(src: ImageRef<'_, P>, width: usize, height: usize) -> Result<Image<P>>
+pub fn resize_bilinear<P: Pixel>(
+    src: ImageRef<'_, P>,
+    width: usize,
+    height: usize,
+) -> Result<Image<P>>
 where
     P::Channel: Channel,
 {

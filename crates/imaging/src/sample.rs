@@ -299,7 +299,15 @@ mod tests {
     fn bilinear_at_hand_derived_positions() {
         // 3x2 image:  0 10 20 / 40 50 60
         let img = Image::<f32>::from_vec(3, 2, vec![0., 10., 20., 40., 50., 60.]).unwrap();
-        let s = |x, y| sample(img.as_ref(), x, y, Interpolation::Bilinear, Border::Replicate);
+        let s = |x, y| {
+            sample(
+                img.as_ref(),
+                x,
+                y,
+                Interpolation::Bilinear,
+                Border::Replicate,
+            )
+        };
         assert_eq!(s(1.0, 0.0), 10.0);
         assert_eq!(s(1.5, 0.0), 15.0);
         assert_eq!(s(0.0, 0.25), 10.0);
@@ -308,16 +316,34 @@ mod tests {
         // Replicate beyond the right edge.
         assert_eq!(s(3.5, 1.0), 60.0);
         // Zero border: half of the edge value.
-        let z = sample(img.as_ref(), 2.5, 1.0, Interpolation::Bilinear, Border::Zero);
+        let z = sample(
+            img.as_ref(),
+            2.5,
+            1.0,
+            Interpolation::Bilinear,
+            Border::Zero,
+        );
         assert_eq!(z, 30.0);
-        assert_eq!(sample_checked(img.as_ref(), 2.01, 0.0, Interpolation::Bilinear), None);
-        assert_eq!(sample_checked(img.as_ref(), 2.0, 1.0, Interpolation::Bilinear), Some(60.0));
+        assert_eq!(
+            sample_checked(img.as_ref(), 2.01, 0.0, Interpolation::Bilinear),
+            None
+        );
+        assert_eq!(
+            sample_checked(img.as_ref(), 2.0, 1.0, Interpolation::Bilinear),
+            Some(60.0)
+        );
     }
 
     #[test]
     fn multichannel_u8_rounds_per_channel() {
         let img = Image::<[u8; 3]>::from_vec(2, 1, vec![[0, 100, 255], [1, 200, 0]]).unwrap();
-        let p = sample(img.as_ref(), 0.5, 0.0, Interpolation::Bilinear, Border::Replicate);
+        let p = sample(
+            img.as_ref(),
+            0.5,
+            0.0,
+            Interpolation::Bilinear,
+            Border::Replicate,
+        );
         assert_eq!(p, [0, 150, 128]); // 0.5 -> 0 (ties to even), 127.5 -> 128
     }
 
@@ -332,7 +358,13 @@ mod tests {
         }
         // Keys a = -0.5 reproduces quadratics exactly: f(x) = x^2 at x = 1.5.
         let img = Image::<f32>::from_fn(5, 1, |x, _| (x * x) as f32).unwrap();
-        let v = sample(img.as_ref(), 1.5, 0.0, Interpolation::bicubic_keys(), Border::Replicate);
+        let v = sample(
+            img.as_ref(),
+            1.5,
+            0.0,
+            Interpolation::bicubic_keys(),
+            Border::Replicate,
+        );
         assert!((v - 2.25).abs() < 1e-5, "{v}");
         // Hand value with a = -0.75 at t = 0.5: weights (-3/32, 19/32, 19/32, -3/32).
         let w = cubic_weights(0.5, -0.75);

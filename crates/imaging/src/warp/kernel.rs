@@ -1,13 +1,11 @@
 //! Row kernels shared by warps and remaps: given the source position of every
 //! pixel of one output row, gather and blend source pixels.
 //!
-//! Two position formats:
-//! - fixed (`[i32; 2]` in units of `1 / 2^bits` pixel, `bits` 5 for
-//!   interpolation and 0 for nearest): OpenCV's `INTER_BITS = 5` scheme,
-//!   used for `u8` channels; bilinear blends in integers with weights
-//!   `(32 - fx)(32 - fy)`, ... summing to 1024, rounded `(s + 512) >> 10`
-//!   (equal to OpenCV's `INTER_REMAP_COEF_BITS = 15` weights, which are these times 32);
-//! - float (`[f32; 2]`, exact positions) for float channels.
+//! Positions are exact `f32` values for interpolation (OpenCV 5 computes
+//! `warpAffine`, `warpPerspective` and `remap` the same way, for `u8` too),
+//! blended in `f32` as `t = v00 + a (v10 - v00)`, `b = v01 + a (v11 - v01)`,
+//! `t + b' (b - t)`, then rounded (ties to even) and saturated for integer
+//! channels. Nearest neighbour takes integer positions.
 
 use super::WarpBorder;
 use crate::border::Border;
@@ -15,9 +13,6 @@ use crate::image::ImageRef;
 use crate::pixel::{Pixel, channels, channels_mut};
 use crate::sample::{Channel, cubic_weights};
 
-/// Fixed-point fraction bits of interpolated positions (OpenCV `INTER_BITS`).
-pub(crate) const INTER_BITS: u32 = 5;
-const TAB: i32 = 1 << INTER_BITS;
 /// Float positions are clamped to +-FAR so integer conversion cannot overflow.
 pub(crate) const FAR: f32 = 1.0e7;
 
@@ -29,7 +24,13 @@ pub(crate) fn sanitize(v: f32) -> f32 {
 
 /// Channel index of tap `(ix, iy)` under `border`, or `None` (constant).
 #[inline]
-fn tap_index(ix: i64, iy: i64, w: usize, h: usize, border: &WarpBorder<impl Pixel>) -> Option<(usize, usize)> {
+fn tap_index(
+    ix: i64,
+    iy: i64,
+    w: usize,
+    h: usize,
+    border: &WarpBorder<impl Pixel>,
+) -> Option<(usize, usize)> {
     let b = match border {
         WarpBorder::Constant(_) => Border::Zero,
         WarpBorder::Replicate => Border::Replicate,
@@ -80,78 +81,6 @@ pub(crate) fn row_nearest<P: Pixel>(
             let t = tap(src, cv, x as i64, y as i64, border);
             *o = bytemuck::pod_read_unaligned(bytemuck::cast_slice(t));
         }
-    }
-}
-
-/// Bilinear from 1/32-pixel fixed positions, integer blend (`u8` channels).
-pub(crate) fn row_linear_fixed<P: Pixel>(
-    src: ImageRef<'_, P>,
-    coords: &[[i32; 2]],
-    out: &mut [P],
-    border: &WarpBorder<P>,
-) where
-    P::Channel: Channel,
-{
-    let cn = P::CHANNELS;
-    let (w, h) = (src.width() as i32, src.height() as i32);
-    let cval = constant(border);
-    let cv = channels(std::slice::from_ref(&cval));
-    let oc = channels_mut(out);
-    for (o, &[x, y]) in oc.chunks_exact_mut(cn).zip(coords) {
-        let (ix, iy) = (x >> INTER_BITS, y >> INTER_BITS);
-        let (fx, fy) = (x & (TAB - 1), y & (TAB - 1));
-        let w00 = (TAB - fx) * (TAB - fy);
-        let w10 = fx * (TAB - fy);
-        let w01 = (TAB - fx) * fy;
-        let w11 = fx * fy;
-        if ix >= 0 && iy >= 0 && ix < w - 1 && iy < h - 1 {
-            let b = ix as usize * cn;
-            let r0 = &channels(src.row(iy as usize))[b..b + 2 * cn];
-            let r1 = &channels(src.row(iy as usize + 1))[b..b + 2 * cn];
-            for c in 0..cn {
-                let s = r0[c].to_i32() * w00
-                    + r0[cn + c].to_i32() * w10
-                    + r1[c].to_i32() * w01
-                    + r1[cn + c].to_i32() * w11;
-                o[c] = P::Channel::from_i32((s + 512) >> 10);
-            }
-        } else {
-            let (ix, iy) = (ix as i64, iy as i64);
-            let t00 = tap(src, cv, ix, iy, border);
-            let t10 = tap(src, cv, ix + 1, iy, border);
-            let t01 = tap(src, cv, ix, iy + 1, border);
-            let t11 = tap(src, cv, ix + 1, iy + 1, border);
-            for c in 0..cn {
-                let s = t00[c].to_i32() * w00
-                    + t10[c].to_i32() * w10
-                    + t01[c].to_i32() * w01
-                    + t11[c].to_i32() * w11;
-                o[c] = P::Channel::from_i32((s + 512) >> 10);
-            }
-        }
-    }
-}
-
-/// Bicubic from 1/32-pixel fixed positions; weights from a 32-entry table.
-pub(crate) fn row_cubic_fixed<P: Pixel>(
-    src: ImageRef<'_, P>,
-    coords: &[[i32; 2]],
-    out: &mut [P],
-    border: &WarpBorder<P>,
-    table: &[[f32; 4]; TAB as usize],
-) where
-    P::Channel: Channel,
-{
-    let cn = P::CHANNELS;
-    let (w, h) = (src.width() as i32, src.height() as i32);
-    let cval = constant(border);
-    let cv = channels(std::slice::from_ref(&cval));
-    let oc = channels_mut(out);
-    for (o, &[x, y]) in oc.chunks_exact_mut(cn).zip(coords) {
-        let (ix, iy) = (x >> INTER_BITS, y >> INTER_BITS);
-        let wx = &table[(x & (TAB - 1)) as usize];
-        let wy = &table[(y & (TAB - 1)) as usize];
-        cubic_blend(src, cv, ix as i64, iy as i64, wx, wy, w, h, o, border);
     }
 }
 
@@ -206,11 +135,6 @@ fn cubic_blend<P: Pixel>(
     }
 }
 
-/// Table of cubic weights at the 32 fixed fractions.
-pub(crate) fn cubic_table(a: f32) -> [[f32; 4]; TAB as usize] {
-    std::array::from_fn(|f| cubic_weights(f as f32 / TAB as f32, a))
-}
-
 /// Bilinear from exact float positions (float channels).
 pub(crate) fn row_linear_float<P: Pixel>(
     src: ImageRef<'_, P>,
@@ -245,9 +169,11 @@ pub(crate) fn row_linear_float<P: Pixel>(
             let t01 = tap(src, cv, ix, iy + 1, border);
             let t11 = tap(src, cv, ix + 1, iy + 1, border);
             for c in 0..cn {
-                let top = t00[c].to_f32() * (1.0 - a) + t10[c].to_f32() * a;
-                let bot = t01[c].to_f32() * (1.0 - a) + t11[c].to_f32() * a;
-                o[c] = P::Channel::from_f32(top * (1.0 - b) + bot * b);
+                let (v00, v10) = (t00[c].to_f32(), t10[c].to_f32());
+                let (v01, v11) = (t01[c].to_f32(), t11[c].to_f32());
+                let top = v00 + a * (v10 - v00);
+                let bot = v01 + a * (v11 - v01);
+                o[c] = P::Channel::from_f32(top + b * (bot - top));
             }
         }
     }

@@ -10,18 +10,17 @@
 //! [`warp_inverse_into`] takes the map from *destination* to *source*
 //! directly (OpenCV's `WARP_INVERSE_MAP` flag): `dst(q) = src(M(q))`.
 //!
-//! # Numerics (what each pixel type does)
-//! - `u8` channels follow OpenCV's 8-bit scheme: source positions are quantised
-//!   to 1/32 pixel (`INTER_BITS = 5`; affine positions through OpenCV's
-//!   `AB_BITS = 10` fixed-point increments, perspective and remap positions by
-//!   rounding `32 x`), and bilinear blending is done in integers with weights
-//!   `(32 - fx)(32 - fy)` etc. (OpenCV's `INTER_REMAP_COEF_BITS = 15` weights
-//!   divided by 32: the same result), rounded to nearest. Bicubic uses the
-//!   same quantised positions with `f32` weights.
-//! - float channels use exact (unquantised) `f32` positions and `f32`
-//!   blending, more accurate than OpenCV, which quantises float images to
-//!   1/32 pixel too (differences up to `|gradient| / 64`).
-//! - Nearest rounds positions to the nearest pixel.
+//! # Numerics
+//! Source positions are computed in `f64` from the transform (or read from
+//! the maps) and used exactly as `f32`; bilinear and bicubic blend in `f32`
+//! and round to nearest for integer pixels. This is what OpenCV 5.1 does for
+//! `u8` and `f32` images alike (checked against recorded `cv2` outputs:
+//! identical for bilinear, bicubic and nearest). Older OpenCV (4.x) quantised
+//! positions to 1/32 pixel (`INTER_BITS = 5`) with 15-bit integer weights;
+//! exact positions are more accurate (no `|gradient| / 64` error), so we do
+//! not reproduce that scheme. Nearest follows OpenCV's rounding: affine maps
+//! through its `AB_BITS = 10` fixed-point increments (`floor(x + 1/2)` up to
+//! 1/1024), perspective and remap positions by rounding half to even.
 //!
 //! Rows are computed in parallel (rayon), one task per row: results do not
 //! depend on the thread count.
@@ -37,7 +36,7 @@ use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
 use crate::sample::{Channel, Interpolation};
-use kernel::{INTER_BITS, sanitize};
+use kernel::sanitize;
 use rayon::prelude::*;
 
 /// What a warp reads for source positions outside the image.
@@ -63,8 +62,8 @@ impl<P: Default> Default for WarpBorder<P> {
 
 /// Source positions of one destination row, in the two formats of the kernels.
 pub(crate) trait CoordSource: Sync {
-    /// Fixed positions in units of `1 / 2^bits` pixel (`bits` is 0 or 5).
-    fn fixed(&self, y: usize, bits: u32, out: &mut [[i32; 2]]);
+    /// Nearest integer positions (OpenCV's rounding).
+    fn nearest(&self, y: usize, out: &mut [[i32; 2]]);
     /// Exact float positions (sanitised: finite, within +-1e7).
     fn float(&self, y: usize, out: &mut [[f32; 2]]);
 }
@@ -83,28 +82,18 @@ where
     if let Interpolation::Bicubic { a } = interp
         && !a.is_finite()
     {
-        return Err(ImagingError::param("interpolation", "bicubic `a` must be finite"));
+        return Err(ImagingError::param(
+            "interpolation",
+            "bicubic `a` must be finite",
+        ));
     }
     let w = dst.width();
-    let fixed = P::Channel::FIXED_POINT;
-    let table = match interp {
-        Interpolation::Bicubic { a } => kernel::cubic_table(a),
-        _ => [[0.0; 4]; 32],
-    };
     dst.par_rows_mut().for_each_init(
         || (vec![[0i32; 2]; w], vec![[0f32; 2]; w]),
         |(ibuf, fbuf), (y, out)| match interp {
             Interpolation::Nearest => {
-                coords.fixed(y, 0, ibuf);
+                coords.nearest(y, ibuf);
                 kernel::row_nearest(src, ibuf, out, &border);
-            }
-            Interpolation::Bilinear if fixed => {
-                coords.fixed(y, INTER_BITS, ibuf);
-                kernel::row_linear_fixed(src, ibuf, out, &border);
-            }
-            Interpolation::Bicubic { .. } if fixed => {
-                coords.fixed(y, INTER_BITS, ibuf);
-                kernel::row_cubic_fixed(src, ibuf, out, &border, &table);
             }
             Interpolation::Bilinear => {
                 coords.float(y, fbuf);
@@ -129,7 +118,7 @@ fn round_i32(v: f64) -> i32 {
     }
 }
 
-/// Inverse affine map (dst -> src) with OpenCV's fixed-point increments.
+/// Inverse affine map (dst -> src); nearest uses OpenCV's fixed-point increments.
 struct AffineCoords {
     m: [[f64; 3]; 2],
     // Per-column OpenCV increments `round(m00 x 1024)`, `round(m10 x 1024)`.
@@ -142,16 +131,20 @@ const AB_SCALE: f64 = (1 << AB_BITS) as f64;
 
 impl AffineCoords {
     fn new(m: [[f64; 3]; 2], width: usize) -> Self {
-        let adelta = (0..width).map(|x| round_i32(m[0][0] * x as f64 * AB_SCALE)).collect();
-        let bdelta = (0..width).map(|x| round_i32(m[1][0] * x as f64 * AB_SCALE)).collect();
+        let adelta = (0..width)
+            .map(|x| round_i32(m[0][0] * x as f64 * AB_SCALE))
+            .collect();
+        let bdelta = (0..width)
+            .map(|x| round_i32(m[1][0] * x as f64 * AB_SCALE))
+            .collect();
         AffineCoords { m, adelta, bdelta }
     }
 }
 
 impl CoordSource for AffineCoords {
-    fn fixed(&self, y: usize, bits: u32, out: &mut [[i32; 2]]) {
+    fn nearest(&self, y: usize, out: &mut [[i32; 2]]) {
         let m = &self.m;
-        let shift = AB_BITS - bits;
+        let shift = AB_BITS;
         let round_delta = 1i32 << (shift - 1);
         let y = y as f64;
         let x0 = round_i32((m[0][1] * y + m[0][2]) * AB_SCALE).wrapping_add(round_delta);
@@ -180,10 +173,10 @@ struct PerspectiveCoords {
 }
 
 impl CoordSource for PerspectiveCoords {
-    fn fixed(&self, y: usize, bits: u32, out: &mut [[i32; 2]]) {
+    fn nearest(&self, y: usize, out: &mut [[i32; 2]]) {
         let m = &self.m;
         let y = y as f64;
-        let scale = (1u32 << bits) as f64;
+        let scale = 1.0;
         let (x0, y0, w0) = (
             m[0][1] * y + m[0][2],
             m[1][1] * y + m[1][2],
@@ -238,7 +231,10 @@ where
 {
     let h = inverse.to_homography();
     if h.m.iter().flatten().any(|v| !v.is_finite()) {
-        return Err(ImagingError::param("transform", "matrix entries must be finite"));
+        return Err(ImagingError::param(
+            "transform",
+            "matrix entries must be finite",
+        ));
     }
     match inverse.to_affine() {
         Some(a) => {
@@ -316,8 +312,7 @@ pub mod reference {
     use super::*;
 
     /// `dst(q) = src(inverse(q))` for one-channel `u8`, straight from the
-    /// definition: the position is quantised to 1/32 by rounding `32 x`
-    /// (not through OpenCV's 1/1024 increments), then blended in `f64`.
+    /// definition, in `f64`, with a constant border.
     pub fn warp_inverse_bilinear_u8<T: Transform2D>(
         src: ImageRef<'_, u8>,
         dst_size: (usize, usize),
@@ -334,15 +329,14 @@ pub mod reference {
         };
         Image::from_fn(dst_size.0, dst_size.1, |x, y| {
             let (sx, sy) = inverse.apply(x as f64, y as f64);
-            let (qx, qy) = ((sx * 32.0).round(), (sy * 32.0).round());
-            let (ix, iy) = ((qx / 32.0).floor(), (qy / 32.0).floor());
-            let (a, b) = (qx / 32.0 - ix, qy / 32.0 - iy);
+            let (ix, iy) = (sx.floor(), sy.floor());
+            let (a, b) = (sx - ix, sy - iy);
             let (ix, iy) = (ix as i64, iy as i64);
             let v = (1.0 - a) * (1.0 - b) * get(ix, iy)
                 + a * (1.0 - b) * get(ix + 1, iy)
                 + (1.0 - a) * b * get(ix, iy + 1)
                 + a * b * get(ix + 1, iy + 1);
-            (v + 0.5).floor() as u8
+            v.round_ties_even() as u8
         })
         .unwrap_or_else(|_| unreachable!("non-empty"))
     }
@@ -369,24 +363,49 @@ mod tests {
     fn fast_warps_match_reference_on_odd_sizes() {
         let maps = [
             Affine::from(Similarity::about(3.0, 2.0, 1.1, 0.3)),
-            Affine::new([[0.7, 0.2, 1.3], [-0.1, 1.2, -0.6]]),
+            // Generic coefficients: rational ones would put many values on rounding ties.
+            Affine::new([[0.7131, 0.2173, 1.3377], [-0.1093, 1.2191, -0.6149]]),
         ];
         for &(w, h) in &[(1, 1), (1, 9), (9, 1), (7, 5), (23, 17)] {
             let big = noise(w + 2, h + 3, (w * 7 + h) as u32);
             let v = big.view(Rect::new(1, 2, w, h)).unwrap();
             for m in &maps {
                 let mut dst = Image::new(w + 1, h).unwrap();
-                warp_inverse_into(v, dst.as_mut(), m, Interpolation::Bilinear, WarpBorder::Constant(9)).unwrap();
+                warp_inverse_into(
+                    v,
+                    dst.as_mut(),
+                    m,
+                    Interpolation::Bilinear,
+                    WarpBorder::Constant(9),
+                )
+                .unwrap();
                 let r = reference::warp_inverse_bilinear_u8(v, (w + 1, h), m, 9);
-                // Quantisation through 1/1024 increments may differ from rounding 32x
-                // by one 1/32 step: at most a few levels on noise, usually none.
-                let diff = dst.as_slice().iter().zip(r.as_slice()).filter(|(a, b)| a != b).count();
-                assert!(diff * 10 <= dst.as_slice().len(), "{w}x{h}: {diff} differ");
-                // Same quantisation (perspective path rounds 32x too): exact.
+                // f32 positions and blending vs f64: a rounding tie may flip, nothing more.
+                let diff: Vec<i32> = dst
+                    .as_slice()
+                    .iter()
+                    .zip(r.as_slice())
+                    .map(|(a, b)| (*a as i32 - *b as i32).abs())
+                    .collect();
+                assert!(diff.iter().all(|&d| d <= 1), "{w}x{h}");
+                let n = diff.iter().filter(|&&d| d > 0).count();
+                assert!(
+                    n * 50 <= diff.len().max(50),
+                    "{w}x{h}: {n} of {}",
+                    diff.len()
+                );
+                // The perspective path computes the same positions for an affine map.
                 let mut dp = Image::new(w + 1, h).unwrap();
                 let hm = m.to_homography();
-                run(v, dp.as_mut(), &PerspectiveCoords { m: hm.m }, Interpolation::Bilinear, WarpBorder::Constant(9)).unwrap();
-                assert_eq!(dp, r, "{w}x{h}");
+                run(
+                    v,
+                    dp.as_mut(),
+                    &PerspectiveCoords { m: hm.m },
+                    Interpolation::Bilinear,
+                    WarpBorder::Constant(9),
+                )
+                .unwrap();
+                assert_eq!(dp, dst, "{w}x{h}");
             }
         }
     }
@@ -395,13 +414,30 @@ mod tests {
     fn float_warp_matches_sample() {
         let src = noise(11, 8, 5).map(|p| p as f32);
         let m = Affine::new([[0.9, 0.1, 0.41], [-0.2, 1.1, 0.33]]);
-        for interp in [Interpolation::Bilinear, Interpolation::bicubic(), Interpolation::Nearest] {
+        for interp in [
+            Interpolation::Bilinear,
+            Interpolation::bicubic(),
+            Interpolation::Nearest,
+        ] {
             let mut dst = Image::new(11, 8).unwrap();
-            warp_inverse_into(src.as_ref(), dst.as_mut(), &m, interp, WarpBorder::Replicate).unwrap();
+            warp_inverse_into(
+                src.as_ref(),
+                dst.as_mut(),
+                &m,
+                interp,
+                WarpBorder::Replicate,
+            )
+            .unwrap();
             for y in 0..8 {
                 for x in 0..11 {
                     let (sx, sy) = m.apply(x as f64, y as f64);
-                    let e = crate::sample::sample(src.as_ref(), sx as f32, sy as f32, interp, crate::Border::Replicate);
+                    let e = crate::sample::sample(
+                        src.as_ref(),
+                        sx as f32,
+                        sy as f32,
+                        interp,
+                        crate::Border::Replicate,
+                    );
                     assert!((dst.get(x, y) - e).abs() < 1e-3, "{interp:?} {x},{y}");
                 }
             }
@@ -413,9 +449,27 @@ mod tests {
         let src = noise(4, 4, 1);
         let mut dst = Image::new(4, 4).unwrap();
         let sing = Affine::new([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0]]);
-        assert!(warp_into(src.as_ref(), dst.as_mut(), &sing, Interpolation::Bilinear, WarpBorder::Replicate).is_err());
+        assert!(
+            warp_into(
+                src.as_ref(),
+                dst.as_mut(),
+                &sing,
+                Interpolation::Bilinear,
+                WarpBorder::Replicate
+            )
+            .is_err()
+        );
         let nan = Affine::new([[f64::NAN, 0.0, 0.0], [0.0, 1.0, 0.0]]);
-        assert!(warp_inverse_into(src.as_ref(), dst.as_mut(), &nan, Interpolation::Bilinear, WarpBorder::Replicate).is_err());
+        assert!(
+            warp_inverse_into(
+                src.as_ref(),
+                dst.as_mut(),
+                &nan,
+                Interpolation::Bilinear,
+                WarpBorder::Replicate
+            )
+            .is_err()
+        );
     }
 
     proptest! {

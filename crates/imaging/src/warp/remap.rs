@@ -1,10 +1,9 @@
 //! Remapping by per-pixel float maps: `dst(x, y) = src(map_x(x, y), map_y(x, y))`,
 //! as `cv2.remap` with `CV_32FC1` maps (or one `CV_32FC2` map).
 //!
-//! `u8` images quantise positions to 1/32 pixel by rounding `32 m` (as OpenCV
-//! does when it converts float maps internally) and blend in integers, so
-//! `INTER_LINEAR` results equal OpenCV's; float images use exact positions.
-//! See the [module docs](super) for the numerics.
+//! Positions are used exactly (no 1/32 quantisation) and blended in `f32`, as
+//! OpenCV 5.1 does: `u8` results equal `cv2.remap`'s. See the
+//! [module docs](super) for the numerics.
 
 use super::kernel::sanitize;
 use super::{CoordSource, WarpBorder, run};
@@ -13,10 +12,9 @@ use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
 use crate::sample::{Channel, Interpolation};
 
-/// Fixed position `round(v * 2^bits)`, saturated; NaN goes far outside.
+/// Nearest integer position (ties to even, as `cvRound`), saturated; NaN goes far outside.
 #[inline(always)]
-fn fix(v: f32, scale: f32) -> i32 {
-    let v = v * scale;
+fn fix(v: f32) -> i32 {
     if v.is_nan() {
         i32::MIN
     } else {
@@ -30,10 +28,9 @@ struct SplitMaps<'a> {
 }
 
 impl CoordSource for SplitMaps<'_> {
-    fn fixed(&self, y: usize, bits: u32, out: &mut [[i32; 2]]) {
-        let scale = (1u32 << bits) as f32;
+    fn nearest(&self, y: usize, out: &mut [[i32; 2]]) {
         for ((o, &x), &y) in out.iter_mut().zip(self.mx.row(y)).zip(self.my.row(y)) {
-            *o = [fix(x, scale), fix(y, scale)];
+            *o = [fix(x), fix(y)];
         }
     }
     fn float(&self, y: usize, out: &mut [[f32; 2]]) {
@@ -48,10 +45,9 @@ struct PairMap<'a> {
 }
 
 impl CoordSource for PairMap<'_> {
-    fn fixed(&self, y: usize, bits: u32, out: &mut [[i32; 2]]) {
-        let scale = (1u32 << bits) as f32;
+    fn nearest(&self, y: usize, out: &mut [[i32; 2]]) {
         for (o, &[x, y]) in out.iter_mut().zip(self.m.row(y)) {
-            *o = [fix(x, scale), fix(y, scale)];
+            *o = [fix(x), fix(y)];
         }
     }
     fn float(&self, y: usize, out: &mut [[f32; 2]]) {
@@ -180,8 +176,14 @@ mod tests {
         .unwrap()
     }
 
-    /// Straight-from-the-definition bilinear remap of u8 (1/32 quantised, f64 blend).
-    fn reference(src: ImageRef<'_, u8>, mx: &Image<f32>, my: &Image<f32>, replicate: bool, cval: u8) -> Image<u8> {
+    /// Straight-from-the-definition bilinear remap of u8 (f64).
+    fn reference(
+        src: ImageRef<'_, u8>,
+        mx: &Image<f32>,
+        my: &Image<f32>,
+        replicate: bool,
+        cval: u8,
+    ) -> Image<u8> {
         let (w, h) = (src.width() as i64, src.height() as i64);
         let get = |x: i64, y: i64| -> f64 {
             if replicate {
@@ -193,22 +195,21 @@ mod tests {
             }
         };
         Image::from_fn(mx.width(), mx.height(), |x, y| {
-            let qx = (mx.get(x, y) as f64 * 32.0).round_ties_even();
-            let qy = (my.get(x, y) as f64 * 32.0).round_ties_even();
-            let (ix, iy) = ((qx / 32.0).floor(), (qy / 32.0).floor());
-            let (a, b) = (qx / 32.0 - ix, qy / 32.0 - iy);
+            let (qx, qy) = (mx.get(x, y) as f64, my.get(x, y) as f64);
+            let (ix, iy) = (qx.floor(), qy.floor());
+            let (a, b) = (qx - ix, qy - iy);
             let (ix, iy) = (ix as i64, iy as i64);
             let v = (1.0 - a) * (1.0 - b) * get(ix, iy)
                 + a * (1.0 - b) * get(ix + 1, iy)
                 + (1.0 - a) * b * get(ix, iy + 1)
                 + a * b * get(ix + 1, iy + 1);
-            (v + 0.5).floor() as u8
+            v.round_ties_even() as u8
         })
         .unwrap()
     }
 
     #[test]
-    fn fixed_remap_matches_reference_on_views_and_odd_sizes() {
+    fn remap_matches_reference_on_views_and_odd_sizes() {
         for &(w, h) in &[(1, 1), (1, 6), (6, 1), (9, 7), (31, 5)] {
             let big = noise(w + 3, h + 1, (w + 13 * h) as u32);
             let v = big.view(Rect::new(3, 1, w, h)).unwrap();
@@ -220,9 +221,25 @@ mod tests {
             let (dw, dh) = (w + 2, h + 1);
             let mx = Image::from_fn(dw, dh, |_, _| rnd() * (w as f32 + 2.0) - 1.0).unwrap();
             let my = Image::from_fn(dw, dh, |_, _| rnd() * (h as f32 + 2.0) - 1.0).unwrap();
-            for (border, rep) in [(WarpBorder::Replicate, true), (WarpBorder::Constant(77), false)] {
-                let got = remap(v, mx.as_ref(), my.as_ref(), Interpolation::Bilinear, border).unwrap();
-                assert_eq!(got, reference(v, &mx, &my, rep, 77), "{w}x{h}");
+            for (border, rep) in [
+                (WarpBorder::Replicate, true),
+                (WarpBorder::Constant(77), false),
+            ] {
+                let got =
+                    remap(v, mx.as_ref(), my.as_ref(), Interpolation::Bilinear, border).unwrap();
+                let r = reference(v, &mx, &my, rep, 77);
+                // f32 vs f64 blending: a rounding tie may flip by one level, rarely.
+                let d: Vec<i32> = got
+                    .as_slice()
+                    .iter()
+                    .zip(r.as_slice())
+                    .map(|(a, b)| (*a as i32 - *b as i32).abs())
+                    .collect();
+                assert!(d.iter().all(|&d| d <= 1), "{w}x{h}");
+                assert!(
+                    d.iter().filter(|&&d| d > 0).count() * 20 <= d.len().max(20),
+                    "{w}x{h}"
+                );
                 let pair = Image::from_fn(dw, dh, |x, y| [mx.get(x, y), my.get(x, y)]).unwrap();
                 let got2 = remap_xy(v, pair.as_ref(), Interpolation::Bilinear, border).unwrap();
                 assert_eq!(got2, got);
@@ -236,8 +253,25 @@ mod tests {
         let mx = Image::<f32>::filled(2, 2, f32::NAN).unwrap();
         let my = Image::<f32>::new(2, 2).unwrap();
         let mut dst = Image::<u8>::new(3, 2).unwrap();
-        assert!(remap_into(src.as_ref(), dst.as_mut(), mx.as_ref(), my.as_ref(), Interpolation::Bilinear, WarpBorder::Replicate).is_err());
-        let d = remap(src.as_ref(), mx.as_ref(), my.as_ref(), Interpolation::Bilinear, WarpBorder::Constant(5)).unwrap();
+        assert!(
+            remap_into(
+                src.as_ref(),
+                dst.as_mut(),
+                mx.as_ref(),
+                my.as_ref(),
+                Interpolation::Bilinear,
+                WarpBorder::Replicate
+            )
+            .is_err()
+        );
+        let d = remap(
+            src.as_ref(),
+            mx.as_ref(),
+            my.as_ref(),
+            Interpolation::Bilinear,
+            WarpBorder::Constant(5),
+        )
+        .unwrap();
         assert!(d.as_slice().iter().all(|&p| p == 5));
     }
 

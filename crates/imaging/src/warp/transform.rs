@@ -119,12 +119,7 @@ impl Similarity {
     /// `p -> self(other(p))`.
     pub fn compose(&self, other: &Similarity) -> Self {
         let (tx, ty) = self.apply(other.tx, other.ty);
-        Similarity::new(
-            self.scale * other.scale,
-            self.angle + other.angle,
-            tx,
-            ty,
-        )
+        Similarity::new(self.scale * other.scale, self.angle + other.angle, tx, ty)
     }
 }
 
@@ -256,7 +251,9 @@ impl Homography {
     /// The inverse (adjugate over determinant), or `None` if singular.
     pub fn inverse(&self) -> Option<Self> {
         let m = self.m;
-        let c = |r0: usize, c0: usize, r1: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+        let c = |r0: usize, c0: usize, r1: usize, c1: usize| {
+            m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+        };
         let adj = [
             [c(1, 1, 2, 2), -c(0, 1, 2, 2), c(0, 1, 1, 2)],
             [-c(1, 0, 2, 2), c(0, 0, 2, 2), -c(0, 0, 1, 2)],
@@ -328,7 +325,11 @@ mod tests {
             assert!(close(ha.apply(x, y), h.apply(ax, ay)));
             assert!(close(a.compose(&a.inverse().unwrap()).apply(x, y), (x, y)));
         }
-        assert!(Affine::new([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0]]).inverse().is_none());
+        assert!(
+            Affine::new([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0]])
+                .inverse()
+                .is_none()
+        );
         assert!(Similarity::new(0.0, 1.0, 0.0, 0.0).inverse().is_none());
         assert_eq!(h.to_affine(), None);
         assert_eq!(a.to_homography().to_affine(), Some(a));
