@@ -79,19 +79,24 @@ pub fn integral_f64_into(
     sq.expect_dims((w + 1, h + 1), "integral sq")?;
     sum.row_mut(0).fill(0.0);
     sq.row_mut(0).fill(0.0);
+    let mut prev_s = vec![0f64; w + 1];
+    let mut prev_q = vec![0f64; w + 1];
     for y in 0..h {
-        let s = src.row(y);
         let (mut a, mut b) = (0f64, 0f64);
-        for x in 0..w {
-            let p = s[x] as f64;
-            a += p;
-            b += p * p;
-            let (us, uq) = (sum.row(y)[x + 1], sq.row(y)[x + 1]);
-            sum.row_mut(y + 1)[x + 1] = a + us;
-            sq.row_mut(y + 1)[x + 1] = b + uq;
+        let os = sum.row_mut(y + 1);
+        os[0] = 0.0;
+        for ((o, &p), &u) in os[1..].iter_mut().zip(src.row(y)).zip(&prev_s[1..]) {
+            a += p as f64;
+            *o = a + u;
         }
-        sum.row_mut(y + 1)[0] = 0.0;
-        sq.row_mut(y + 1)[0] = 0.0;
+        prev_s.copy_from_slice(os);
+        let oq = sq.row_mut(y + 1);
+        oq[0] = 0.0;
+        for ((o, &p), &u) in oq[1..].iter_mut().zip(src.row(y)).zip(&prev_q[1..]) {
+            b += p as f64 * p as f64;
+            *o = b + u;
+        }
+        prev_q.copy_from_slice(oq);
     }
     Ok(())
 }

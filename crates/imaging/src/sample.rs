@@ -41,6 +41,22 @@ pub trait Channel: bytemuck::Pod + Default + Send + Sync + 'static {
     fn from_i32(v: i32) -> Self;
 }
 
+/// `round_ties_even(v)` for `|v| < 2^22` without a libm call: adding and
+/// subtracting `1.5 * 2^23` rounds in the FPU's default (ties-to-even) mode.
+/// On baseline x86-64 `f32::round_ties_even` is a function call, 10x slower.
+#[inline(always)]
+pub(crate) fn round_small(v: f32) -> f32 {
+    const MAGIC: f32 = 12_582_912.0;
+    (v + MAGIC) - MAGIC
+}
+
+/// `floor(v)` as `i32` for `|v| < 2^31` without a libm call.
+#[inline(always)]
+pub(crate) fn floor_i32(v: f32) -> i32 {
+    let t = v as i32;
+    t - ((v < t as f32) as i32)
+}
+
 impl Channel for u8 {
     const FIXED_POINT: bool = true;
     #[inline(always)]
@@ -49,7 +65,8 @@ impl Channel for u8 {
     }
     #[inline(always)]
     fn from_f32(v: f32) -> Self {
-        v.round_ties_even() as u8
+        // NaN stays NaN through clamp and `as` maps it to 0.
+        round_small(v.clamp(0.0, 255.0)) as u8
     }
     #[inline(always)]
     fn to_i32(self) -> i32 {
@@ -69,7 +86,7 @@ impl Channel for u16 {
     }
     #[inline(always)]
     fn from_f32(v: f32) -> Self {
-        v.round_ties_even() as u16
+        round_small(v.clamp(0.0, 65535.0)) as u16
     }
     #[inline(always)]
     fn to_i32(self) -> i32 {
@@ -268,9 +285,8 @@ where
     T: Pixel<Channel = T> + Channel,
 {
     let (w, h) = img.dims();
-    let (fx, fy) = (x.floor(), y.floor());
-    let (a, b) = (x - fx, y - fy);
-    let (ix, iy) = (fx as isize, fy as isize);
+    let (ix, iy) = (floor_i32(x) as isize, floor_i32(y) as isize);
+    let (a, b) = (x - ix as f32, y - iy as f32);
     if ix >= 0 && iy >= 0 && (ix as usize) + 1 < w && (iy as usize) + 1 < h {
         let (ix, iy) = (ix as usize, iy as usize);
         let r0 = &img.row(iy)[ix..ix + 2];

@@ -119,7 +119,8 @@ fn all_cases_match_opencv() {
     let mut failures: Vec<String> = Vec::new();
     macro_rules! check {
         ($cond:expr, $($fmt:tt)*) => {
-            if !$cond {
+            let ok: bool = $cond;
+            if !ok {
                 failures.push(format!($($fmt)*));
             }
         };

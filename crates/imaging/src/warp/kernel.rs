@@ -11,10 +11,11 @@ use super::WarpBorder;
 use crate::border::Border;
 use crate::image::ImageRef;
 use crate::pixel::{Pixel, channels, channels_mut};
-use crate::sample::{Channel, cubic_weights};
+use crate::sample::{Channel, cubic_weights, floor_i32};
 
-/// Float positions are clamped to +-FAR so integer conversion cannot overflow.
-pub(crate) const FAR: f32 = 1.0e7;
+/// Float positions are clamped to +-FAR so integer conversions stay exact
+/// (and within the range of the fast rounding tricks); FAR is far outside any image.
+pub(crate) const FAR: f32 = 4.0e6;
 
 /// Maps a non-finite or huge float coordinate to a safe far-outside value.
 #[inline(always)]
@@ -145,14 +146,16 @@ pub(crate) fn row_linear_float<P: Pixel>(
     P::Channel: Channel,
 {
     let cn = P::CHANNELS;
+    if cn == 1 {
+        return row_linear_gray(src, coords, out, border);
+    }
     let (w, h) = (src.width() as i32, src.height() as i32);
     let cval = constant(border);
     let cv = channels(std::slice::from_ref(&cval));
     let oc = channels_mut(out);
     for (o, &[x, y]) in oc.chunks_exact_mut(cn).zip(coords) {
-        let (x0, y0) = (x.floor(), y.floor());
-        let (a, b) = (x - x0, y - y0);
-        let (ix, iy) = (x0 as i32, y0 as i32);
+        let (ix, iy) = (floor_i32(x), floor_i32(y));
+        let (a, b) = (x - ix as f32, y - iy as f32);
         if ix >= 0 && iy >= 0 && ix < w - 1 && iy < h - 1 {
             let s = ix as usize * cn;
             let r0 = &channels(src.row(iy as usize))[s..s + 2 * cn];
@@ -179,6 +182,72 @@ pub(crate) fn row_linear_float<P: Pixel>(
     }
 }
 
+/// One-channel bilinear in three passes over chunks of the row, so the
+/// position split and the blend vectorise and only the gather is scalar:
+/// (1) `floor` and fractions, (2) gather the four taps (border taps through
+/// the border rule), (3) blend, round and store. Same arithmetic as the
+/// multi-channel loop, so results are identical.
+fn row_linear_gray<P: Pixel>(
+    src: ImageRef<'_, P>,
+    coords: &[[f32; 2]],
+    out: &mut [P],
+    border: &WarpBorder<P>,
+) where
+    P::Channel: Channel,
+{
+    const N: usize = 64;
+    let (w, h) = (src.width() as i32, src.height() as i32);
+    let cval = constant(border);
+    let cv = channels(std::slice::from_ref(&cval));
+    let oc = channels_mut(out);
+    let mut ix = [0i32; N];
+    let mut iy = [0i32; N];
+    let mut fa = [0f32; N];
+    let mut fb = [0f32; N];
+    let mut v00 = [0f32; N];
+    let mut v10 = [0f32; N];
+    let mut v01 = [0f32; N];
+    let mut v11 = [0f32; N];
+    for (cc, oo) in coords.chunks(N).zip(oc.chunks_mut(N)) {
+        let n = cc.len();
+        for ((((&[x, y], xi), yi), a), b) in cc
+            .iter()
+            .zip(&mut ix[..n])
+            .zip(&mut iy[..n])
+            .zip(&mut fa[..n])
+            .zip(&mut fb[..n])
+        {
+            *xi = floor_i32(x);
+            *yi = floor_i32(y);
+            *a = x - *xi as f32;
+            *b = y - *yi as f32;
+        }
+        for i in 0..n {
+            let (x, y) = (ix[i], iy[i]);
+            if x >= 0 && y >= 0 && x < w - 1 && y < h - 1 {
+                let x = x as usize;
+                let r0 = &channels(src.row(y as usize))[x..x + 2];
+                let r1 = &channels(src.row(y as usize + 1))[x..x + 2];
+                v00[i] = r0[0].to_f32();
+                v10[i] = r0[1].to_f32();
+                v01[i] = r1[0].to_f32();
+                v11[i] = r1[1].to_f32();
+            } else {
+                let (x, y) = (x as i64, y as i64);
+                v00[i] = tap(src, cv, x, y, border)[0].to_f32();
+                v10[i] = tap(src, cv, x + 1, y, border)[0].to_f32();
+                v01[i] = tap(src, cv, x, y + 1, border)[0].to_f32();
+                v11[i] = tap(src, cv, x + 1, y + 1, border)[0].to_f32();
+            }
+        }
+        for i in 0..n {
+            let top = v00[i] + fa[i] * (v10[i] - v00[i]);
+            let bot = v01[i] + fa[i] * (v11[i] - v01[i]);
+            oo[i] = P::Channel::from_f32(top + fb[i] * (bot - top));
+        }
+    }
+}
+
 /// Bicubic from exact float positions.
 pub(crate) fn row_cubic_float<P: Pixel>(
     src: ImageRef<'_, P>,
@@ -195,9 +264,9 @@ pub(crate) fn row_cubic_float<P: Pixel>(
     let cv = channels(std::slice::from_ref(&cval));
     let oc = channels_mut(out);
     for (o, &[x, y]) in oc.chunks_exact_mut(cn).zip(coords) {
-        let (x0, y0) = (x.floor(), y.floor());
-        let wx = cubic_weights(x - x0, a);
-        let wy = cubic_weights(y - y0, a);
-        cubic_blend(src, cv, x0 as i64, y0 as i64, &wx, &wy, w, h, o, border);
+        let (ix, iy) = (floor_i32(x), floor_i32(y));
+        let wx = cubic_weights(x - ix as f32, a);
+        let wy = cubic_weights(y - iy as f32, a);
+        cubic_blend(src, cv, ix as i64, iy as i64, &wx, &wy, w, h, o, border);
     }
 }

@@ -111,10 +111,14 @@ where
 /// cvRound of a double into i32, saturating (NaN -> i32::MIN, far outside).
 #[inline(always)]
 fn round_i32(v: f64) -> i32 {
+    // 1.5 * 2^52: ties-to-even rounding without a libm call, exact for |v| < 2^51.
+    const MAGIC: f64 = 6_755_399_441_055_744.0;
     if v.is_nan() {
         i32::MIN
+    } else if v.abs() < (1u64 << 50) as f64 {
+        ((v + MAGIC) - MAGIC) as i32
     } else {
-        v.round_ties_even() as i32
+        v as i32
     }
 }
 

@@ -6,6 +6,7 @@
 //! [module docs](super) for the numerics.
 
 use super::kernel::sanitize;
+use crate::sample::round_small;
 use super::{CoordSource, WarpBorder, run};
 use crate::error::Result;
 use crate::image::{Image, ImageMut, ImageRef};
@@ -15,11 +16,7 @@ use crate::sample::{Channel, Interpolation};
 /// Nearest integer position (ties to even, as `cvRound`), saturated; NaN goes far outside.
 #[inline(always)]
 fn fix(v: f32) -> i32 {
-    if v.is_nan() {
-        i32::MIN
-    } else {
-        v.round_ties_even() as i32
-    }
+    round_small(sanitize(v)) as i32
 }
 
 struct SplitMaps<'a> {
