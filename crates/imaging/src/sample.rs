@@ -65,8 +65,11 @@ impl Channel for u8 {
     }
     #[inline(always)]
     fn from_f32(v: f32) -> Self {
-        // NaN stays NaN through clamp and `as` maps it to 0.
-        round_small(v.clamp(0.0, 255.0)) as u8
+        // `max` maps NaN to 0. After adding 1.5 * 2^23 to a value in
+        // 0..=255 the low mantissa byte is the rounded (ties-to-even)
+        // integer: pure bit operations, which vectorise.
+        const MAGIC: f32 = 12_582_912.0;
+        ((v.max(0.0).min(255.0) + MAGIC).to_bits() & 0xFF) as u8
     }
     #[inline(always)]
     fn to_i32(self) -> i32 {

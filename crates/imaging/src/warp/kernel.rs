@@ -182,6 +182,17 @@ pub(crate) fn row_linear_float<P: Pixel>(
     }
 }
 
+/// The whole pixel buffer of a view: `(h - 1) * stride + w` pixels from the
+/// first pixel, so pixel `(x, y)` is at `y * stride + x`.
+fn whole<'a, P: Pixel>(src: ImageRef<'a, P>) -> &'a [P] {
+    let len = (src.height() - 1) * src.stride() + src.width();
+    let first = src.row(0);
+    // SAFETY: an `ImageRef` is built (`from_slice`, `view`) only over a slice
+    // holding at least `(h - 1) * stride + w` pixels starting at its first
+    // pixel, all borrowed for `'a`; rows are sub-slices of that one slice.
+    unsafe { std::slice::from_raw_parts(first.as_ptr(), len) }
+}
+
 /// One-channel bilinear in three passes over chunks of the row, so the
 /// position split and the blend vectorise and only the gather is scalar:
 /// (1) `floor` and fractions, (2) gather the four taps (border taps through
@@ -200,14 +211,18 @@ fn row_linear_gray<P: Pixel>(
     let cval = constant(border);
     let cv = channels(std::slice::from_ref(&cval));
     let oc = channels_mut(out);
+    let data = channels(whole(src));
+    let stride = src.stride();
     let mut ix = [0i32; N];
     let mut iy = [0i32; N];
     let mut fa = [0f32; N];
     let mut fb = [0f32; N];
-    let mut v00 = [0f32; N];
-    let mut v10 = [0f32; N];
-    let mut v01 = [0f32; N];
-    let mut v11 = [0f32; N];
+    // Taps stay in the channel type until the (vectorised) blend pass.
+    let zero = P::Channel::default();
+    let mut v00 = [zero; N];
+    let mut v10 = [zero; N];
+    let mut v01 = [zero; N];
+    let mut v11 = [zero; N];
     for (cc, oo) in coords.chunks(N).zip(oc.chunks_mut(N)) {
         let n = cc.len();
         for ((((&[x, y], xi), yi), a), b) in cc
@@ -217,32 +232,37 @@ fn row_linear_gray<P: Pixel>(
             .zip(&mut fa[..n])
             .zip(&mut fb[..n])
         {
-            *xi = floor_i32(x);
-            *yi = floor_i32(y);
+            // Positions come sanitised (finite, |v| <= FAR < 2^31), so the plain
+            // truncation is exact; `trunc` then `floor` fix-up as in `floor_i32`.
+            let (tx, ty) = (x.clamp(-FAR, FAR), y.clamp(-FAR, FAR));
+            let (txi, tyi) = (tx as i32, ty as i32);
+            *xi = txi - ((tx < txi as f32) as i32);
+            *yi = tyi - ((ty < tyi as f32) as i32);
             *a = x - *xi as f32;
             *b = y - *yi as f32;
         }
         for i in 0..n {
             let (x, y) = (ix[i], iy[i]);
             if x >= 0 && y >= 0 && x < w - 1 && y < h - 1 {
-                let x = x as usize;
-                let r0 = &channels(src.row(y as usize))[x..x + 2];
-                let r1 = &channels(src.row(y as usize + 1))[x..x + 2];
-                v00[i] = r0[0].to_f32();
-                v10[i] = r0[1].to_f32();
-                v01[i] = r1[0].to_f32();
-                v11[i] = r1[1].to_f32();
+                let o = y as usize * stride + x as usize;
+                let (r0, r1) = (&data[o..o + 2], &data[o + stride..o + stride + 2]);
+                v00[i] = r0[0];
+                v10[i] = r0[1];
+                v01[i] = r1[0];
+                v11[i] = r1[1];
             } else {
                 let (x, y) = (x as i64, y as i64);
-                v00[i] = tap(src, cv, x, y, border)[0].to_f32();
-                v10[i] = tap(src, cv, x + 1, y, border)[0].to_f32();
-                v01[i] = tap(src, cv, x, y + 1, border)[0].to_f32();
-                v11[i] = tap(src, cv, x + 1, y + 1, border)[0].to_f32();
+                v00[i] = tap(src, cv, x, y, border)[0];
+                v10[i] = tap(src, cv, x + 1, y, border)[0];
+                v01[i] = tap(src, cv, x, y + 1, border)[0];
+                v11[i] = tap(src, cv, x + 1, y + 1, border)[0];
             }
         }
         for i in 0..n {
-            let top = v00[i] + fa[i] * (v10[i] - v00[i]);
-            let bot = v01[i] + fa[i] * (v11[i] - v01[i]);
+            let (p00, p10) = (v00[i].to_f32(), v10[i].to_f32());
+            let (p01, p11) = (v01[i].to_f32(), v11[i].to_f32());
+            let top = p00 + fa[i] * (p10 - p00);
+            let bot = p01 + fa[i] * (p11 - p01);
             oo[i] = P::Channel::from_f32(top + fb[i] * (bot - top));
         }
     }

@@ -125,6 +125,9 @@ fn round_i32(v: f64) -> i32 {
 /// Inverse affine map (dst -> src); nearest uses OpenCV's fixed-point increments.
 struct AffineCoords {
     m: [[f64; 3]; 2],
+    // Per-column `m00 x`, `m10 x` in f64 for the float path.
+    ax: Vec<f64>,
+    bx: Vec<f64>,
     // Per-column OpenCV increments `round(m00 x 1024)`, `round(m10 x 1024)`.
     adelta: Vec<i32>,
     bdelta: Vec<i32>,
@@ -141,7 +144,15 @@ impl AffineCoords {
         let bdelta = (0..width)
             .map(|x| round_i32(m[1][0] * x as f64 * AB_SCALE))
             .collect();
-        AffineCoords { m, adelta, bdelta }
+        let ax = (0..width).map(|x| m[0][0] * x as f64).collect();
+        let bx = (0..width).map(|x| m[1][0] * x as f64).collect();
+        AffineCoords {
+            m,
+            ax,
+            bx,
+            adelta,
+            bdelta,
+        }
     }
 }
 
@@ -161,12 +172,8 @@ impl CoordSource for AffineCoords {
         let m = &self.m;
         let y = y as f64;
         let (bx, by) = (m[0][1] * y + m[0][2], m[1][1] * y + m[1][2]);
-        for (x, o) in out.iter_mut().enumerate() {
-            let x = x as f64;
-            *o = [
-                sanitize((m[0][0] * x + bx) as f32),
-                sanitize((m[1][0] * x + by) as f32),
-            ];
+        for ((o, &ax), &ay) in out.iter_mut().zip(&self.ax).zip(&self.bx) {
+            *o = [sanitize((ax + bx) as f32), sanitize((ay + by) as f32)];
         }
     }
 }
