@@ -20,7 +20,8 @@ pub(crate) const FAR: f32 = 4.0e6;
 /// Maps a non-finite or huge float coordinate to a safe far-outside value.
 #[inline(always)]
 pub(crate) fn sanitize(v: f32) -> f32 {
-    if v.is_nan() { -FAR } else { v.clamp(-FAR, FAR) }
+    // `max` returns the non-NaN operand: NaN -> -FAR.
+    v.max(-FAR).min(FAR)
 }
 
 /// Channel index of tap `(ix, iy)` under `border`, or `None` (constant).
@@ -145,10 +146,43 @@ pub(crate) fn row_linear_float<P: Pixel>(
 ) where
     P::Channel: Channel,
 {
-    let cn = P::CHANNELS;
-    if cn == 1 {
+    if P::CHANNELS == 1 {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            unsafe { row_linear_gray_avx2(src, coords, out, border) };
+            return;
+        }
         return row_linear_gray(src, coords, out, border);
     }
+    row_linear_multi(src, coords, out, border)
+}
+
+/// [`row_linear_gray`] compiled for AVX2 (8-wide position and blend passes);
+/// same operations, so the same results.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn row_linear_gray_avx2<P: Pixel>(
+    src: ImageRef<'_, P>,
+    coords: &[[f32; 2]],
+    out: &mut [P],
+    border: &WarpBorder<P>,
+) where
+    P::Channel: Channel,
+{
+    row_linear_gray(src, coords, out, border)
+}
+
+/// The per-pixel bilinear loop for any channel count.
+fn row_linear_multi<P: Pixel>(
+    src: ImageRef<'_, P>,
+    coords: &[[f32; 2]],
+    out: &mut [P],
+    border: &WarpBorder<P>,
+) where
+    P::Channel: Channel,
+{
+    let cn = P::CHANNELS;
     let (w, h) = (src.width() as i32, src.height() as i32);
     let cval = constant(border);
     let cv = channels(std::slice::from_ref(&cval));
@@ -198,6 +232,7 @@ fn whole<'a, P: Pixel>(src: ImageRef<'a, P>) -> &'a [P] {
 /// (1) `floor` and fractions, (2) gather the four taps (border taps through
 /// the border rule), (3) blend, round and store. Same arithmetic as the
 /// multi-channel loop, so results are identical.
+#[inline(always)]
 fn row_linear_gray<P: Pixel>(
     src: ImageRef<'_, P>,
     coords: &[[f32; 2]],
@@ -213,6 +248,12 @@ fn row_linear_gray<P: Pixel>(
     let oc = channels_mut(out);
     let data = channels(whole(src));
     let stride = src.stride();
+    if data.len() >= u32::MAX as usize {
+        // Offsets would not fit the u32 fast path: use the general loop.
+        return row_linear_multi(src, coords, out, border);
+    }
+    let mut off = [0u32; N];
+    let mut ok = [false; N];
     let mut ix = [0i32; N];
     let mut iy = [0i32; N];
     let mut fa = [0f32; N];
@@ -232,26 +273,41 @@ fn row_linear_gray<P: Pixel>(
             .zip(&mut fa[..n])
             .zip(&mut fb[..n])
         {
-            // Positions come sanitised (finite, |v| <= FAR < 2^31), so the plain
-            // truncation is exact; `trunc` then `floor` fix-up as in `floor_i32`.
-            let (tx, ty) = (x.clamp(-FAR, FAR), y.clamp(-FAR, FAR));
-            let (txi, tyi) = (tx as i32, ty as i32);
-            *xi = txi - ((tx < txi as f32) as i32);
-            *yi = tyi - ((ty < tyi as f32) as i32);
+            // Positions come sanitised (finite, |v| <= FAR < 2^31): `as` is an
+            // exact truncation, then the `floor` fix-up as in `floor_i32`.
+            let (txi, tyi) = (x as i32, y as i32);
+            *xi = txi - ((x < txi as f32) as i32);
+            *yi = tyi - ((y < tyi as f32) as i32);
             *a = x - *xi as f32;
             *b = y - *yi as f32;
         }
+        // Interior test and buffer offset, branch-free (vectorises).
+        for (((&x, &y), o), k) in ix[..n]
+            .iter()
+            .zip(&iy[..n])
+            .zip(&mut off[..n])
+            .zip(&mut ok[..n])
+        {
+            let inside = (x >= 0) & (y >= 0) & (x < w - 1) & (y < h - 1);
+            *k = inside;
+            *o = if inside { y as u32 * stride as u32 + x as u32 } else { 0 };
+        }
         for i in 0..n {
-            let (x, y) = (ix[i], iy[i]);
-            if x >= 0 && y >= 0 && x < w - 1 && y < h - 1 {
-                let o = y as usize * stride + x as usize;
-                let (r0, r1) = (&data[o..o + 2], &data[o + stride..o + stride + 2]);
-                v00[i] = r0[0];
-                v10[i] = r0[1];
-                v01[i] = r1[0];
-                v11[i] = r1[1];
+            if ok[i] {
+                let o = off[i] as usize;
+                debug_assert!(o + stride + 1 < data.len());
+                // SAFETY: `ok[i]` means 0 <= x < w - 1 and 0 <= y < h - 1, so
+                // the largest index o + stride + 1 = (y + 1) stride + x + 1 is
+                // at most (h - 1) stride + w - 1 < data.len() (and fits u32,
+                // checked when entering the function).
+                unsafe {
+                    v00[i] = *data.get_unchecked(o);
+                    v10[i] = *data.get_unchecked(o + 1);
+                    v01[i] = *data.get_unchecked(o + stride);
+                    v11[i] = *data.get_unchecked(o + stride + 1);
+                }
             } else {
-                let (x, y) = (x as i64, y as i64);
+                let (x, y) = (ix[i] as i64, iy[i] as i64);
                 v00[i] = tap(src, cv, x, y, border)[0];
                 v10[i] = tap(src, cv, x + 1, y, border)[0];
                 v01[i] = tap(src, cv, x, y + 1, border)[0];
