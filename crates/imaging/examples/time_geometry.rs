@@ -56,20 +56,61 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let reps = 200;
     let mut run = |label: &str| {
         let r = [
-            ("pyr_down_u8", median_us(reps, || pyr_down_into(src.as_ref(), down.as_mut()).unwrap())),
-            ("pyr_down_f32", median_us(reps, || pyr_down_into(srcf.as_ref(), downf.as_mut()).unwrap())),
-            ("pyr_up_u8", median_us(reps, || pyr_up_into(src.as_ref(), up.as_mut()).unwrap())),
-            ("remap_linear_u8", median_us(reps, || {
-                remap_into(src.as_ref(), out.as_mut(), mx.as_ref(), my.as_ref(),
-                           Interpolation::Bilinear, WarpBorder::Constant(0)).unwrap()
-            })),
-            ("warp_affine_linear_u8", median_us(reps, || {
-                warp_into(src.as_ref(), out.as_mut(), &m, Interpolation::Bilinear,
-                          WarpBorder::Constant(0)).unwrap()
-            })),
-            ("resize_linear_u8", median_us(reps, || resize_bilinear_into(src.as_ref(), small.as_mut()).unwrap())),
-            ("integral_sum_sq_u8", median_us(reps, || ii.compute(src.as_ref()).unwrap())),
-            ("pyramid4_f32", median_us(reps, || pyr.build(srcf.as_ref(), 4, 8).unwrap())),
+            (
+                "pyr_down_u8",
+                median_us(reps, || pyr_down_into(src.as_ref(), down.as_mut()).unwrap()),
+            ),
+            (
+                "pyr_down_f32",
+                median_us(reps, || {
+                    pyr_down_into(srcf.as_ref(), downf.as_mut()).unwrap()
+                }),
+            ),
+            (
+                "pyr_up_u8",
+                median_us(reps, || pyr_up_into(src.as_ref(), up.as_mut()).unwrap()),
+            ),
+            (
+                "remap_linear_u8",
+                median_us(reps, || {
+                    remap_into(
+                        src.as_ref(),
+                        out.as_mut(),
+                        mx.as_ref(),
+                        my.as_ref(),
+                        Interpolation::Bilinear,
+                        WarpBorder::Constant(0),
+                    )
+                    .unwrap()
+                }),
+            ),
+            (
+                "warp_affine_linear_u8",
+                median_us(reps, || {
+                    warp_into(
+                        src.as_ref(),
+                        out.as_mut(),
+                        &m,
+                        Interpolation::Bilinear,
+                        WarpBorder::Constant(0),
+                    )
+                    .unwrap()
+                }),
+            ),
+            (
+                "resize_linear_u8",
+                median_us(reps, || {
+                    resize_bilinear_into(src.as_ref(), small.as_mut()).unwrap()
+                }),
+            ),
+            (
+                "integral_sum_sq_u8",
+                median_us(reps, || ii.compute(src.as_ref()).unwrap()),
+            ),
+            (
+                "pyramid4_f32",
+                median_us(reps, || pyr.build(srcf.as_ref(), 4, 8).unwrap()),
+            ),
         ];
         for (name, us) in r {
             println!("{label:8} {name:24} {us:9.1} us");

@@ -132,32 +132,55 @@ pub fn pyr_down_into<P: PyramidPixel>(
     dst.expect_dims(pyr_down_size(w, h), "pyr_down dst")?;
     let dw = dst.width();
     // Padded vertical-pass row: index i + 2 holds column i, i in -2..w+2.
-    dst.par_rows_mut().for_each_init(
+    dst.par_rows_mut().with_min_len(8).for_each_init(
         || vec![P::Acc::default(); w + 4],
         |tmp, (y, out)| {
             let rows: [&[P]; 5] =
                 std::array::from_fn(|k| src.row(reflect101(2 * y as isize + k as isize - 2, h)));
-            let mid = &mut tmp[2..w + 2];
-            for (i, t) in mid.iter_mut().enumerate() {
-                *t = P::taps5(
-                    rows[0][i].acc(),
-                    rows[1][i].acc(),
-                    rows[2][i].acc(),
-                    rows[3][i].acc(),
-                    rows[4][i].acc(),
-                );
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                unsafe { down_row_avx2(&rows, tmp, &mut out[..dw]) };
+                return;
             }
-            for k in [-2isize, -1, w as isize, w as isize + 1] {
-                tmp[(k + 2) as usize] = tmp[reflect101(k, w) + 2];
-            }
-            let tmp = &tmp[..];
-            for (x, o) in out.iter_mut().enumerate().take(dw) {
-                let t = &tmp[2 * x..2 * x + 5];
-                *o = P::down_out(P::taps5(t[0], t[1], t[2], t[3], t[4]));
-            }
+            down_row(&rows, tmp, &mut out[..dw]);
         },
     );
     Ok(())
+}
+
+/// One pyrDown output row from its five source rows: vertical 5-tap pass
+/// into `tmp` (padded by 2 each side, reflect-101), then horizontal 5-tap
+/// with stride 2.
+#[inline(always)]
+fn down_row<P: PyramidPixel>(rows: &[&[P]; 5], tmp: &mut [P::Acc], out: &mut [P]) {
+    let w = rows[0].len();
+    let mid = &mut tmp[2..w + 2];
+    for (i, t) in mid.iter_mut().enumerate() {
+        *t = P::taps5(
+            rows[0][i].acc(),
+            rows[1][i].acc(),
+            rows[2][i].acc(),
+            rows[3][i].acc(),
+            rows[4][i].acc(),
+        );
+    }
+    for k in [-2isize, -1, w as isize, w as isize + 1] {
+        tmp[(k + 2) as usize] = tmp[reflect101(k, w) + 2];
+    }
+    let tmp = &tmp[..];
+    for (x, o) in out.iter_mut().enumerate() {
+        let t = &tmp[2 * x..2 * x + 5];
+        *o = P::down_out(P::taps5(t[0], t[1], t[2], t[3], t[4]));
+    }
+}
+
+/// [`down_row`] compiled for AVX2 (integer results are identical; float
+/// results too, as no fused multiply-add is enabled).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn down_row_avx2<P: PyramidPixel>(rows: &[&[P]; 5], tmp: &mut [P::Acc], out: &mut [P]) {
+    down_row(rows, tmp, out)
 }
 
 /// Allocating [`pyr_down_into`].
@@ -187,7 +210,7 @@ pub fn pyr_up_into<P: PyramidPixel>(src: ImageRef<'_, P>, mut dst: ImageMut<'_, 
             (i as usize).min(n - 1)
         }
     };
-    dst.par_rows_mut().for_each_init(
+    dst.par_rows_mut().with_min_len(8).for_each_init(
         || vec![P::Acc::default(); w + 2],
         |tmp, (y, out)| {
             let sy = (y / 2) as isize;

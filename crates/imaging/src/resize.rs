@@ -88,7 +88,7 @@ where
                 }
             }
         };
-        dst.par_rows_mut().for_each_init(
+        dst.par_rows_mut().with_min_len(8).for_each_init(
             || (vec![0i32; dw * cn], vec![0i32; dw * cn]),
             |(b0, b1), (y, out)| {
                 let (sy, fy) = yt[y];
@@ -111,7 +111,7 @@ where
                 }
             }
         };
-        dst.par_rows_mut().for_each_init(
+        dst.par_rows_mut().with_min_len(8).for_each_init(
             || (vec![0f32; dw * cn], vec![0f32; dw * cn]),
             |(b0, b1), (y, out)| {
                 let (sy, fy) = yt[y];

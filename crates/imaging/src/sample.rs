@@ -64,6 +64,7 @@ impl Channel for u8 {
         self as f32
     }
     #[inline(always)]
+    #[allow(clippy::manual_clamp)] // `clamp` keeps NaN; `max` maps it to 0 as wanted.
     fn from_f32(v: f32) -> Self {
         // `max` maps NaN to 0. After adding 1.5 * 2^23 to a value in
         // 0..=255 the low mantissa byte is the rounded (ties-to-even)
@@ -351,6 +352,24 @@ mod tests {
             sample_checked(img.as_ref(), 2.0, 1.0, Interpolation::Bilinear),
             Some(60.0)
         );
+    }
+
+    #[test]
+    fn u8_conversion_rounds_half_to_even_and_saturates() {
+        let got: Vec<u8> = [
+            -3.0f32,
+            0.5,
+            1.5,
+            2.5,
+            254.5,
+            300.0,
+            f32::NAN,
+            f32::INFINITY,
+        ]
+        .iter()
+        .map(|&v| u8::from_f32(v))
+        .collect();
+        assert_eq!(got, vec![0, 0, 2, 2, 254, 255, 0, 255]);
     }
 
     #[test]

@@ -19,6 +19,7 @@ pub(crate) const FAR: f32 = 4.0e6;
 
 /// Maps a non-finite or huge float coordinate to a safe far-outside value.
 #[inline(always)]
+#[allow(clippy::manual_clamp)] // `clamp` keeps NaN; `max` maps it to -FAR as wanted.
 pub(crate) fn sanitize(v: f32) -> f32 {
     // `max` returns the non-NaN operand: NaN -> -FAR.
     v.max(-FAR).min(FAR)
@@ -290,7 +291,11 @@ fn row_linear_gray<P: Pixel>(
         {
             let inside = (x >= 0) & (y >= 0) & (x < w - 1) & (y < h - 1);
             *k = inside;
-            *o = if inside { y as u32 * stride as u32 + x as u32 } else { 0 };
+            *o = if inside {
+                y as u32 * stride as u32 + x as u32
+            } else {
+                0
+            };
         }
         for i in 0..n {
             if ok[i] {
@@ -344,5 +349,46 @@ pub(crate) fn row_cubic_float<P: Pixel>(
         let wx = cubic_weights(x - ix as f32, a);
         let wy = cubic_weights(y - iy as f32, a);
         cubic_blend(src, cv, ix as i64, iy as i64, &wx, &wy, w, h, o, border);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Rect;
+    use crate::image::Image;
+
+    #[test]
+    fn gray_fast_path_equals_general_loop() {
+        let big = Image::<u8>::from_fn(40, 30, |x, y| ((x * 73 + y * 151) % 251) as u8).unwrap();
+        let src = big.view(Rect::new(3, 2, 33, 21)).unwrap();
+        let mut s = 99u32;
+        let coords: Vec<[f32; 2]> = (0..150)
+            .map(|_| {
+                s = s.wrapping_mul(1664525).wrapping_add(1013904223);
+                let x = (s >> 8) as f32 / (1 << 24) as f32 * 40.0 - 4.0;
+                s = s.wrapping_mul(1664525).wrapping_add(1013904223);
+                let y = (s >> 8) as f32 / (1 << 24) as f32 * 28.0 - 4.0;
+                [sanitize(x), sanitize(y)]
+            })
+            .chain(
+                [[f32::NAN, 1.0], [1e30, -1e30], [32.0, 20.0], [0.0, 0.0]]
+                    .map(|[x, y]| [sanitize(x), sanitize(y)]),
+            )
+            .collect();
+        for border in [
+            WarpBorder::Constant(7),
+            WarpBorder::Replicate,
+            WarpBorder::Reflect101,
+        ] {
+            let mut a = vec![0u8; coords.len()];
+            let mut b = vec![0u8; coords.len()];
+            row_linear_float(src, &coords, &mut a, &border);
+            row_linear_multi(src, &coords, &mut b, &border);
+            assert_eq!(a, b);
+            let mut c = vec![0u8; coords.len()];
+            row_linear_gray(src, &coords, &mut c, &border);
+            assert_eq!(a, c);
+        }
     }
 }

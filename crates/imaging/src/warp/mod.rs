@@ -88,7 +88,7 @@ where
         ));
     }
     let w = dst.width();
-    dst.par_rows_mut().for_each_init(
+    dst.par_rows_mut().with_min_len(8).for_each_init(
         || (vec![[0i32; 2]; w], vec![[0f32; 2]; w]),
         |(ibuf, fbuf), (y, out)| match interp {
             Interpolation::Nearest => {

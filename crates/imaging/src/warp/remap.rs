@@ -6,11 +6,11 @@
 //! [module docs](super) for the numerics.
 
 use super::kernel::sanitize;
-use crate::sample::round_small;
 use super::{CoordSource, WarpBorder, run};
 use crate::error::Result;
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
+use crate::sample::round_small;
 use crate::sample::{Channel, Interpolation};
 
 /// Nearest integer position (ties to even, as `cvRound`), saturated; NaN goes far outside.
