@@ -55,10 +55,11 @@ pub fn integral_sq_into(src: ImageRef<'_, u8>, mut sq: ImageMut<'_, f64>) -> Res
         let s = src.row(y);
         let out = sq.row_mut(y + 1);
         out[0] = 0.0;
-        let mut acc = 0u64;
+        // Integers below 2^53 add exactly in f64; `i32 -> f64` is one instruction.
+        let mut acc = 0f64;
         for ((o, &p), &u) in out[1..].iter_mut().zip(s).zip(&prev[1..]) {
-            acc += (p as u32 * p as u32) as u64;
-            *o = acc as f64 + u;
+            acc += (p as i32 * p as i32) as f64;
+            *o = acc + u;
         }
         prev.copy_from_slice(out);
     }

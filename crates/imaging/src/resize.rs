@@ -97,8 +97,9 @@ where
                 hpass(src.row(sy), b0);
                 hpass(src.row((sy + 1).min(sh - 1)), b1);
                 for ((o, &r0), &r1) in channels_mut(out).iter_mut().zip(b0.iter()).zip(b1.iter()) {
-                    let v = (r0 as i64 * wy0 as i64 + r1 as i64 * wy1 as i64 + (1 << 21)) >> 22;
-                    *o = P::Channel::from_i32(v as i32);
+                    // |r| <= 255 * 2048 and wy0 + wy1 = 2048: the sum stays below 2^31.
+                    let v = (r0 * wy0 + r1 * wy1 + (1 << 21)) >> 22;
+                    *o = P::Channel::from_i32(v);
                 }
             },
         );
