@@ -300,27 +300,30 @@ impl<P: PyramidPixel> GaussianPyramid<P> {
         if max_levels == 0 {
             return Err(ImagingError::param("max_levels", "must be at least 1"));
         }
-        let mut dims = vec![src.dims()];
-        while dims.len() < max_levels {
-            let (w, h) = *dims.last().unwrap_or(&(1, 1));
+        // Count the levels first (no allocation), then size and fill them.
+        let mut n = 1;
+        let (mut w, mut h) = src.dims();
+        while n < max_levels {
             let (nw, nh) = pyr_down_size(w, h);
             if nw < min_size || nh < min_size || (nw, nh) == (w, h) {
                 break;
             }
-            dims.push((nw, nh));
+            (w, h) = (nw, nh);
+            n += 1;
         }
-        while self.levels.len() < dims.len() {
+        while self.levels.len() < n {
             self.levels.push(Image::new(1, 1)?);
         }
-        for (l, &(w, h)) in self.levels.iter_mut().zip(&dims) {
-            l.ensure_size(w, h)?;
-        }
+        let (w0, h0) = src.dims();
+        self.levels[0].ensure_size(w0, h0)?;
         self.levels[0].as_mut().copy_from(src)?;
-        for k in 1..dims.len() {
+        for k in 1..n {
             let (lo, hi) = self.levels.split_at_mut(k);
+            let (pw, ph) = pyr_down_size(lo[k - 1].width(), lo[k - 1].height());
+            hi[0].ensure_size(pw, ph)?;
             pyr_down_into(lo[k - 1].as_ref(), hi[0].as_mut())?;
         }
-        self.len = dims.len();
+        self.len = n;
         Ok(())
     }
 
