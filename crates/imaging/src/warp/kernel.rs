@@ -217,6 +217,21 @@ fn row_linear_multi<P: Pixel>(
     }
 }
 
+const MAGIC: f32 = 12_582_912.0; // 1.5 * 2^23
+
+/// `floor(v)` for finite `|v| < 2^22`, as an integral `f32`.
+#[inline(always)]
+fn floor_small(v: f32) -> f32 {
+    let r = (v + MAGIC) - MAGIC; // round to nearest, ties to even
+    r - if r > v { 1.0 } else { 0.0 }
+}
+
+/// An integral `f32` with `|v| < 2^22` as `i32` (exact).
+#[inline(always)]
+fn small_to_i32(v: f32) -> i32 {
+    ((v + MAGIC).to_bits() as i32) - 0x4B40_0000
+}
+
 /// The whole pixel buffer of a view: `(h - 1) * stride + w` pixels from the
 /// first pixel, so pixel `(x, y)` is at `y * stride + x`.
 fn whole<'a, P: Pixel>(src: ImageRef<'a, P>) -> &'a [P] {
@@ -274,13 +289,14 @@ fn row_linear_gray<P: Pixel>(
             .zip(&mut fa[..n])
             .zip(&mut fb[..n])
         {
-            // Positions come sanitised (finite, |v| <= FAR < 2^31): `as` is an
-            // exact truncation, then the `floor` fix-up as in `floor_i32`.
-            let (txi, tyi) = (x as i32, y as i32);
-            *xi = txi - ((x < txi as f32) as i32);
-            *yi = tyi - ((y < tyi as f32) as i32);
-            *a = x - *xi as f32;
-            *b = y - *yi as f32;
+            // Positions come sanitised (finite, |v| <= FAR < 2^22), so floor and
+            // the integer conversion can use the 1.5 * 2^23 trick: pure float
+            // adds and bit operations, which vectorise (`as i32` does not).
+            let (fx, fy) = (floor_small(x), floor_small(y));
+            *xi = small_to_i32(fx);
+            *yi = small_to_i32(fy);
+            *a = x - fx;
+            *b = y - fy;
         }
         // Interior test and buffer offset, branch-free (vectorises).
         for (((&x, &y), o), k) in ix[..n]
@@ -357,6 +373,29 @@ mod tests {
     use super::*;
     use crate::geometry::Rect;
     use crate::image::Image;
+
+    #[test]
+    fn small_floor_and_conversion_are_exact() {
+        for v in [
+            -FAR,
+            -3.5,
+            -3.0,
+            -2.75,
+            -0.5,
+            -0.0,
+            0.0,
+            0.25,
+            0.5,
+            1.0,
+            2.5,
+            3.999,
+            FAR,
+            4_194_303.0,
+        ] {
+            assert_eq!(floor_small(v), v.floor(), "{v}");
+            assert_eq!(small_to_i32(floor_small(v)), v.floor() as i32, "{v}");
+        }
+    }
 
     #[test]
     fn gray_fast_path_equals_general_loop() {
