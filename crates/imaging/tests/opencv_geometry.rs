@@ -179,12 +179,10 @@ fn all_cases_match_opencv() {
                     }
                 };
                 let (m, n) = diff_u8(&got, &want);
-                // Within one level everywhere; bilinear and nearest nearly always exact.
-                let max_differing = match it {
-                    Interpolation::Bicubic { .. } => want.as_slice().len() / 4,
-                    _ => want.as_slice().len() / 50,
-                };
-                check!(m <= 1 && n <= max_differing, "{name}: max {m}, {n} differ");
+                // OpenCV 5.1 also uses exact positions and f32 blending: on this
+                // fixture every pixel is identical (the spec asks for within one
+                // level; a rounding tie could flip one pixel by 1 in general).
+                check!(n == 0, "{name}: max {m}, {n} differ");
             }
             "warp_affine_f32" => {
                 let want = to_f32(c);
