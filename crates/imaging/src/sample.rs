@@ -26,10 +26,11 @@ use crate::image::ImageRef;
 use crate::pixel::{Pixel, channels};
 
 /// A channel type that can be interpolated: converts to and from `f32`, and
-/// says whether warps use OpenCV's 8-bit fixed-point scheme for it.
+/// says whether [`resize`](crate::resize) uses OpenCV's 8-bit fixed-point scheme for it.
 pub trait Channel: bytemuck::Pod + Default + Send + Sync + 'static {
-    /// `true` for `u8`: warps and remaps quantise positions to 1/32 pixel
-    /// and blend in integers, exactly as OpenCV's 8-bit paths.
+    /// `true` for `u8`: bilinear resize blends in integers with 11-bit
+    /// weights, as OpenCV's 8-bit `resize`. (Warps and remaps use exact `f32`
+    /// positions for every type, as OpenCV 5 does.)
     const FIXED_POINT: bool;
     /// The value as `f32`.
     fn to_f32(self) -> f32;
