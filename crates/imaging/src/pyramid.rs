@@ -19,7 +19,6 @@
 use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
-use rayon::prelude::*;
 
 /// Output size of [`pyr_down_into`] for a `w x h` input: `((w + 1) / 2, (h + 1) / 2)`.
 pub fn pyr_down_size(width: usize, height: usize) -> (usize, usize) {
@@ -132,7 +131,8 @@ pub fn pyr_down_into<P: PyramidPixel>(
     dst.expect_dims(pyr_down_size(w, h), "pyr_down dst")?;
     let dw = dst.width();
     // Padded vertical-pass row: index i + 2 holds column i, i in -2..w+2.
-    dst.par_rows_mut().with_min_len(8).for_each_init(
+    crate::warp::for_each_row(
+        dst.rb(),
         || vec![P::Acc::default(); w + 4],
         |tmp, (y, out)| {
             let rows: [&[P]; 5] =
@@ -210,7 +210,8 @@ pub fn pyr_up_into<P: PyramidPixel>(src: ImageRef<'_, P>, mut dst: ImageMut<'_, 
             (i as usize).min(n - 1)
         }
     };
-    dst.par_rows_mut().with_min_len(8).for_each_init(
+    crate::warp::for_each_row(
+        dst.rb(),
         || vec![P::Acc::default(); w + 2],
         |tmp, (y, out)| {
             let sy = (y / 2) as isize;

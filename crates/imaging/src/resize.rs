@@ -17,7 +17,6 @@ use crate::error::Result;
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::{Pixel, channels, channels_mut};
 use crate::sample::Channel;
-use rayon::prelude::*;
 
 const COEF_BITS: u32 = 11;
 const COEF_SCALE: f32 = (1 << COEF_BITS) as f32;
@@ -88,7 +87,8 @@ where
                 }
             }
         };
-        dst.par_rows_mut().with_min_len(8).for_each_init(
+        crate::warp::for_each_row(
+            dst.rb(),
             || (vec![0i32; dw * cn], vec![0i32; dw * cn]),
             |(b0, b1), (y, out)| {
                 let (sy, fy) = yt[y];
@@ -112,7 +112,8 @@ where
                 }
             }
         };
-        dst.par_rows_mut().with_min_len(8).for_each_init(
+        crate::warp::for_each_row(
+            dst.rb(),
             || (vec![0f32; dw * cn], vec![0f32; dw * cn]),
             |(b0, b1), (y, out)| {
                 let (sy, fy) = yt[y];

@@ -68,10 +68,32 @@ pub(crate) trait CoordSource: Sync {
     fn float(&self, y: usize, out: &mut [[f32; 2]]);
 }
 
+/// Below this many output pixels, rows run sequentially: thread wake-ups
+/// would cost more than the work (small pyramid levels, small crops).
+pub(crate) const PAR_MIN_PIXELS: usize = 1 << 15;
+
+/// Calls `f(scratch, (y, row))` for every row of `dst`: in parallel with one
+/// scratch per rayon task when the image is large, else sequentially with
+/// one scratch. Each row is written by one call, so results are the same.
+pub(crate) fn for_each_row<P: Pixel, T>(
+    mut dst: ImageMut<'_, P>,
+    init: impl Fn() -> T + Sync + Send,
+    f: impl Fn(&mut T, (usize, &mut [P])) + Sync + Send,
+) {
+    if dst.width() * dst.height() < PAR_MIN_PIXELS {
+        let mut t = init();
+        for (y, row) in dst.rows_mut().enumerate() {
+            f(&mut t, (y, row));
+        }
+    } else {
+        dst.par_rows_mut().with_min_len(8).for_each_init(init, f);
+    }
+}
+
 /// Runs the row kernels over `dst`, in parallel.
 pub(crate) fn run<P: Pixel, G: CoordSource>(
     src: ImageRef<'_, P>,
-    mut dst: ImageMut<'_, P>,
+    dst: ImageMut<'_, P>,
     coords: &G,
     interp: Interpolation,
     border: WarpBorder<P>,
@@ -88,7 +110,8 @@ where
         ));
     }
     let w = dst.width();
-    dst.par_rows_mut().with_min_len(8).for_each_init(
+    for_each_row(
+        dst,
         || (vec![[0i32; 2]; w], vec![[0f32; 2]; w]),
         |(ibuf, fbuf), (y, out)| match interp {
             Interpolation::Nearest => {
@@ -419,6 +442,50 @@ mod tests {
                 assert_eq!(dp, dst, "{w}x{h}");
             }
         }
+    }
+
+    #[test]
+    fn parallel_rows_equal_sequential_rows_on_large_images() {
+        let src = noise(300, 220, 9);
+        let m = Affine::from(Similarity::about(150.0, 110.0, 1.07, 0.09));
+        let go = || {
+            (
+                warp(
+                    src.as_ref(),
+                    &m,
+                    (300, 220),
+                    Interpolation::Bilinear,
+                    WarpBorder::Replicate,
+                )
+                .unwrap(),
+                crate::pyramid::pyr_down(src.as_ref()).unwrap(),
+                crate::resize::resize_bilinear(src.as_ref(), 251, 199).unwrap(),
+            )
+        };
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let a = one.install(go);
+        let b = two.install(go);
+        assert_eq!(a, b);
+        assert_eq!(b.1, crate::pyramid::reference::pyr_down_u8(src.as_ref()));
+        // Rows computed in parallel equal the small-image (sequential) path row by row.
+        let top = src.view(crate::Rect::new(0, 0, 300, 100)).unwrap();
+        let mut d = Image::new(300, 1).unwrap();
+        warp_inverse_into(
+            top,
+            d.as_mut(),
+            &m.inverse().unwrap(),
+            Interpolation::Bilinear,
+            WarpBorder::Replicate,
+        )
+        .unwrap();
+        assert_eq!(d.row(0), a.0.row(0));
     }
 
     #[test]
