@@ -103,12 +103,13 @@ pub fn integral_f64_into(
 }
 
 /// Allocating [`integral_into`].
-pub fn integral(src: ImageRef<'_, u8>) -> Image<u32> {
-    let mut sum = Image::filled(src.width() + 1, src.height() + 1, 0)
-        .unwrap_or_else(|_| unreachable!("non-empty"));
-    // Sizes match by construction.
-    let _ = integral_into(src, sum.as_mut());
-    sum
+///
+/// # Errors
+/// [`ImagingError::TooLarge`](crate::ImagingError::TooLarge) if `(w + 1)(h + 1)` overflows.
+pub fn integral(src: ImageRef<'_, u8>) -> Result<Image<u32>> {
+    let mut sum = Image::new(src.width() + 1, src.height() + 1)?;
+    integral_into(src, sum.as_mut())?;
+    Ok(sum)
 }
 
 /// Sum and squared-sum integral images of a `u8` image with O(1) box queries.

@@ -2,7 +2,8 @@
 //!
 //! Expected outputs were recorded by `tests/fixtures/geometry/make.py` with
 //! OpenCV (version in the fixture's `cv2_version`, 5.1.0) on a 31x23 image that
-//! is half noise, half smooth.
+//! is half noise, half smooth. Pyramids, warps, remaps and integrals must be
+//! identical; resize within one level (OpenCV's SIMD rounding differs).
 
 use imaging::integral::{IntegralImage, integral};
 use imaging::pyramid::{pyr_down, pyr_up};
@@ -242,7 +243,7 @@ fn all_cases_match_opencv() {
             }
             "integral_sum" => {
                 let want = to_f32(c).map(|v| v as u32);
-                check!(integral(src.as_ref()) == want, "{name}");
+                check!(integral(src.as_ref()).unwrap() == want, "{name}");
             }
             "integral_sq" => {
                 let (_, _, want) = image_f64(c);
