@@ -234,7 +234,7 @@ mod tests {
     fn hand_table_and_f64_agree() {
         let a = Image::<u8>::from_vec(2, 2, vec![1, 2, 3, 4]).unwrap();
         assert_eq!(
-            integral(a.as_ref()).as_slice(),
+            integral(a.as_ref()).unwrap().as_slice(),
             &[0, 0, 0, 0, 1, 3, 0, 4, 10]
         );
         let f = a.map(|p| p as f32);
