@@ -42,6 +42,41 @@ fn taps(src_n: usize, dst_n: usize) -> Vec<(usize, f32)> {
         .collect()
 }
 
+/// The two most recent horizontally resized source rows, so consecutive
+/// output rows sharing source rows do not redo the horizontal pass (each
+/// task keeps its own cache; results do not depend on the split).
+struct RowCache<T> {
+    bufs: [Vec<T>; 2],
+    ids: [usize; 2],
+}
+
+impl<T: Copy> RowCache<T> {
+    fn new(len: usize, zero: T) -> Self {
+        RowCache {
+            bufs: [vec![zero; len], vec![zero; len]],
+            ids: [usize::MAX; 2],
+        }
+    }
+
+    /// Buffers holding source rows `i0` and `i1`, computing missing ones with `fill`.
+    fn rows(&mut self, i0: usize, i1: usize, fill: impl Fn(usize, &mut [T])) -> (&[T], &[T]) {
+        if self.ids[0] != i0 {
+            if self.ids[1] == i0 {
+                self.bufs.swap(0, 1);
+                self.ids.swap(0, 1);
+            } else {
+                fill(i0, &mut self.bufs[0]);
+                self.ids[0] = i0;
+            }
+        }
+        if self.ids[1] != i1 {
+            fill(i1, &mut self.bufs[1]);
+            self.ids[1] = i1;
+        }
+        (&self.bufs[0], &self.bufs[1])
+    }
+}
+
 /// Resizes `src` into `dst` (any size) bilinearly, as `cv2.resize(src, (dw, dh),
 /// interpolation=cv2.INTER_LINEAR)`.
 ///
@@ -89,13 +124,12 @@ where
         };
         crate::warp::for_each_row(
             dst.rb(),
-            || (vec![0i32; dw * cn], vec![0i32; dw * cn]),
-            |(b0, b1), (y, out)| {
+            || RowCache::new(dw * cn, 0i32),
+            |cache, (y, out)| {
                 let (sy, fy) = yt[y];
                 let wy1 = (fy * COEF_SCALE).round_ties_even() as i32;
                 let wy0 = ((1.0 - fy) * COEF_SCALE).round_ties_even() as i32;
-                hpass(src.row(sy), b0);
-                hpass(src.row((sy + 1).min(sh - 1)), b1);
+                let (b0, b1) = cache.rows(sy, (sy + 1).min(sh - 1), |i, b| hpass(src.row(i), b));
                 for ((o, &r0), &r1) in channels_mut(out).iter_mut().zip(b0.iter()).zip(b1.iter()) {
                     // |r| <= 255 * 2048 and wy0 + wy1 = 2048: the sum stays below 2^31.
                     let v = (r0 * wy0 + r1 * wy1 + (1 << 21)) >> 22;
@@ -114,11 +148,10 @@ where
         };
         crate::warp::for_each_row(
             dst.rb(),
-            || (vec![0f32; dw * cn], vec![0f32; dw * cn]),
-            |(b0, b1), (y, out)| {
+            || RowCache::new(dw * cn, 0f32),
+            |cache, (y, out)| {
                 let (sy, fy) = yt[y];
-                hpass(src.row(sy), b0);
-                hpass(src.row((sy + 1).min(sh - 1)), b1);
+                let (b0, b1) = cache.rows(sy, (sy + 1).min(sh - 1), |i, b| hpass(src.row(i), b));
                 for ((o, &r0), &r1) in channels_mut(out).iter_mut().zip(b0.iter()).zip(b1.iter()) {
                     *o = P::Channel::from_f32(r0 * (1.0 - fy) + r1 * fy);
                 }
