@@ -29,11 +29,16 @@ pub mod flow_color;
 pub mod geometry;
 pub mod histogram;
 pub mod image;
+pub mod integral;
 pub mod interop;
 pub mod io;
 pub mod pixel;
+pub mod pyramid;
+pub mod resize;
+pub mod sample;
 pub mod synth;
 pub mod threshold;
+pub mod warp;
 
 pub use border::Border;
 pub use error::{ImagingError, Result};

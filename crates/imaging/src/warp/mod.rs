@@ -1,0 +1,574 @@
+//! Geometric warps: transforms ([`Translation`], [`Similarity`], [`Affine`],
+//! [`Homography`]), image warps by a transform ([`warp_into`]) and remapping
+//! by per-pixel maps ([`remap_into`]).
+//!
+//! # Direction
+//! [`warp_into`] takes the **forward** transform `T`, mapping *source*
+//! coordinates to *destination* coordinates, like `cv2.warpAffine(src, M, size)`
+//! / `cv2.warpPerspective` *without* `WARP_INVERSE_MAP`: it computes
+//! `dst(q) = src(T^-1(q))` for every destination pixel `q`.
+//! [`warp_inverse_into`] takes the map from *destination* to *source*
+//! directly (OpenCV's `WARP_INVERSE_MAP` flag): `dst(q) = src(M(q))`.
+//!
+//! # Numerics
+//! Source positions are computed in `f64` from the transform (or read from
+//! the maps) and used exactly as `f32`; bilinear and bicubic blend in `f32`
+//! and round to nearest for integer pixels. This is what OpenCV 5.1 does for
+//! `u8` and `f32` images alike (checked against recorded `cv2` outputs:
+//! identical for bilinear, bicubic and nearest). Older OpenCV (4.x) quantised
+//! positions to 1/32 pixel (`INTER_BITS = 5`) with 15-bit integer weights;
+//! exact positions are more accurate (no `|gradient| / 64` error), so we do
+//! not reproduce that scheme. Nearest follows OpenCV's rounding: affine maps
+//! through its `AB_BITS = 10` fixed-point increments (`floor(x + 1/2)` up to
+//! 1/1024), perspective and remap positions by rounding half to even.
+//!
+//! Rows are computed in parallel (rayon), one task per row: results do not
+//! depend on the thread count.
+
+mod kernel;
+pub mod remap;
+pub mod transform;
+
+pub use remap::{remap, remap_into, remap_xy, remap_xy_into};
+pub use transform::{Affine, Homography, Similarity, Transform2D, Translation};
+
+use crate::error::{ImagingError, Result};
+use crate::image::{Image, ImageMut, ImageRef};
+use crate::pixel::Pixel;
+use crate::sample::{Channel, Interpolation};
+use kernel::sanitize;
+use rayon::prelude::*;
+
+/// What a warp reads for source positions outside the image.
+///
+/// The default is `Constant(zero)`, OpenCV's default for `warpAffine`,
+/// `warpPerspective` and `remap` (`BORDER_CONSTANT`, value 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum WarpBorder<P> {
+    /// Outside taps read this value (OpenCV `BORDER_CONSTANT`).
+    Constant(P),
+    /// Outside taps read the nearest edge pixel (OpenCV `BORDER_REPLICATE`).
+    Replicate,
+    /// Outside taps mirror without repeating the edge (OpenCV `BORDER_REFLECT_101`).
+    Reflect101,
+}
+
+impl<P: Default> Default for WarpBorder<P> {
+    fn default() -> Self {
+        WarpBorder::Constant(P::default())
+    }
+}
+
+/// Source positions of one destination row, in the two formats of the kernels.
+pub(crate) trait CoordSource: Sync {
+    /// Nearest integer positions (OpenCV's rounding).
+    fn nearest(&self, y: usize, out: &mut [[i32; 2]]);
+    /// Exact float positions (sanitised: finite, within +-1e7).
+    fn float(&self, y: usize, out: &mut [[f32; 2]]);
+}
+
+/// Below this many output pixels, rows run sequentially: thread wake-ups
+/// would cost more than the work (small pyramid levels, small crops).
+pub(crate) const PAR_MIN_PIXELS: usize = 1 << 15;
+
+/// Calls `f(scratch, (y, row))` for every row of `dst`: in parallel with one
+/// scratch per rayon task when the image is large, else sequentially with
+/// one scratch. Each row is written by one call, so results are the same.
+pub(crate) fn for_each_row<P: Pixel, T>(
+    mut dst: ImageMut<'_, P>,
+    init: impl Fn() -> T + Sync + Send,
+    f: impl Fn(&mut T, (usize, &mut [P])) + Sync + Send,
+) {
+    if dst.width() * dst.height() < PAR_MIN_PIXELS {
+        let mut t = init();
+        for (y, row) in dst.rows_mut().enumerate() {
+            f(&mut t, (y, row));
+        }
+    } else {
+        dst.par_rows_mut().with_min_len(8).for_each_init(init, f);
+    }
+}
+
+/// Runs the row kernels over `dst`, in parallel.
+pub(crate) fn run<P: Pixel, G: CoordSource>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    coords: &G,
+    interp: Interpolation,
+    border: WarpBorder<P>,
+) -> Result<()>
+where
+    P::Channel: Channel,
+{
+    if let Interpolation::Bicubic { a } = interp
+        && !a.is_finite()
+    {
+        return Err(ImagingError::param(
+            "interpolation",
+            "bicubic `a` must be finite",
+        ));
+    }
+    let w = dst.width();
+    for_each_row(
+        dst,
+        || (vec![[0i32; 2]; w], vec![[0f32; 2]; w]),
+        |(ibuf, fbuf), (y, out)| match interp {
+            Interpolation::Nearest => {
+                coords.nearest(y, ibuf);
+                kernel::row_nearest(src, ibuf, out, &border);
+            }
+            Interpolation::Bilinear => {
+                coords.float(y, fbuf);
+                kernel::row_linear_float(src, fbuf, out, &border);
+            }
+            Interpolation::Bicubic { a } => {
+                coords.float(y, fbuf);
+                kernel::row_cubic_float(src, fbuf, out, &border, a);
+            }
+        },
+    );
+    Ok(())
+}
+
+/// cvRound of a double into i32, saturating (NaN -> i32::MIN, far outside).
+#[inline(always)]
+fn round_i32(v: f64) -> i32 {
+    // 1.5 * 2^52: ties-to-even rounding without a libm call, exact for |v| < 2^51.
+    const MAGIC: f64 = 6_755_399_441_055_744.0;
+    if v.is_nan() {
+        i32::MIN
+    } else if v.abs() < (1u64 << 50) as f64 {
+        ((v + MAGIC) - MAGIC) as i32
+    } else {
+        v as i32
+    }
+}
+
+/// Inverse affine map (dst -> src); nearest uses OpenCV's fixed-point increments.
+struct AffineCoords {
+    m: [[f64; 3]; 2],
+    // Per-column `m00 x`, `m10 x` in f64 for the float path.
+    ax: Vec<f64>,
+    bx: Vec<f64>,
+    // Per-column OpenCV increments `round(m00 x 1024)`, `round(m10 x 1024)`.
+    adelta: Vec<i32>,
+    bdelta: Vec<i32>,
+}
+
+const AB_BITS: u32 = 10;
+const AB_SCALE: f64 = (1 << AB_BITS) as f64;
+
+impl AffineCoords {
+    fn new(m: [[f64; 3]; 2], width: usize) -> Self {
+        let adelta = (0..width)
+            .map(|x| round_i32(m[0][0] * x as f64 * AB_SCALE))
+            .collect();
+        let bdelta = (0..width)
+            .map(|x| round_i32(m[1][0] * x as f64 * AB_SCALE))
+            .collect();
+        let ax = (0..width).map(|x| m[0][0] * x as f64).collect();
+        let bx = (0..width).map(|x| m[1][0] * x as f64).collect();
+        AffineCoords {
+            m,
+            ax,
+            bx,
+            adelta,
+            bdelta,
+        }
+    }
+}
+
+impl CoordSource for AffineCoords {
+    fn nearest(&self, y: usize, out: &mut [[i32; 2]]) {
+        let m = &self.m;
+        let shift = AB_BITS;
+        let round_delta = 1i32 << (shift - 1);
+        let y = y as f64;
+        let x0 = round_i32((m[0][1] * y + m[0][2]) * AB_SCALE).wrapping_add(round_delta);
+        let y0 = round_i32((m[1][1] * y + m[1][2]) * AB_SCALE).wrapping_add(round_delta);
+        for ((o, &a), &b) in out.iter_mut().zip(&self.adelta).zip(&self.bdelta) {
+            *o = [x0.wrapping_add(a) >> shift, y0.wrapping_add(b) >> shift];
+        }
+    }
+    fn float(&self, y: usize, out: &mut [[f32; 2]]) {
+        let m = &self.m;
+        let y = y as f64;
+        let (bx, by) = (m[0][1] * y + m[0][2], m[1][1] * y + m[1][2]);
+        for ((o, &ax), &ay) in out.iter_mut().zip(&self.ax).zip(&self.bx) {
+            *o = [sanitize((ax + bx) as f32), sanitize((ay + by) as f32)];
+        }
+    }
+}
+
+/// Inverse perspective map (dst -> src), OpenCV's per-pixel division.
+struct PerspectiveCoords {
+    m: [[f64; 3]; 3],
+}
+
+impl CoordSource for PerspectiveCoords {
+    fn nearest(&self, y: usize, out: &mut [[i32; 2]]) {
+        let m = &self.m;
+        let y = y as f64;
+        let scale = 1.0;
+        let (x0, y0, w0) = (
+            m[0][1] * y + m[0][2],
+            m[1][1] * y + m[1][2],
+            m[2][1] * y + m[2][2],
+        );
+        let lim = |v: f64| v.clamp(i32::MIN as f64, i32::MAX as f64);
+        for (x, o) in out.iter_mut().enumerate() {
+            let x = x as f64;
+            let w = w0 + m[2][0] * x;
+            let w = if w != 0.0 { scale / w } else { 0.0 };
+            *o = [
+                round_i32(lim((x0 + m[0][0] * x) * w)),
+                round_i32(lim((y0 + m[1][0] * x) * w)),
+            ];
+        }
+    }
+    fn float(&self, y: usize, out: &mut [[f32; 2]]) {
+        let m = &self.m;
+        let y = y as f64;
+        let (x0, y0, w0) = (
+            m[0][1] * y + m[0][2],
+            m[1][1] * y + m[1][2],
+            m[2][1] * y + m[2][2],
+        );
+        for (x, o) in out.iter_mut().enumerate() {
+            let x = x as f64;
+            let w = w0 + m[2][0] * x;
+            let w = if w != 0.0 { 1.0 / w } else { f64::NAN };
+            *o = [
+                sanitize(((x0 + m[0][0] * x) * w) as f32),
+                sanitize(((y0 + m[1][0] * x) * w) as f32),
+            ];
+        }
+    }
+}
+
+/// Warps `src` into `dst` by the map `inverse` from destination to source
+/// coordinates: `dst(q) = src(inverse(q))` (OpenCV's `WARP_INVERSE_MAP`).
+/// Affine maps take OpenCV's `warpAffine` path, others `warpPerspective`'s.
+///
+/// # Errors
+/// [`ImagingError::InvalidParameter`] for a non-finite map or bicubic parameter.
+pub fn warp_inverse_into<P: Pixel, T: Transform2D>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    inverse: &T,
+    interp: Interpolation,
+    border: WarpBorder<P>,
+) -> Result<()>
+where
+    P::Channel: Channel,
+{
+    let h = inverse.to_homography();
+    if h.m.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(ImagingError::param(
+            "transform",
+            "matrix entries must be finite",
+        ));
+    }
+    match inverse.to_affine() {
+        Some(a) => {
+            let c = AffineCoords::new(a.m, dst.width());
+            run(src, dst, &c, interp, border)
+        }
+        None => run(src, dst, &PerspectiveCoords { m: h.m }, interp, border),
+    }
+}
+
+/// Warps `src` into `dst` by the **forward** transform `t` (source ->
+/// destination): `dst(q) = src(t^-1(q))`, as `cv2.warpAffine(src, M, dsize)`
+/// or `cv2.warpPerspective(src, H, dsize)` with default flags. The inverse is
+/// computed in `f64` (OpenCV's `invertAffineTransform` formulas for affine maps).
+///
+/// # Errors
+/// [`ImagingError::InvalidParameter`] if `t` is not invertible or not finite.
+///
+/// # Example
+/// ```
+/// use imaging::{Image, sample::Interpolation, warp::{warp_into, Translation, WarpBorder}};
+/// let src = Image::<u8>::from_fn(4, 1, |x, _| 10 * x as u8)?;
+/// let mut dst = Image::<u8>::new(4, 1)?;
+/// // Shift right by one pixel: dst(x) = src(x - 1).
+/// warp_into(src.as_ref(), dst.as_mut(), &Translation::new(1.0, 0.0),
+///           Interpolation::Bilinear, WarpBorder::Constant(0))?;
+/// assert_eq!(dst.row(0), &[0, 0, 10, 20]);
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+pub fn warp_into<P: Pixel, T: Transform2D>(
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    t: &T,
+    interp: Interpolation,
+    border: WarpBorder<P>,
+) -> Result<()>
+where
+    P::Channel: Channel,
+{
+    let not_invertible = || ImagingError::param("transform", "must be invertible");
+    match t.to_affine() {
+        Some(a) => {
+            let inv = a.inverse().ok_or_else(not_invertible)?;
+            warp_inverse_into(src, dst, &inv, interp, border)
+        }
+        None => {
+            let inv = t.to_homography().inverse().ok_or_else(not_invertible)?;
+            warp_inverse_into(src, dst, &inv, interp, border)
+        }
+    }
+}
+
+/// Allocating [`warp_into`] with a destination of `dst_size = (width, height)`.
+///
+/// # Errors
+/// As [`warp_into`], plus [`ImagingError::ZeroSize`] for an empty `dst_size`.
+pub fn warp<P: Pixel, T: Transform2D>(
+    src: ImageRef<'_, P>,
+    t: &T,
+    dst_size: (usize, usize),
+    interp: Interpolation,
+    border: WarpBorder<P>,
+) -> Result<Image<P>>
+where
+    P::Channel: Channel,
+{
+    let mut dst = Image::new(dst_size.0, dst_size.1)?;
+    warp_into(src, dst.as_mut(), t, interp, border)?;
+    Ok(dst)
+}
+
+/// Plain per-pixel reference of the warps (referee of the row kernels).
+#[doc(hidden)]
+pub mod reference {
+    use super::*;
+
+    /// `dst(q) = src(inverse(q))` for one-channel `u8`, straight from the
+    /// definition, in `f64`, with a constant border.
+    pub fn warp_inverse_bilinear_u8<T: Transform2D>(
+        src: ImageRef<'_, u8>,
+        dst_size: (usize, usize),
+        inverse: &T,
+        cval: u8,
+    ) -> Image<u8> {
+        let (w, h) = src.dims();
+        let get = |x: i64, y: i64| -> f64 {
+            if x < 0 || y < 0 || x >= w as i64 || y >= h as i64 {
+                cval as f64
+            } else {
+                src.get(x as usize, y as usize) as f64
+            }
+        };
+        Image::from_fn(dst_size.0, dst_size.1, |x, y| {
+            let (sx, sy) = inverse.apply(x as f64, y as f64);
+            let (ix, iy) = (sx.floor(), sy.floor());
+            let (a, b) = (sx - ix, sy - iy);
+            let (ix, iy) = (ix as i64, iy as i64);
+            let v = (1.0 - a) * (1.0 - b) * get(ix, iy)
+                + a * (1.0 - b) * get(ix + 1, iy)
+                + (1.0 - a) * b * get(ix, iy + 1)
+                + a * b * get(ix + 1, iy + 1);
+            v.round_ties_even() as u8
+        })
+        .unwrap_or_else(|_| unreachable!("non-empty"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Rect;
+    use proptest::prelude::*;
+
+    fn noise(w: usize, h: usize, seed: u32) -> Image<u8> {
+        let mut s = seed.wrapping_mul(2654435761).wrapping_add(7);
+        Image::from_fn(w, h, |_, _| {
+            s ^= s << 13;
+            s ^= s >> 17;
+            s ^= s << 5;
+            (s >> 24) as u8
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn fast_warps_match_reference_on_odd_sizes() {
+        let maps = [
+            Affine::from(Similarity::about(3.0, 2.0, 1.1, 0.3)),
+            // Generic coefficients: rational ones would put many values on rounding ties.
+            Affine::new([[0.7131, 0.2173, 1.3377], [-0.1093, 1.2191, -0.6149]]),
+        ];
+        for &(w, h) in &[(1, 1), (1, 9), (9, 1), (7, 5), (23, 17)] {
+            let big = noise(w + 2, h + 3, (w * 7 + h) as u32);
+            let v = big.view(Rect::new(1, 2, w, h)).unwrap();
+            for m in &maps {
+                let mut dst = Image::new(w + 1, h).unwrap();
+                warp_inverse_into(
+                    v,
+                    dst.as_mut(),
+                    m,
+                    Interpolation::Bilinear,
+                    WarpBorder::Constant(9),
+                )
+                .unwrap();
+                let r = reference::warp_inverse_bilinear_u8(v, (w + 1, h), m, 9);
+                // f32 positions and blending vs f64: a rounding tie may flip, nothing more.
+                let diff: Vec<i32> = dst
+                    .as_slice()
+                    .iter()
+                    .zip(r.as_slice())
+                    .map(|(a, b)| (*a as i32 - *b as i32).abs())
+                    .collect();
+                assert!(diff.iter().all(|&d| d <= 1), "{w}x{h}");
+                let n = diff.iter().filter(|&&d| d > 0).count();
+                assert!(
+                    n * 50 <= diff.len().max(50),
+                    "{w}x{h}: {n} of {}",
+                    diff.len()
+                );
+                // The perspective path computes the same positions for an affine map.
+                let mut dp = Image::new(w + 1, h).unwrap();
+                let hm = m.to_homography();
+                run(
+                    v,
+                    dp.as_mut(),
+                    &PerspectiveCoords { m: hm.m },
+                    Interpolation::Bilinear,
+                    WarpBorder::Constant(9),
+                )
+                .unwrap();
+                assert_eq!(dp, dst, "{w}x{h}");
+            }
+        }
+    }
+
+    #[test]
+    fn parallel_rows_equal_sequential_rows_on_large_images() {
+        let src = noise(300, 220, 9);
+        let m = Affine::from(Similarity::about(150.0, 110.0, 1.07, 0.09));
+        let go = || {
+            (
+                warp(
+                    src.as_ref(),
+                    &m,
+                    (300, 220),
+                    Interpolation::Bilinear,
+                    WarpBorder::Replicate,
+                )
+                .unwrap(),
+                crate::pyramid::pyr_down(src.as_ref()).unwrap(),
+                crate::resize::resize_bilinear(src.as_ref(), 251, 199).unwrap(),
+            )
+        };
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let a = one.install(go);
+        let b = two.install(go);
+        assert_eq!(a, b);
+        assert_eq!(b.1, crate::pyramid::reference::pyr_down_u8(src.as_ref()));
+        // Rows computed in parallel equal the small-image (sequential) path row by row.
+        let top = src.view(crate::Rect::new(0, 0, 300, 100)).unwrap();
+        let mut d = Image::new(300, 1).unwrap();
+        warp_inverse_into(
+            top,
+            d.as_mut(),
+            &m.inverse().unwrap(),
+            Interpolation::Bilinear,
+            WarpBorder::Replicate,
+        )
+        .unwrap();
+        assert_eq!(d.row(0), a.0.row(0));
+    }
+
+    #[test]
+    fn float_warp_matches_sample() {
+        let src = noise(11, 8, 5).map(|p| p as f32);
+        let m = Affine::new([[0.9, 0.1, 0.41], [-0.2, 1.1, 0.33]]);
+        for interp in [
+            Interpolation::Bilinear,
+            Interpolation::bicubic(),
+            Interpolation::Nearest,
+        ] {
+            let mut dst = Image::new(11, 8).unwrap();
+            warp_inverse_into(
+                src.as_ref(),
+                dst.as_mut(),
+                &m,
+                interp,
+                WarpBorder::Replicate,
+            )
+            .unwrap();
+            for y in 0..8 {
+                for x in 0..11 {
+                    let (sx, sy) = m.apply(x as f64, y as f64);
+                    let e = crate::sample::sample(
+                        src.as_ref(),
+                        sx as f32,
+                        sy as f32,
+                        interp,
+                        crate::Border::Replicate,
+                    );
+                    assert!((dst.get(x, y) - e).abs() < 1e-3, "{interp:?} {x},{y}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn singular_or_nan_transforms_are_errors() {
+        let src = noise(4, 4, 1);
+        let mut dst = Image::new(4, 4).unwrap();
+        let sing = Affine::new([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0]]);
+        assert!(
+            warp_into(
+                src.as_ref(),
+                dst.as_mut(),
+                &sing,
+                Interpolation::Bilinear,
+                WarpBorder::Replicate
+            )
+            .is_err()
+        );
+        let nan = Affine::new([[f64::NAN, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+        assert!(
+            warp_inverse_into(
+                src.as_ref(),
+                dst.as_mut(),
+                &nan,
+                Interpolation::Bilinear,
+                WarpBorder::Replicate
+            )
+            .is_err()
+        );
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn integer_translation_and_identity_are_exact(w in 1usize..12, h in 1usize..12, tx in -3i32..4, ty in -3i32..4, seed in 0u32..1000) {
+            let src = noise(w, h, seed);
+            let srcf = src.map(|p| p as f32);
+            for interp in [Interpolation::Nearest, Interpolation::Bilinear, Interpolation::bicubic()] {
+                let t = Translation::new(tx as f64, ty as f64);
+                let d = warp(src.as_ref(), &t, (w, h), interp, WarpBorder::Constant(0)).unwrap();
+                let df = warp(srcf.as_ref(), &t, (w, h), interp, WarpBorder::Constant(0.0)).unwrap();
+                for y in 0..h {
+                    for x in 0..w {
+                        let (sx, sy) = (x as i64 - tx as i64, y as i64 - ty as i64);
+                        let e = src.as_ref().try_get(sx, sy).unwrap_or(0);
+                        prop_assert_eq!(d.get(x, y), e);
+                        prop_assert_eq!(df.get(x, y), e as f32);
+                    }
+                }
+            }
+        }
+    }
+}
