@@ -15,37 +15,11 @@ pub struct Case {
     pub run: Box<dyn FnMut() + Send>,
 }
 
-/// A natural-looking colour frame (the synthetic scene generator's).
+/// A natural-looking colour frame: frame 10 of the scene generator's
+/// `battery-6` preset (textured background, several textured objects).
 pub fn natural_frame(w: usize, h: usize) -> Result<Image<Rgb8>> {
-    // Smooth colour noise plus hard-edged shapes: a stand-in until the
-    // scene generator lands.
-    let hash = |x: i64, y: i64| -> f32 {
-        let mut v = (x as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ (y as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
-        v ^= v >> 29;
-        v = v.wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        v ^= v >> 32;
-        (v & 0xFFFF) as f32 / 65535.0
-    };
-    Ok(Image::from_fn(w, h, |x, y| {
-        let (fx, fy) = (x as f32 / 16.0, y as f32 / 16.0);
-        let (ix, iy) = (fx.floor() as i64, fy.floor() as i64);
-        let (tx, ty) = (fx - ix as f32, fy - iy as f32);
-        let n = hash(ix, iy) * (1.0 - tx) * (1.0 - ty)
-            + hash(ix + 1, iy) * tx * (1.0 - ty)
-            + hash(ix, iy + 1) * (1.0 - tx) * ty
-            + hash(ix + 1, iy + 1) * tx * ty;
-        let fine = hash(x as i64, y as i64) * 24.0;
-        let disc = ((x as f32 - w as f32 * 0.3).powi(2) + (y as f32 - h as f32 * 0.5).powi(2))
-            .sqrt()
-            < h as f32 * 0.2;
-        let base = 40.0 + 160.0 * n + fine;
-        if disc {
-            [220, (base * 0.3) as u8, 40]
-        } else {
-            [base as u8, (base * 0.9) as u8, (255.0 - base) as u8]
-        }
-    })?)
+    let scene = imaging::synth::Preset::Battery6.scene(&imaging::synth::PresetOptions::new().size(w, h))?;
+    Ok(scene.render_frame(10)?.image)
 }
 
 /// A binary mask with many blobs: the gray frame thresholded at its mean.
@@ -111,6 +85,34 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
         cases.push(Case {
             name: "canny",
             run: Box::new(move || edges::canny_into(g.as_ref(), out.as_mut(), &p).expect("valid")),
+        });
+    }
+    {
+        let g = g.clone();
+        let (w, h) = imaging::pyramid::pyr_down_size(g.width(), g.height());
+        let mut out = Image::<u8>::new(w, h)?;
+        cases.push(Case {
+            name: "pyr_down",
+            run: Box::new(move || imaging::pyramid::pyr_down_into(g.as_ref(), out.as_mut()).expect("valid")),
+        });
+    }
+    {
+        let g = g.clone();
+        let (mx, my) = (input.map_x.clone(), input.map_y.clone());
+        let mut out = Image::<u8>::zeros_like(g.as_ref());
+        cases.push(Case {
+            name: "remap_bilinear",
+            run: Box::new(move || {
+                imaging::warp::remap_into(
+                    g.as_ref(),
+                    out.as_mut(),
+                    mx.as_ref(),
+                    my.as_ref(),
+                    imaging::sample::Interpolation::Bilinear,
+                    imaging::warp::WarpBorder::Replicate,
+                )
+                .expect("valid")
+            }),
         });
     }
     Ok(cases)
