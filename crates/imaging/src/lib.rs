@@ -20,10 +20,13 @@
 #![deny(missing_docs)]
 
 pub mod border;
+pub mod components;
 pub mod error;
 pub mod geometry;
 pub mod image;
 pub mod interop;
+pub mod moments;
+pub mod morphology;
 pub mod pixel;
 
 pub use border::Border;

@@ -1,0 +1,566 @@
+//! Connected components of binary masks, with per-blob statistics, and
+//! removal of small blobs.
+//!
+//! Algorithm: two passes over run-lengths (Rosenfeld-Pfaltz labelling on
+//! runs, with union-find). Pass 1 extracts the runs of nonzero pixels of each
+//! row (skipping 8 bytes at a time) and unites every run with the runs of the
+//! row above that touch it (4-connectivity: sharing a column; 8: also
+//! diagonally). Union by smaller index makes a component's root its first run
+//! in raster order. Pass 2 numbers the roots, accumulates integer statistics
+//! per run and paints the label image run by run. Rows are cut into stripes
+//! labelled in parallel and stitched at their seams; results do not depend on
+//! the number of stripes or threads (all sums are integers).
+//!
+//! Label order matches `cv2.connectedComponentsWithStats`: with
+//! 4-connectivity labels follow the raster order of each blob's first pixel;
+//! with 8-connectivity OpenCV's block-based scan (Spaghetti / BBDT, 2x2
+//! blocks) numbers blobs in the raster order of their first 2x2 block
+//! `(y / 2, x / 2)`, and so do we.
+
+use crate::error::Result;
+use crate::geometry::{Point2, Rect};
+use crate::image::{Image, ImageMut, ImageRef};
+use rayon::prelude::*;
+
+/// Pixel adjacency.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Connectivity {
+    /// Left, right, up, down.
+    Four,
+    /// Also the four diagonals (OpenCV's default, `connectivity=8`).
+    #[default]
+    Eight,
+}
+
+/// Statistics of one blob, as the rows of OpenCV's `stats` and `centroids`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlobStats {
+    /// Pixel count (`CC_STAT_AREA`).
+    pub area: usize,
+    /// Tightest rectangle holding the blob (`CC_STAT_LEFT/TOP/WIDTH/HEIGHT`).
+    pub bbox: Rect,
+    /// Mean column of the blob's pixels.
+    pub centroid_x: f64,
+    /// Mean row of the blob's pixels.
+    pub centroid_y: f64,
+}
+
+impl BlobStats {
+    /// The centroid as a point.
+    pub fn centroid(&self) -> Point2 {
+        Point2::new(self.centroid_x as f32, self.centroid_y as f32)
+    }
+}
+
+/// A label image and the statistics of each blob.
+///
+/// `labels` holds 0 for background and `1..=stats.len()` for blobs;
+/// `stats[l - 1]` describes label `l` (OpenCV's row 0, the background, is not
+/// included).
+///
+/// # Example
+/// ```
+/// use imaging::Image;
+/// use imaging::components::{connected_components, Connectivity};
+/// let mask = Image::<u8>::from_vec(4, 2, vec![1, 0, 0, 1, 0, 1, 0, 1])?;
+/// let cc = connected_components(mask.as_ref(), Connectivity::Eight)?;
+/// assert_eq!(cc.labels.as_slice(), &[1, 0, 0, 2, 0, 1, 0, 2]);
+/// assert_eq!(cc.stats[1].area, 2);
+/// let cc4 = connected_components(mask.as_ref(), Connectivity::Four)?;
+/// assert_eq!(cc4.stats.len(), 3);
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Components {
+    /// Label per pixel (u32, 0 = background).
+    pub labels: Image<u32>,
+    /// One entry per label `1..=n`.
+    pub stats: Vec<BlobStats>,
+}
+
+impl Components {
+    /// Number of blobs (background excluded).
+    pub fn count(&self) -> usize {
+        self.stats.len()
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    x0: u32,
+    x1: u32,
+}
+
+#[derive(Debug, Default)]
+struct Stripe {
+    y0: usize,
+    runs: Vec<Run>,
+    row_ptr: Vec<u32>,
+    parent: Vec<u32>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Acc {
+    area: u64,
+    sx: u64,
+    sy: u64,
+    x0: u32,
+    x1: u32,
+    y0: u32,
+    y1: u32,
+}
+
+const EMPTY_ACC: Acc = Acc {
+    area: 0,
+    sx: 0,
+    sy: 0,
+    x0: u32::MAX,
+    x1: 0,
+    y0: u32::MAX,
+    y1: 0,
+};
+
+/// Reusable working memory of the labeller: pass the same one to repeated
+/// calls so that steady-state labelling does not allocate.
+#[derive(Debug, Default)]
+pub struct ComponentsScratch {
+    stripes: Vec<Stripe>,
+    stripe_rows: usize,
+    offsets: Vec<u32>,
+    parent: Vec<u32>,
+    label: Vec<u32>,
+    acc: Vec<Acc>,
+    keys: Vec<u64>,
+    order: Vec<u32>,
+    remap: Vec<u32>,
+}
+
+impl ComponentsScratch {
+    /// Empty scratch; it grows to the largest image seen.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+const ONES: u64 = 0x0101_0101_0101_0101;
+const HIGHS: u64 = 0x8080_8080_8080_8080;
+
+#[inline]
+fn word(row: &[u8], x: usize) -> u64 {
+    u64::from_le_bytes(row[x..x + 8].try_into().expect("8 bytes"))
+}
+
+/// Appends the runs of nonzero bytes of `row`.
+#[inline]
+fn extract_runs(row: &[u8], runs: &mut Vec<Run>) {
+    let w = row.len();
+    let mut x = 0;
+    while x < w {
+        while x + 8 <= w && word(row, x) == 0 {
+            x += 8;
+        }
+        while x < w && row[x] == 0 {
+            x += 1;
+        }
+        if x >= w {
+            break;
+        }
+        let start = x;
+        while x + 8 <= w && {
+            let v = word(row, x);
+            v.wrapping_sub(ONES) & !v & HIGHS == 0
+        } {
+            x += 8;
+        }
+        while x < w && row[x] != 0 {
+            x += 1;
+        }
+        runs.push(Run {
+            x0: start as u32,
+            x1: x as u32,
+        });
+    }
+}
+
+#[inline]
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let g = parent[parent[x as usize] as usize];
+        parent[x as usize] = g;
+        x = g;
+    }
+    x
+}
+
+#[inline]
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let ra = find(parent, a);
+    let rb = find(parent, b);
+    if ra < rb {
+        parent[rb as usize] = ra;
+    } else if rb < ra {
+        parent[ra as usize] = rb;
+    }
+}
+
+/// Unites each run of `cur` (indices from `cur_base`) with the runs of
+/// `prev` (indices from `prev_base`, the row above) that touch it.
+fn link(prev: &[Run], prev_base: u32, cur: &[Run], cur_base: u32, e: u32, parent: &mut [u32]) {
+    let mut j = 0;
+    for (k, c) in cur.iter().enumerate() {
+        while j < prev.len() && prev[j].x1 + e <= c.x0 {
+            j += 1;
+        }
+        let mut m = j;
+        while m < prev.len() && prev[m].x0 < c.x1 + e {
+            union(parent, cur_base + k as u32, prev_base + m as u32);
+            m += 1;
+        }
+    }
+}
+
+fn label_stripe(src: ImageRef<'_, u8>, y1: usize, e: u32, s: &mut Stripe) {
+    s.runs.clear();
+    s.row_ptr.clear();
+    s.parent.clear();
+    s.row_ptr.push(0);
+    for y in s.y0..y1 {
+        let start = s.runs.len();
+        extract_runs(src.row(y), &mut s.runs);
+        let end = s.runs.len();
+        s.parent.extend(start as u32..end as u32);
+        if y > s.y0 {
+            let ps = s.row_ptr[y - s.y0 - 1] as usize;
+            let (prev, cur) = s.runs[ps..end].split_at(start - ps);
+            link(prev, ps as u32, cur, start as u32, e, &mut s.parent);
+        }
+        s.row_ptr.push(end as u32);
+    }
+}
+
+/// Pass 1 and the numbering of pass 2; fills `scratch.label` (final label per
+/// run) and `scratch.acc` (per-label sums). Returns the blob count.
+fn label_runs(src: ImageRef<'_, u8>, conn: Connectivity, sc: &mut ComponentsScratch) -> usize {
+    let (w, h) = src.dims();
+    let e = u32::from(conn == Connectivity::Eight);
+    let threads = rayon::current_num_threads();
+    let n_stripes = if w * h >= 1 << 15 {
+        (threads * 2).min(h / 16).max(1)
+    } else {
+        1
+    };
+    let rows = h.div_ceil(n_stripes);
+    let n_stripes = h.div_ceil(rows);
+    sc.stripe_rows = rows;
+    sc.stripes.resize_with(n_stripes, Stripe::default);
+    sc.stripes.truncate(n_stripes);
+    sc.stripes.par_iter_mut().enumerate().for_each(|(i, s)| {
+        s.y0 = i * rows;
+        label_stripe(src, ((i + 1) * rows).min(h), e, s);
+    });
+    // Global union-find over all runs.
+    sc.offsets.clear();
+    sc.parent.clear();
+    for s in &sc.stripes {
+        let off = sc.parent.len() as u32;
+        sc.offsets.push(off);
+        sc.parent.extend(s.parent.iter().map(|&p| p + off));
+    }
+    for i in 1..sc.stripes.len() {
+        let (a, b) = (&sc.stripes[i - 1], &sc.stripes[i]);
+        let nr = a.row_ptr.len() - 1;
+        let prev = &a.runs[a.row_ptr[nr - 1] as usize..];
+        let cur = &b.runs[..b.row_ptr[1] as usize];
+        link(prev, sc.offsets[i - 1], cur, sc.offsets[i], e, &mut sc.parent);
+    }
+    // Number the roots in order of their first run.
+    let n_runs = sc.parent.len();
+    sc.label.clear();
+    sc.label.resize(n_runs, 0);
+    let mut count = 0u32;
+    for i in 0..n_runs as u32 {
+        let r = find(&mut sc.parent, i);
+        sc.label[i as usize] = if r == i {
+            count += 1;
+            count
+        } else {
+            sc.label[r as usize]
+        };
+    }
+    let count = count as usize;
+    // 8-connectivity: renumber in the order of the first 2x2 block, as OpenCV.
+    if e == 1 && count > 1 {
+        sc.keys.clear();
+        sc.keys.resize(count, u64::MAX);
+        for (si, s) in sc.stripes.iter().enumerate() {
+            let off = sc.offsets[si] as usize;
+            for r in 0..s.row_ptr.len() - 1 {
+                let key_y = (((s.y0 + r) >> 1) as u64) << 32;
+                for k in s.row_ptr[r] as usize..s.row_ptr[r + 1] as usize {
+                    let l = sc.label[off + k] as usize - 1;
+                    let key = key_y | u64::from(s.runs[k].x0 >> 1);
+                    if key < sc.keys[l] {
+                        sc.keys[l] = key;
+                    }
+                }
+            }
+        }
+        if sc.keys.windows(2).any(|p| p[0] > p[1]) {
+            sc.order.clear();
+            sc.order.extend(0..count as u32);
+            let keys = &sc.keys;
+            sc.order.sort_unstable_by_key(|&l| keys[l as usize]);
+            sc.remap.clear();
+            sc.remap.resize(count, 0);
+            for (new, &old) in sc.order.iter().enumerate() {
+                sc.remap[old as usize] = new as u32 + 1;
+            }
+            for l in sc.label.iter_mut() {
+                *l = sc.remap[*l as usize - 1];
+            }
+        }
+    }
+    // Integer statistics per label.
+    sc.acc.clear();
+    sc.acc.resize(count, EMPTY_ACC);
+    for (si, s) in sc.stripes.iter().enumerate() {
+        let off = sc.offsets[si] as usize;
+        for r in 0..s.row_ptr.len() - 1 {
+            let y = (s.y0 + r) as u32;
+            for k in s.row_ptr[r] as usize..s.row_ptr[r + 1] as usize {
+                let run = s.runs[k];
+                let a = &mut sc.acc[sc.label[off + k] as usize - 1];
+                let len = u64::from(run.x1 - run.x0);
+                a.area += len;
+                a.sx += (u64::from(run.x0) + u64::from(run.x1) - 1) * len / 2;
+                a.sy += u64::from(y) * len;
+                a.x0 = a.x0.min(run.x0);
+                a.x1 = a.x1.max(run.x1);
+                a.y0 = a.y0.min(y);
+                a.y1 = a.y1.max(y + 1);
+            }
+        }
+    }
+    count
+}
+
+fn to_stats(a: &Acc) -> BlobStats {
+    BlobStats {
+        area: a.area as usize,
+        bbox: Rect::new(
+            a.x0 as usize,
+            a.y0 as usize,
+            (a.x1 - a.x0) as usize,
+            (a.y1 - a.y0) as usize,
+        ),
+        centroid_x: a.sx as f64 / a.area as f64,
+        centroid_y: a.sy as f64 / a.area as f64,
+    }
+}
+
+/// Paints each pixel of `dst` from the runs: `value(label)` on runs, 0 elsewhere.
+fn paint<T: crate::pixel::Pixel + Copy>(
+    mut dst: ImageMut<'_, T>,
+    sc: &ComponentsScratch,
+    value: impl Fn(u32) -> T + Sync,
+) {
+    let rows = sc.stripe_rows;
+    dst.par_rows_mut().with_min_len(16).for_each(|(y, out)| {
+        let si = y / rows;
+        let s = &sc.stripes[si];
+        let off = sc.offsets[si] as usize;
+        let r = y - s.y0;
+        let mut x = 0;
+        for k in s.row_ptr[r] as usize..s.row_ptr[r + 1] as usize {
+            let run = s.runs[k];
+            out[x..run.x0 as usize].fill(T::default());
+            out[run.x0 as usize..run.x1 as usize].fill(value(sc.label[off + k]));
+            x = run.x1 as usize;
+        }
+        out[x..].fill(T::default());
+    });
+}
+
+/// Labels the connected components of `src` (nonzero = foreground) into
+/// `labels` and replaces `stats` with one entry per blob, as
+/// `cv2.connectedComponentsWithStats(src, connectivity)` (same labels, same
+/// stats). Returns the number of blobs `n`; labels are `1..=n`, background 0.
+///
+/// `scratch` keeps the working memory between calls (no allocation in
+/// steady state). O(pixels / 8 + runs).
+///
+/// # Errors
+/// [`crate::ImagingError::SizeMismatch`] if `labels` differs in size from `src`.
+pub fn connected_components_into(
+    src: ImageRef<'_, u8>,
+    mut labels: ImageMut<'_, u32>,
+    conn: Connectivity,
+    scratch: &mut ComponentsScratch,
+    stats: &mut Vec<BlobStats>,
+) -> Result<usize> {
+    labels.expect_dims(src.dims(), "labels")?;
+    let n = label_runs(src, conn, scratch);
+    paint(labels.rb(), scratch, |l| l);
+    stats.clear();
+    stats.extend(scratch.acc.iter().map(to_stats));
+    Ok(n)
+}
+
+/// Allocating [`connected_components_into`].
+///
+/// # Errors
+/// None in practice (the sizes always agree); the `Result` is for symmetry.
+pub fn connected_components(src: ImageRef<'_, u8>, conn: Connectivity) -> Result<Components> {
+    let mut labels = Image::zeros_like(src);
+    let mut stats = Vec::new();
+    connected_components_into(
+        src,
+        labels.as_mut(),
+        conn,
+        &mut ComponentsScratch::new(),
+        &mut stats,
+    )?;
+    Ok(Components { labels, stats })
+}
+
+/// Writes into `dst` the mask of the blobs of `src` (nonzero = foreground)
+/// whose area is at least `min_area` pixels: 255 on kept blobs, 0 elsewhere.
+/// Returns the number of blobs kept.
+///
+/// # Errors
+/// [`crate::ImagingError::SizeMismatch`] if `dst` differs in size from `src`.
+pub fn remove_small_blobs_into(
+    src: ImageRef<'_, u8>,
+    mut dst: ImageMut<'_, u8>,
+    min_area: usize,
+    conn: Connectivity,
+    scratch: &mut ComponentsScratch,
+) -> Result<usize> {
+    dst.expect_dims(src.dims(), "dst")?;
+    label_runs(src, conn, scratch);
+    let mut keep = std::mem::take(&mut scratch.remap);
+    keep.clear();
+    keep.extend(
+        scratch
+            .acc
+            .iter()
+            .map(|a| u32::from(a.area as usize >= min_area)),
+    );
+    paint(dst.rb(), scratch, |l| {
+        if keep[l as usize - 1] != 0 { 255 } else { 0 }
+    });
+    let kept = keep.iter().filter(|&&k| k != 0).count();
+    scratch.remap = keep;
+    Ok(kept)
+}
+
+/// Allocating [`remove_small_blobs_into`].
+///
+/// # Errors
+/// As [`remove_small_blobs_into`].
+///
+/// # Example
+/// ```
+/// use imaging::Image;
+/// use imaging::components::{remove_small_blobs, Connectivity};
+/// let mask = Image::<u8>::from_vec(5, 1, vec![1, 0, 1, 1, 0])?;
+/// let clean = remove_small_blobs(mask.as_ref(), 2, Connectivity::Eight)?;
+/// assert_eq!(clean.as_slice(), &[0, 0, 255, 255, 0]);
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+pub fn remove_small_blobs(
+    src: ImageRef<'_, u8>,
+    min_area: usize,
+    conn: Connectivity,
+) -> Result<Image<u8>> {
+    let mut dst = Image::zeros_like(src);
+    remove_small_blobs_into(
+        src,
+        dst.as_mut(),
+        min_area,
+        conn,
+        &mut ComponentsScratch::new(),
+    )?;
+    Ok(dst)
+}
+
+/// Plain flood-fill labelling (breadth-first from each unlabelled pixel in
+/// raster order, then 8-connected blobs renumbered by first 2x2 block) with
+/// per-pixel statistics: the referee for [`connected_components`].
+#[doc(hidden)]
+pub fn connected_components_reference(src: ImageRef<'_, u8>, conn: Connectivity) -> Components {
+    let (w, h) = src.dims();
+    let mut lab = vec![0u32; w * h];
+    let mut n = 0u32;
+    let mut queue = std::collections::VecDeque::new();
+    for y in 0..h {
+        for x in 0..w {
+            if src.row(y)[x] == 0 || lab[y * w + x] != 0 {
+                continue;
+            }
+            n += 1;
+            lab[y * w + x] = n;
+            queue.push_back((x, y));
+            while let Some((cx, cy)) = queue.pop_front() {
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        if (dx == 0 && dy == 0)
+                            || (conn == Connectivity::Four && dx != 0 && dy != 0)
+                        {
+                            continue;
+                        }
+                        let (nx, ny) = (cx as i64 + dx, cy as i64 + dy);
+                        if let Some(v) = src.try_get(nx, ny) {
+                            let i = ny as usize * w + nx as usize;
+                            if v != 0 && lab[i] == 0 {
+                                lab[i] = n;
+                                queue.push_back((nx as usize, ny as usize));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let n = n as usize;
+    if conn == Connectivity::Eight {
+        let mut key = vec![(usize::MAX, usize::MAX); n];
+        for y in 0..h {
+            for x in 0..w {
+                let l = lab[y * w + x] as usize;
+                if l > 0 {
+                    key[l - 1] = key[l - 1].min((y / 2, x / 2));
+                }
+            }
+        }
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&l| key[l]);
+        let mut remap = vec![0u32; n];
+        for (new, &old) in order.iter().enumerate() {
+            remap[old] = new as u32 + 1;
+        }
+        for l in lab.iter_mut().filter(|l| **l > 0) {
+            *l = remap[*l as usize - 1];
+        }
+    }
+    let mut acc = vec![EMPTY_ACC; n];
+    for y in 0..h {
+        for x in 0..w {
+            let l = lab[y * w + x] as usize;
+            if l > 0 {
+                let a = &mut acc[l - 1];
+                a.area += 1;
+                a.sx += x as u64;
+                a.sy += y as u64;
+                a.x0 = a.x0.min(x as u32);
+                a.x1 = a.x1.max(x as u32 + 1);
+                a.y0 = a.y0.min(y as u32);
+                a.y1 = a.y1.max(y as u32 + 1);
+            }
+        }
+    }
+    Components {
+        labels: Image::from_vec(w, h, lab).expect("valid size"),
+        stats: acc.iter().map(to_stats).collect(),
+    }
+}

@@ -1,0 +1,533 @@
+//! Erosion and dilation: running minimum / maximum over a structuring element.
+//!
+//! Border: a pixel outside the image never wins, i.e. it is `+inf` (255 for
+//! u8) for erosion and `-inf` (0 for u8) for dilation. This is OpenCV's
+//! default for morphology (`borderValue = morphologyDefaultBorderValue()`,
+//! `BORDER_CONSTANT`), so outputs match `cv2.erode` / `cv2.dilate` with
+//! default arguments.
+//!
+//! Kernels:
+//! - all-ones (rectangular) elements are separable: per output row, the
+//!   minimum of the `kh` source rows (element-wise over whole rows, which the
+//!   compiler vectorises), then a running minimum of width `kw` along the row.
+//!   Widths above [`DIRECT_MAX`] use van Herk / Gil-Werman (three operations
+//!   per pixel whatever the width); heights above [`DIRECT_MAX`] do the row
+//!   pass first and van Herk / Gil-Werman down the columns on whole rows.
+//!   `iterations > 1` of a rectangle is one pass of the grown rectangle
+//!   `(k - 1) * iterations + 1` (identical since outside pixels never win, and
+//!   what OpenCV does).
+//! - other elements: for each set cell, the element-wise minimum of a shifted
+//!   source row; iterations are repeated passes.
+//!
+//! Rows run in parallel with rayon; every output row is computed by one task,
+//! so results do not depend on the thread count.
+
+use super::element::StructuringElement;
+use crate::error::{ImagingError, Result};
+use crate::image::{Image, ImageMut, ImageRef};
+use crate::pixel::Pixel;
+use rayon::prelude::*;
+
+/// Longest window done by direct per-offset passes; longer ones use van Herk / Gil-Werman.
+pub const DIRECT_MAX: usize = 8;
+
+/// A pixel type morphology works on: totally ordered for our purposes, with
+/// a top and bottom value used as the "never wins" border.
+pub trait MorphPixel: Pixel + Copy {
+    /// Identity of `min` (255, `+inf`).
+    const TOP: Self;
+    /// Identity of `max` (0, `-inf`).
+    const BOTTOM: Self;
+    /// Smaller of two values (branch-free, vectorisable).
+    fn min2(a: Self, b: Self) -> Self;
+    /// Larger of two values.
+    fn max2(a: Self, b: Self) -> Self;
+    /// `a - b`, saturating for integers (used by gradient and hats, where `a >= b`).
+    fn sub(a: Self, b: Self) -> Self;
+}
+
+impl MorphPixel for u8 {
+    const TOP: Self = u8::MAX;
+    const BOTTOM: Self = 0;
+    #[inline(always)]
+    fn min2(a: Self, b: Self) -> Self {
+        a.min(b)
+    }
+    #[inline(always)]
+    fn max2(a: Self, b: Self) -> Self {
+        a.max(b)
+    }
+    #[inline(always)]
+    fn sub(a: Self, b: Self) -> Self {
+        a.saturating_sub(b)
+    }
+}
+
+impl MorphPixel for u16 {
+    const TOP: Self = u16::MAX;
+    const BOTTOM: Self = 0;
+    #[inline(always)]
+    fn min2(a: Self, b: Self) -> Self {
+        a.min(b)
+    }
+    #[inline(always)]
+    fn max2(a: Self, b: Self) -> Self {
+        a.max(b)
+    }
+    #[inline(always)]
+    fn sub(a: Self, b: Self) -> Self {
+        a.saturating_sub(b)
+    }
+}
+
+impl MorphPixel for f32 {
+    const TOP: Self = f32::INFINITY;
+    const BOTTOM: Self = f32::NEG_INFINITY;
+    #[inline(always)]
+    fn min2(a: Self, b: Self) -> Self {
+        if b < a { b } else { a }
+    }
+    #[inline(always)]
+    fn max2(a: Self, b: Self) -> Self {
+        if b > a { b } else { a }
+    }
+    #[inline(always)]
+    fn sub(a: Self, b: Self) -> Self {
+        a - b
+    }
+}
+
+/// The reduction of one operator: `min` with identity TOP, or `max` with BOTTOM.
+pub(crate) trait Reduce<T>: Copy + Send + Sync {
+    const ID: T;
+    fn f(a: T, b: T) -> T;
+}
+
+#[derive(Clone, Copy)]
+pub(crate) struct MinOp;
+#[derive(Clone, Copy)]
+pub(crate) struct MaxOp;
+
+impl<T: MorphPixel> Reduce<T> for MinOp {
+    const ID: T = T::TOP;
+    #[inline(always)]
+    fn f(a: T, b: T) -> T {
+        T::min2(a, b)
+    }
+}
+impl<T: MorphPixel> Reduce<T> for MaxOp {
+    const ID: T = T::BOTTOM;
+    #[inline(always)]
+    fn f(a: T, b: T) -> T {
+        T::max2(a, b)
+    }
+}
+
+/// Erosion: `dst(x, y) = min` of `src` over the element placed at `(x, y)`,
+/// repeated `iterations` times (0 copies `src`). Output size = input size.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size from `src`;
+/// [`ImagingError::InvalidParameter`] if the grown rectangle overflows.
+pub fn erode_into<T: MorphPixel>(
+    src: ImageRef<'_, T>,
+    dst: ImageMut<'_, T>,
+    element: &StructuringElement,
+    iterations: usize,
+) -> Result<()> {
+    morph_into::<T, MinOp>(src, dst, element, iterations)
+}
+
+/// Dilation: `dst(x, y) = max` of `src` over the element placed at `(x, y)`,
+/// repeated `iterations` times (0 copies `src`). Output size = input size.
+///
+/// # Errors
+/// As [`erode_into`].
+pub fn dilate_into<T: MorphPixel>(
+    src: ImageRef<'_, T>,
+    dst: ImageMut<'_, T>,
+    element: &StructuringElement,
+    iterations: usize,
+) -> Result<()> {
+    morph_into::<T, MaxOp>(src, dst, element, iterations)
+}
+
+/// Allocating [`erode_into`].
+///
+/// # Errors
+/// As [`erode_into`].
+pub fn erode<T: MorphPixel>(
+    src: ImageRef<'_, T>,
+    element: &StructuringElement,
+    iterations: usize,
+) -> Result<Image<T>> {
+    let mut dst = Image::zeros_like(src);
+    erode_into(src, dst.as_mut(), element, iterations)?;
+    Ok(dst)
+}
+
+/// Allocating [`dilate_into`].
+///
+/// # Errors
+/// As [`erode_into`].
+pub fn dilate<T: MorphPixel>(
+    src: ImageRef<'_, T>,
+    element: &StructuringElement,
+    iterations: usize,
+) -> Result<Image<T>> {
+    let mut dst = Image::zeros_like(src);
+    dilate_into(src, dst.as_mut(), element, iterations)?;
+    Ok(dst)
+}
+
+pub(crate) fn morph_into<T: MorphPixel, O: Reduce<T>>(
+    src: ImageRef<'_, T>,
+    mut dst: ImageMut<'_, T>,
+    element: &StructuringElement,
+    iterations: usize,
+) -> Result<()> {
+    dst.expect_dims(src.dims(), "dst")?;
+    let (ew, eh) = (element.width(), element.height());
+    if iterations == 0 || ew * eh == 1 {
+        return dst.copy_from(src);
+    }
+    if element.is_rect() {
+        let grow = |k: usize| {
+            (k - 1)
+                .checked_mul(iterations)
+                .and_then(|n| n.checked_add(1))
+                .ok_or_else(|| ImagingError::param("iterations", "grown element overflows"))
+        };
+        let (kw, kh) = (grow(ew)?, grow(eh)?);
+        let (ax, ay) = element.anchor();
+        rect_pass::<T, O>(src, dst, kw, kh, ax * iterations, ay * iterations);
+        return Ok(());
+    }
+    let plan = MaskPlan::new(element);
+    if iterations == 1 {
+        mask_pass::<T, O>(src, dst, &plan);
+        return Ok(());
+    }
+    let mut a = Image::zeros_like(src);
+    mask_pass::<T, O>(src, a.as_mut(), &plan);
+    let mut b = Image::zeros_like(src);
+    for _ in 2..iterations {
+        mask_pass::<T, O>(a.as_ref(), b.as_mut(), &plan);
+        std::mem::swap(&mut a, &mut b);
+    }
+    mask_pass::<T, O>(a.as_ref(), dst, &plan);
+    Ok(())
+}
+
+/// Clips a window of `k` cells anchored at `a` to what an axis of `n` pixels
+/// can reach: returns the (smaller) equivalent `(k, a)`.
+fn clip_window(k: usize, a: usize, n: usize) -> (usize, usize) {
+    let left = a.min(n - 1);
+    let right = (k - 1 - a).min(n - 1);
+    (left + right + 1, left)
+}
+
+/// Rows per rayon task, so tiny images do not pay for scheduling.
+const MIN_ROWS_PER_TASK: usize = 16;
+
+struct RowScratch<T> {
+    pad: Vec<T>,
+    g: Vec<T>,
+    h: Vec<T>,
+}
+
+impl<T: MorphPixel> RowScratch<T> {
+    fn new<O: Reduce<T>>(w: usize, kw: usize) -> Self {
+        let len = w + kw - 1;
+        let vh = if kw > DIRECT_MAX { len } else { 0 };
+        RowScratch {
+            pad: vec![O::ID; len],
+            g: vec![O::ID; vh],
+            h: vec![O::ID; vh],
+        }
+    }
+}
+
+/// Running reduction of width `kw` over `pad` (length `out.len() + kw - 1`):
+/// `out[x] = f(pad[x..x + kw])`.
+#[inline]
+fn hpass<T: MorphPixel, O: Reduce<T>>(
+    pad: &[T],
+    out: &mut [T],
+    kw: usize,
+    g: &mut [T],
+    h: &mut [T],
+) {
+    let w = out.len();
+    match kw {
+        1 => out.copy_from_slice(&pad[..w]),
+        2 => {
+            for ((o, &a), &b) in out.iter_mut().zip(&pad[..w]).zip(&pad[1..w + 1]) {
+                *o = O::f(a, b);
+            }
+        }
+        3 => {
+            for (((o, &a), &b), &c) in out
+                .iter_mut()
+                .zip(&pad[..w])
+                .zip(&pad[1..w + 1])
+                .zip(&pad[2..w + 2])
+            {
+                *o = O::f(O::f(a, b), c);
+            }
+        }
+        k if k <= DIRECT_MAX => {
+            for (((o, &a), &b), &c) in out
+                .iter_mut()
+                .zip(&pad[..w])
+                .zip(&pad[1..w + 1])
+                .zip(&pad[2..w + 2])
+            {
+                *o = O::f(O::f(a, b), c);
+            }
+            for j in 3..k {
+                for (o, &p) in out.iter_mut().zip(&pad[j..j + w]) {
+                    *o = O::f(*o, p);
+                }
+            }
+        }
+        k => {
+            // van Herk / Gil-Werman: prefix (g) and suffix (h) reductions
+            // within blocks of k; window [x, x + k) = f(h[x], g[x + k - 1]).
+            let len = pad.len();
+            for ((gb, hb), pb) in g[..len]
+                .chunks_mut(k)
+                .zip(h[..len].chunks_mut(k))
+                .zip(pad.chunks(k))
+            {
+                let mut acc = O::ID;
+                for (gv, &p) in gb.iter_mut().zip(pb) {
+                    acc = O::f(acc, p);
+                    *gv = acc;
+                }
+                let mut acc = O::ID;
+                for (hv, &p) in hb.iter_mut().zip(pb).rev() {
+                    acc = O::f(acc, p);
+                    *hv = acc;
+                }
+            }
+            for ((o, &hv), &gv) in out.iter_mut().zip(&h[..w]).zip(&g[k - 1..k - 1 + w]) {
+                *o = O::f(hv, gv);
+            }
+        }
+    }
+}
+
+fn rect_pass<T: MorphPixel, O: Reduce<T>>(
+    src: ImageRef<'_, T>,
+    mut dst: ImageMut<'_, T>,
+    kw: usize,
+    kh: usize,
+    ax: usize,
+    ay: usize,
+) {
+    let (w, h) = src.dims();
+    let (kw, ax) = clip_window(kw, ax, w);
+    let (kh, ay) = clip_window(kh, ay, h);
+    if kh > DIRECT_MAX {
+        return rect_pass_tall::<T, O>(src, dst, kw, kh, ax, ay);
+    }
+    dst.par_rows_mut().with_min_len(MIN_ROWS_PER_TASK).for_each_init(
+        || RowScratch::<T>::new::<O>(w, kw),
+        |s, (y, out)| {
+            let r0 = y.saturating_sub(ay);
+            let r1 = (y + kh - ay).min(h);
+            let mid = &mut s.pad[ax..ax + w];
+            match r1 - r0 {
+                3 => {
+                    for (((m, &a), &b), &c) in mid
+                        .iter_mut()
+                        .zip(src.row(r0))
+                        .zip(src.row(r0 + 1))
+                        .zip(src.row(r0 + 2))
+                    {
+                        *m = O::f(O::f(a, b), c);
+                    }
+                }
+                _ => {
+                    mid.copy_from_slice(src.row(r0));
+                    for r in r0 + 1..r1 {
+                        for (m, &p) in mid.iter_mut().zip(src.row(r)) {
+                            *m = O::f(*m, p);
+                        }
+                    }
+                }
+            }
+            hpass::<T, O>(&s.pad, out, kw, &mut s.g, &mut s.h);
+        },
+    );
+}
+
+/// Tall rectangles: row pass into a buffer, then van Herk / Gil-Werman down
+/// the columns, on whole rows at a time.
+fn rect_pass_tall<T: MorphPixel, O: Reduce<T>>(
+    src: ImageRef<'_, T>,
+    mut dst: ImageMut<'_, T>,
+    kw: usize,
+    kh: usize,
+    ax: usize,
+    ay: usize,
+) {
+    let (w, h) = src.dims();
+    let mut rows = vec![O::ID; w * h];
+    rows.par_chunks_mut(w)
+        .enumerate()
+        .with_min_len(MIN_ROWS_PER_TASK)
+        .for_each_init(
+            || RowScratch::<T>::new::<O>(w, kw),
+            |s, (y, out)| {
+                s.pad[ax..ax + w].copy_from_slice(src.row(y));
+                hpass::<T, O>(&s.pad, out, kw, &mut s.g, &mut s.h);
+            },
+        );
+    // Padded row p holds source row p - ay (identity outside).
+    let len = h + kh - 1;
+    let mut g = vec![O::ID; len * w];
+    let mut hs = vec![O::ID; len * w];
+    let row_of = |p: usize| -> Option<&[T]> {
+        (p >= ay && p - ay < h).then(|| &rows[(p - ay) * w..(p - ay + 1) * w])
+    };
+    g.par_chunks_mut(kh * w)
+        .zip(hs.par_chunks_mut(kh * w))
+        .enumerate()
+        .for_each(|(b, (gb, hb))| {
+            let p0 = b * kh;
+            let n = gb.len() / w;
+            for i in 0..n {
+                if let Some(r) = row_of(p0 + i) {
+                    let (prev, cur) = gb.split_at_mut(i * w);
+                    let cur = &mut cur[..w];
+                    if i == 0 {
+                        cur.copy_from_slice(r);
+                    } else {
+                        for ((c, &pv), &v) in cur.iter_mut().zip(&prev[(i - 1) * w..]).zip(r) {
+                            *c = O::f(pv, v);
+                        }
+                    }
+                } else if i > 0 {
+                    gb.copy_within((i - 1) * w..i * w, i * w);
+                }
+            }
+            for i in (0..n).rev() {
+                if let Some(r) = row_of(p0 + i) {
+                    let (cur, next) = hb.split_at_mut((i + 1) * w);
+                    let cur = &mut cur[i * w..];
+                    if i + 1 == n {
+                        cur.copy_from_slice(r);
+                    } else {
+                        for ((c, &nv), &v) in cur.iter_mut().zip(&next[..w]).zip(r) {
+                            *c = O::f(nv, v);
+                        }
+                    }
+                } else if i + 1 < n {
+                    hb.copy_within((i + 1) * w..(i + 2) * w, i * w);
+                }
+            }
+        });
+    dst.par_rows_mut()
+        .with_min_len(MIN_ROWS_PER_TASK)
+        .for_each(|(y, out)| {
+            let hr = &hs[y * w..(y + 1) * w];
+            let gr = &g[(y + kh - 1) * w..(y + kh) * w];
+            for ((o, &a), &b) in out.iter_mut().zip(hr).zip(gr) {
+                *o = O::f(a, b);
+            }
+        });
+}
+
+/// Set cells of a general element, grouped by element row.
+struct MaskPlan {
+    width: usize,
+    anchor: (usize, usize),
+    rows: Vec<(usize, Vec<usize>)>,
+}
+
+impl MaskPlan {
+    fn new(e: &StructuringElement) -> Self {
+        let rows = e
+            .mask()
+            .chunks_exact(e.width())
+            .enumerate()
+            .filter_map(|(i, r)| {
+                let offs: Vec<usize> = (0..r.len()).filter(|&j| r[j] != 0).collect();
+                (!offs.is_empty()).then_some((i, offs))
+            })
+            .collect();
+        MaskPlan {
+            width: e.width(),
+            anchor: e.anchor(),
+            rows,
+        }
+    }
+}
+
+fn mask_pass<T: MorphPixel, O: Reduce<T>>(
+    src: ImageRef<'_, T>,
+    mut dst: ImageMut<'_, T>,
+    plan: &MaskPlan,
+) {
+    let (w, h) = src.dims();
+    let (ax, ay) = plan.anchor;
+    let kw = plan.width;
+    dst.par_rows_mut().with_min_len(MIN_ROWS_PER_TASK).for_each_init(
+        || vec![O::ID; w + kw - 1],
+        |pad, (y, out)| {
+            out.fill(O::ID);
+            for (i, offs) in &plan.rows {
+                let Some(r) = (y + i).checked_sub(ay).filter(|&r| r < h) else {
+                    continue;
+                };
+                pad[ax..ax + w].copy_from_slice(src.row(r));
+                for &j in offs {
+                    for (o, &p) in out.iter_mut().zip(&pad[j..j + w]) {
+                        *o = O::f(*o, p);
+                    }
+                }
+            }
+        },
+    );
+}
+
+/// Plain per-pixel erosion (`erode = true`) or dilation, iterated literally:
+/// the referee for the optimised kernels.
+#[doc(hidden)]
+pub fn morph_reference<T: MorphPixel>(
+    src: ImageRef<'_, T>,
+    element: &StructuringElement,
+    iterations: usize,
+    erode: bool,
+) -> Image<T> {
+    let mut cur = src.to_image();
+    if element.width() * element.height() == 1 {
+        return cur;
+    }
+    let (ax, ay) = element.anchor();
+    let (ew, eh) = (element.width(), element.height());
+    for _ in 0..iterations {
+        let prev = cur.clone();
+        let v = prev.as_ref();
+        cur = Image::from_fn(v.width(), v.height(), |x, y| {
+            let mut acc = if erode { T::TOP } else { T::BOTTOM };
+            for i in 0..eh {
+                for j in 0..ew {
+                    if element.mask()[i * ew + j] == 0 {
+                        continue;
+                    }
+                    let sx = x as i64 + j as i64 - ax as i64;
+                    let sy = y as i64 + i as i64 - ay as i64;
+                    if let Some(p) = v.try_get(sx, sy) {
+                        acc = if erode { T::min2(acc, p) } else { T::max2(acc, p) };
+                    }
+                }
+            }
+            acc
+        })
+        .expect("same size as a valid image");
+    }
+    cur
+}
