@@ -1,7 +1,7 @@
 //! Erosion and dilation: running minimum / maximum over a structuring element.
 //!
 //! Border: a pixel outside the image never wins, i.e. it is `+inf` (255 for
-//! u8) for erosion and `-inf` (0 for u8) for dilation. This is OpenCV's
+//! u8, `f32::MAX` for f32) for erosion and `-inf` (0, `f32::MIN`) for dilation. This is OpenCV's
 //! default for morphology (`borderValue = morphologyDefaultBorderValue()`,
 //! `BORDER_CONSTANT`), so outputs match `cv2.erode` / `cv2.dilate` with
 //! default arguments.
@@ -34,9 +34,9 @@ pub const DIRECT_MAX: usize = 8;
 /// A pixel type morphology works on: totally ordered for our purposes, with
 /// a top and bottom value used as the "never wins" border.
 pub trait MorphPixel: Pixel + Copy {
-    /// Identity of `min` (255, `+inf`).
+    /// Identity of `min` (255; `f32::MAX`, as OpenCV).
     const TOP: Self;
-    /// Identity of `max` (0, `-inf`).
+    /// Identity of `max` (0; `f32::MIN`).
     const BOTTOM: Self;
     /// Smaller of two values (branch-free, vectorisable).
     fn min2(a: Self, b: Self) -> Self;
@@ -81,8 +81,10 @@ impl MorphPixel for u16 {
 }
 
 impl MorphPixel for f32 {
-    const TOP: Self = f32::INFINITY;
-    const BOTTOM: Self = f32::NEG_INFINITY;
+    // OpenCV's border value DBL_MAX saturated to float: a pixel whose
+    // element covers nothing inside the image comes out as FLT_MAX, as in cv2.
+    const TOP: Self = f32::MAX;
+    const BOTTOM: Self = f32::MIN;
     #[inline(always)]
     fn min2(a: Self, b: Self) -> Self {
         if b < a { b } else { a }
