@@ -533,3 +533,106 @@ pub fn morph_reference<T: MorphPixel>(
     }
     cur
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Rect;
+    use crate::morphology::ElementShape;
+
+    fn noise(w: usize, h: usize, seed: u64) -> Image<u8> {
+        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        Image::from_fn(w, h, |_, _| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 56) as u8
+        })
+        .unwrap()
+    }
+
+    fn elements() -> Vec<StructuringElement> {
+        let mut v = Vec::new();
+        for &(w, h) in &[(3, 3), (1, 3), (3, 1), (2, 2), (5, 4), (9, 1), (1, 10), (11, 13)] {
+            for shape in [ElementShape::Rect, ElementShape::Ellipse, ElementShape::Cross] {
+                v.push(StructuringElement::new(shape, w, h).unwrap());
+                v.push(StructuringElement::with_anchor(shape, w, h, (w - 1, 0)).unwrap());
+            }
+        }
+        v.push(StructuringElement::rect(25, 3).unwrap());
+        v.push(StructuringElement::with_anchor(ElementShape::Rect, 4, 30, (0, 29)).unwrap());
+        v.push(StructuringElement::from_mask(3, 2, &[1, 0, 1, 0, 0, 1], (1, 1)).unwrap());
+        v
+    }
+
+    #[test]
+    fn optimised_kernels_match_the_reference() {
+        let sizes = [(1, 1), (1, 17), (19, 1), (23, 17), (40, 9), (7, 41)];
+        let mut seed = 1;
+        for &(w, h) in &sizes {
+            seed += 1;
+            let big = noise(w + 5, h + 3, seed);
+            // A view with stride != width.
+            let src = big.view(Rect::new(2, 1, w, h)).unwrap();
+            let srcf = src.map(|v| f32::from(v) - 100.0);
+            for e in elements() {
+                for it in [0, 1, 2, 3] {
+                    let got = erode(src, &e, it).unwrap();
+                    assert_eq!(got, morph_reference(src, &e, it, true), "erode {w}x{h} {e:?} x{it}");
+                    let got = dilate(src, &e, it).unwrap();
+                    assert_eq!(got, morph_reference(src, &e, it, false), "dilate {w}x{h} {e:?} x{it}");
+                    if it == 2 {
+                        let got = erode(srcf.as_ref(), &e, it).unwrap();
+                        assert_eq!(got, morph_reference(srcf.as_ref(), &e, it, true));
+                        let got = dilate(srcf.as_ref(), &e, it).unwrap();
+                        assert_eq!(got, morph_reference(srcf.as_ref(), &e, it, false));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn writes_into_a_strided_view() {
+        let src = noise(13, 11, 9);
+        let e = StructuringElement::rect(3, 3).unwrap();
+        let mut big = Image::<u8>::filled(20, 15, 7).unwrap();
+        erode_into(src.as_ref(), big.view_mut(Rect::new(3, 2, 13, 11)).unwrap(), &e, 1).unwrap();
+        let want = morph_reference(src.as_ref(), &e, 1, true);
+        assert_eq!(big.view(Rect::new(3, 2, 13, 11)).unwrap().to_image(), want);
+        assert_eq!(big.get(0, 0), 7);
+        assert_eq!(big.get(16, 13), 7);
+    }
+
+    #[test]
+    fn a_dark_pixel_erodes_to_a_square_and_the_border_never_wins() {
+        let mut img = Image::<u8>::filled(7, 6, 200).unwrap();
+        img.set(0, 0, 10);
+        img.set(4, 3, 50);
+        let out = erode(img.as_ref(), &StructuringElement::rect(3, 3).unwrap(), 1).unwrap();
+        for y in 0..6 {
+            for x in 0..7 {
+                let want = if x <= 1 && y <= 1 {
+                    10
+                } else if (3..=5).contains(&x) && (2..=4).contains(&y) {
+                    50
+                } else {
+                    200
+                };
+                assert_eq!(out.get(x, y), want, "({x}, {y})");
+            }
+        }
+        // Dilation of a dark image: outside (as 0) must not matter either.
+        let flat = Image::<u8>::filled(5, 5, 3).unwrap();
+        let d = dilate(flat.as_ref(), &StructuringElement::rect(7, 7).unwrap(), 2).unwrap();
+        assert!(d.as_slice().iter().all(|&v| v == 3));
+    }
+
+    #[test]
+    fn wrong_output_size_is_an_error() {
+        let src = noise(5, 5, 1);
+        let mut dst = Image::<u8>::new(4, 5).unwrap();
+        let e = StructuringElement::rect(3, 3).unwrap();
+        assert!(erode_into(src.as_ref(), dst.as_mut(), &e, 1).is_err());
+    }
+}
