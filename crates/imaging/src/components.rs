@@ -269,9 +269,10 @@ fn label_runs(src: ImageRef<'_, u8>, conn: Connectivity, sc: &mut ComponentsScra
     for i in 1..sc.stripes.len() {
         let (a, b) = (&sc.stripes[i - 1], &sc.stripes[i]);
         let nr = a.row_ptr.len() - 1;
-        let prev = &a.runs[a.row_ptr[nr - 1] as usize..];
+        let last = a.row_ptr[nr - 1];
+        let prev = &a.runs[last as usize..];
         let cur = &b.runs[..b.row_ptr[1] as usize];
-        link(prev, sc.offsets[i - 1], cur, sc.offsets[i], e, &mut sc.parent);
+        link(prev, sc.offsets[i - 1] + last, cur, sc.offsets[i], e, &mut sc.parent);
     }
     // Number the roots in order of their first run.
     let n_runs = sc.parent.len();
@@ -562,5 +563,144 @@ pub fn connected_components_reference(src: ImageRef<'_, u8>, conn: Connectivity)
     Components {
         labels: Image::from_vec(w, h, lab).expect("valid size"),
         stats: acc.iter().map(to_stats).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn mask() -> impl Strategy<Value = Image<u8>> {
+        (1usize..40, 1usize..40, 0u8..4).prop_flat_map(|(w, h, density)| {
+            proptest::collection::vec(0u8..4, w * h).prop_map(move |d| {
+                let d = d.into_iter().map(|v| if v < density { 255 } else { 0 }).collect();
+                Image::from_vec(w, h, d).unwrap()
+            })
+        })
+    }
+
+    fn noise_mask(w: usize, h: usize, seed: u64, keep: u64) -> Image<u8> {
+        let mut s = seed;
+        Image::from_fn(w, h, |_, _| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            if (s >> 60) < keep { 1 } else { 0 }
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn hand_labelled_example() {
+        #[rustfmt::skip]
+        let m = Image::<u8>::from_vec(6, 4, vec![
+            1, 1, 0, 0, 0, 1,
+            0, 1, 0, 1, 0, 1,
+            0, 0, 1, 0, 0, 0,
+            1, 0, 0, 0, 1, 1,
+        ]).unwrap();
+        let cc8 = connected_components(m.as_ref(), Connectivity::Eight).unwrap();
+        #[rustfmt::skip]
+        let want8 = [
+            1, 1, 0, 0, 0, 2,
+            0, 1, 0, 1, 0, 2,
+            0, 0, 1, 0, 0, 0,
+            3, 0, 0, 0, 4, 4,
+        ];
+        assert_eq!(cc8.labels.as_slice(), &want8);
+        assert_eq!(cc8.stats[0].area, 5);
+        assert_eq!(cc8.stats[0].bbox, Rect::new(0, 0, 4, 3));
+        assert!((cc8.stats[0].centroid_x - 7.0 / 5.0).abs() < 1e-12);
+        assert!((cc8.stats[0].centroid_y - 4.0 / 5.0).abs() < 1e-12);
+        assert_eq!(cc8.stats[3].bbox, Rect::new(4, 3, 2, 1));
+        let cc4 = connected_components(m.as_ref(), Connectivity::Four).unwrap();
+        #[rustfmt::skip]
+        let want4 = [
+            1, 1, 0, 0, 0, 2,
+            0, 1, 0, 3, 0, 2,
+            0, 0, 4, 0, 0, 0,
+            5, 0, 0, 0, 6, 6,
+        ];
+        assert_eq!(cc4.labels.as_slice(), &want4);
+    }
+
+    #[test]
+    fn block_order_for_eight_connectivity() {
+        // (10, 0) comes first in raster order, but (5, 1) is in an earlier
+        // 2x2 block: OpenCV numbers the block first.
+        let mut m = Image::<u8>::new(16, 4).unwrap();
+        m.set(10, 0, 1);
+        m.set(5, 1, 1);
+        let cc8 = connected_components(m.as_ref(), Connectivity::Eight).unwrap();
+        assert_eq!((cc8.labels.get(5, 1), cc8.labels.get(10, 0)), (1, 2));
+        let cc4 = connected_components(m.as_ref(), Connectivity::Four).unwrap();
+        assert_eq!((cc4.labels.get(5, 1), cc4.labels.get(10, 0)), (2, 1));
+    }
+
+    #[test]
+    fn matches_the_reference_on_large_striped_images_and_views() {
+        // Big enough to be cut into stripes; with a view of stride != width.
+        let big = noise_mask(301, 260, 7, 7);
+        let view = big.view(Rect::new(3, 5, 290, 250)).unwrap();
+        let mut sc = ComponentsScratch::new();
+        for src in [big.as_ref(), view] {
+            for conn in [Connectivity::Four, Connectivity::Eight] {
+                let want = connected_components_reference(src, conn);
+                let mut labels = Image::zeros_like(src);
+                let mut stats = Vec::new();
+                let n = connected_components_into(src, labels.as_mut(), conn, &mut sc, &mut stats)
+                    .unwrap();
+                assert_eq!(n, want.count());
+                assert_eq!(labels, want.labels, "{conn:?}");
+                assert_eq!(stats, want.stats, "{conn:?}");
+                // Single thread gives the same result.
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+                let one = pool.install(|| connected_components(src, conn).unwrap());
+                assert_eq!(one.labels, want.labels);
+            }
+        }
+    }
+
+    #[test]
+    fn remove_small_blobs_keeps_large_ones() {
+        let m = noise_mask(50, 40, 3, 6);
+        let cc = connected_components(m.as_ref(), Connectivity::Eight).unwrap();
+        let clean = remove_small_blobs(m.as_ref(), 5, Connectivity::Eight).unwrap();
+        for (i, &l) in cc.labels.as_slice().iter().enumerate() {
+            let want = if l > 0 && cc.stats[l as usize - 1].area >= 5 { 255 } else { 0 };
+            assert_eq!(clean.as_slice()[i], want);
+        }
+        assert!(cc.stats.iter().any(|s| s.area < 5) && cc.stats.iter().any(|s| s.area >= 5));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn matches_reference_and_areas_sum_to_foreground(m in mask(), four in any::<bool>()) {
+            let conn = if four { Connectivity::Four } else { Connectivity::Eight };
+            let cc = connected_components(m.as_ref(), conn).unwrap();
+            let want = connected_components_reference(m.as_ref(), conn);
+            prop_assert_eq!(&cc, &want);
+            let fg = m.as_slice().iter().filter(|&&v| v != 0).count();
+            prop_assert_eq!(cc.stats.iter().map(|s| s.area).sum::<usize>(), fg);
+        }
+
+        #[test]
+        fn four_connectivity_refines_eight(m in mask()) {
+            let c4 = connected_components(m.as_ref(), Connectivity::Four).unwrap();
+            let c8 = connected_components(m.as_ref(), Connectivity::Eight).unwrap();
+            prop_assert!(c4.count() >= c8.count());
+            // Each 4-label lies inside exactly one 8-label.
+            let mut map = vec![0u32; c4.count() + 1];
+            for (&a, &b) in c4.labels.as_slice().iter().zip(c8.labels.as_slice()) {
+                prop_assert_eq!(a == 0, b == 0);
+                if a > 0 {
+                    prop_assert!(map[a as usize] == 0 || map[a as usize] == b);
+                    map[a as usize] = b;
+                }
+            }
+        }
     }
 }

@@ -260,3 +260,82 @@ pub fn hu_moments(m: &Moments) -> [f64; 7] {
         d * a * (a2 - 3.0 * b2) - c * b * (3.0 * a2 - b2),
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::image::Image;
+    use proptest::prelude::*;
+
+    #[test]
+    fn hand_derived_rectangle() {
+        // Solid w x h rectangle of ones at the origin: mu20 = m00 (w^2 - 1) / 12.
+        let (w, h) = (6usize, 4usize);
+        let img = Image::<u8>::filled(w, h, 1).unwrap();
+        let m = moments(img.as_ref(), false);
+        let n = (w * h) as f64;
+        assert_eq!(m.m00, n);
+        assert_eq!(m.m10, n * 2.5);
+        assert_eq!(m.m01, n * 1.5);
+        assert!((m.mu20 - n * 35.0 / 12.0).abs() < 1e-9);
+        assert!((m.mu02 - n * 15.0 / 12.0).abs() < 1e-9);
+        assert!(m.mu11.abs() < 1e-9 && m.mu30.abs() < 1e-9 && m.mu03.abs() < 1e-9);
+        assert!((m.nu20 - 35.0 / 12.0 / n).abs() < 1e-12);
+        let hu = m.hu();
+        assert!((hu[0] - 50.0 / 12.0 / n).abs() < 1e-12);
+        assert!((hu[1] - (20.0 / 12.0 / n).powi(2)).abs() < 1e-12);
+        assert!(hu[2..].iter().all(|v| v.abs() < 1e-12));
+    }
+
+    #[test]
+    fn gray_weighting_binary_flag_and_points_agree() {
+        let img = Image::<u8>::from_fn(9, 7, |x, y| if (x + 2 * y) % 3 == 0 { 5 } else { 0 }).unwrap();
+        let g = moments(img.as_ref(), false);
+        let b = moments(img.as_ref(), true);
+        assert_eq!(g.m00, 5.0 * b.m00);
+        assert_eq!(g.m21, 5.0 * b.m21);
+        // nu_pq scales with the weight as w / w^(1 + (p + q) / 2).
+        assert!((g.nu12 * 5f64.powf(1.5) - b.nu12).abs() < 1e-12);
+        assert!((g.nu20 * 5.0 - b.nu20).abs() < 1e-12);
+        let pts: Vec<(usize, usize)> = (0..7)
+            .flat_map(|y| (0..9).map(move |x| (x, y)))
+            .filter(|&(x, y)| (x + 2 * y) % 3 == 0)
+            .collect();
+        assert_eq!(moments_of_points(pts), b);
+        let f = moments_f32(img.map(f32::from).as_ref());
+        assert!((f.mu21 - g.mu21).abs() < 1e-9 && (f.m03 - g.m03).abs() < 1e-6);
+        assert_eq!(moments(Image::<u8>::new(3, 3).unwrap().as_ref(), false), Moments::default());
+    }
+
+    fn blob() -> impl Strategy<Value = Vec<(usize, usize)>> {
+        proptest::collection::vec((0usize..12, 0usize..12), 3..40)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn hu_invariant_to_translation_and_quarter_turns(pts in blob(), dx in 0usize..30, dy in 0usize..30) {
+            let mut pts = pts;
+            pts.sort_unstable();
+            pts.dedup();
+            let mask = |p: &[(usize, usize)], w, h| {
+                let mut m = Image::<u8>::new(w, h).unwrap();
+                for &(x, y) in p { m.set(x, y, 255); }
+                m
+            };
+            let base = hu_moments(&moments(mask(&pts, 12, 12).as_ref(), true));
+            let moved: Vec<_> = pts.iter().map(|&(x, y)| (x + dx, y + dy)).collect();
+            let turned: Vec<_> = pts.iter().map(|&(x, y)| (11 - y, x)).collect();
+            for other in [
+                hu_moments(&moments(mask(&moved, 42, 42).as_ref(), true)),
+                hu_moments(&moments(mask(&turned, 12, 12).as_ref(), true)),
+            ] {
+                for k in 0..7 {
+                    let tol = 1e-9 * base[0].powi(k.min(3) as i32 + 1).max(1e-300) + 1e-6 * base[k].abs();
+                    prop_assert!((other[k] - base[k]).abs() <= tol, "I{}: {} vs {}", k + 1, other[k], base[k]);
+                }
+            }
+        }
+    }
+}
