@@ -150,30 +150,49 @@ fn word(row: &[u8], x: usize) -> u64 {
     u64::from_le_bytes(row[x..x + 8].try_into().expect("8 bytes"))
 }
 
-/// Appends the runs of nonzero bytes of `row`.
+/// Appends the runs of nonzero bytes of `row`, eight bytes at a time: the
+/// first nonzero byte of a word is its lowest set bit / 8 (little endian),
+/// the first zero byte the lowest bit of `(v - 0x01..) & !v & 0x80..`
+/// (exact for the lowest zero byte: borrows only travel upwards).
 #[inline]
 fn extract_runs(row: &[u8], runs: &mut Vec<Run>) {
     let w = row.len();
     let mut x = 0;
-    while x < w {
-        while x + 8 <= w && word(row, x) == 0 {
-            x += 8;
-        }
-        while x < w && row[x] == 0 {
-            x += 1;
-        }
-        if x >= w {
+    loop {
+        loop {
+            if x + 8 <= w {
+                let v = word(row, x);
+                if v == 0 {
+                    x += 8;
+                    continue;
+                }
+                x += (v.trailing_zeros() / 8) as usize;
+            } else {
+                while x < w && row[x] == 0 {
+                    x += 1;
+                }
+            }
             break;
         }
-        let start = x;
-        while x + 8 <= w && {
-            let v = word(row, x);
-            v.wrapping_sub(ONES) & !v & HIGHS == 0
-        } {
-            x += 8;
+        if x >= w {
+            return;
         }
-        while x < w && row[x] != 0 {
-            x += 1;
+        let start = x;
+        loop {
+            if x + 8 <= w {
+                let v = word(row, x);
+                let z = v.wrapping_sub(ONES) & !v & HIGHS;
+                if z == 0 {
+                    x += 8;
+                    continue;
+                }
+                x += (z.trailing_zeros() / 8) as usize;
+            } else {
+                while x < w && row[x] != 0 {
+                    x += 1;
+                }
+            }
+            break;
         }
         runs.push(Run {
             x0: start as u32,
@@ -272,7 +291,14 @@ fn label_runs(src: ImageRef<'_, u8>, conn: Connectivity, sc: &mut ComponentsScra
         let last = a.row_ptr[nr - 1];
         let prev = &a.runs[last as usize..];
         let cur = &b.runs[..b.row_ptr[1] as usize];
-        link(prev, sc.offsets[i - 1] + last, cur, sc.offsets[i], e, &mut sc.parent);
+        link(
+            prev,
+            sc.offsets[i - 1] + last,
+            cur,
+            sc.offsets[i],
+            e,
+            &mut sc.parent,
+        );
     }
     // Number the roots in order of their first run.
     let n_runs = sc.parent.len();
@@ -366,19 +392,19 @@ fn paint<T: crate::pixel::Pixel + Copy>(
     value: impl Fn(u32) -> T + Sync,
 ) {
     let rows = sc.stripe_rows;
-    dst.par_rows_mut().with_min_len(16).for_each(|(y, out)| {
+    dst.par_rows_mut().with_min_len(64).for_each(|(y, out)| {
         let si = y / rows;
         let s = &sc.stripes[si];
         let off = sc.offsets[si] as usize;
         let r = y - s.y0;
-        let mut x = 0;
+        out.fill(T::default());
         for k in s.row_ptr[r] as usize..s.row_ptr[r + 1] as usize {
             let run = s.runs[k];
-            out[x..run.x0 as usize].fill(T::default());
-            out[run.x0 as usize..run.x1 as usize].fill(value(sc.label[off + k]));
-            x = run.x1 as usize;
+            let v = value(sc.label[off + k]);
+            for o in &mut out[run.x0 as usize..run.x1 as usize] {
+                *o = v;
+            }
         }
-        out[x..].fill(T::default());
     });
 }
 
@@ -574,7 +600,10 @@ mod tests {
     fn mask() -> impl Strategy<Value = Image<u8>> {
         (1usize..40, 1usize..40, 0u8..4).prop_flat_map(|(w, h, density)| {
             proptest::collection::vec(0u8..4, w * h).prop_map(move |d| {
-                let d = d.into_iter().map(|v| if v < density { 255 } else { 0 }).collect();
+                let d = d
+                    .into_iter()
+                    .map(|v| if v < density { 255 } else { 0 })
+                    .collect();
                 Image::from_vec(w, h, d).unwrap()
             })
         })
@@ -655,7 +684,10 @@ mod tests {
                 assert_eq!(labels, want.labels, "{conn:?}");
                 assert_eq!(stats, want.stats, "{conn:?}");
                 // Single thread gives the same result.
-                let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .unwrap();
                 let one = pool.install(|| connected_components(src, conn).unwrap());
                 assert_eq!(one.labels, want.labels);
             }
@@ -668,7 +700,11 @@ mod tests {
         let cc = connected_components(m.as_ref(), Connectivity::Eight).unwrap();
         let clean = remove_small_blobs(m.as_ref(), 5, Connectivity::Eight).unwrap();
         for (i, &l) in cc.labels.as_slice().iter().enumerate() {
-            let want = if l > 0 && cc.stats[l as usize - 1].area >= 5 { 255 } else { 0 };
+            let want = if l > 0 && cc.stats[l as usize - 1].area >= 5 {
+                255
+            } else {
+                0
+            };
             assert_eq!(clean.as_slice()[i], want);
         }
         assert!(cc.stats.iter().any(|s| s.area < 5) && cc.stats.iter().any(|s| s.area >= 5));

@@ -146,7 +146,11 @@ fn row_sums(row: &[u8], binary: bool) -> [u128; 4] {
     if row.len() <= 16384 {
         let (mut s0, mut s1, mut s2, mut s3) = (0u64, 0u64, 0u64, 0u64);
         for (x, &p) in row.iter().enumerate() {
-            let v = if binary { u64::from(p != 0) } else { u64::from(p) };
+            let v = if binary {
+                u64::from(p != 0)
+            } else {
+                u64::from(p)
+            };
             let x = x as u64;
             let xv = x * v;
             s0 += v;
@@ -158,7 +162,11 @@ fn row_sums(row: &[u8], binary: bool) -> [u128; 4] {
     } else {
         let mut s = [0u128; 4];
         for (x, &p) in row.iter().enumerate() {
-            let v = if binary { u128::from(p != 0) } else { u128::from(p) };
+            let v = if binary {
+                u128::from(p != 0)
+            } else {
+                u128::from(p)
+            };
             let x = x as u128;
             s[0] += v;
             s[1] += x * v;
@@ -196,7 +204,18 @@ pub fn moments_f32(src: ImageRef<'_, f32>) -> Moments {
         }
         let y = y as f64;
         let (y2, y3) = (y * y, y * y * y);
-        let add = [s0, s1, y * s0, s2, y * s1, y2 * s0, s3, y * s2, y2 * s1, y3 * s0];
+        let add = [
+            s0,
+            s1,
+            y * s0,
+            s2,
+            y * s1,
+            y2 * s0,
+            s3,
+            y * s2,
+            y2 * s1,
+            y3 * s0,
+        ];
         for (a, b) in m.iter_mut().zip(add) {
             *a += b;
         }
@@ -289,7 +308,8 @@ mod tests {
 
     #[test]
     fn gray_weighting_binary_flag_and_points_agree() {
-        let img = Image::<u8>::from_fn(9, 7, |x, y| if (x + 2 * y) % 3 == 0 { 5 } else { 0 }).unwrap();
+        let img =
+            Image::<u8>::from_fn(9, 7, |x, y| if (x + 2 * y) % 3 == 0 { 5 } else { 0 }).unwrap();
         let g = moments(img.as_ref(), false);
         let b = moments(img.as_ref(), true);
         assert_eq!(g.m00, 5.0 * b.m00);
@@ -304,7 +324,10 @@ mod tests {
         assert_eq!(moments_of_points(pts), b);
         let f = moments_f32(img.map(f32::from).as_ref());
         assert!((f.mu21 - g.mu21).abs() < 1e-9 && (f.m03 - g.m03).abs() < 1e-6);
-        assert_eq!(moments(Image::<u8>::new(3, 3).unwrap().as_ref(), false), Moments::default());
+        assert_eq!(
+            moments(Image::<u8>::new(3, 3).unwrap().as_ref(), false),
+            Moments::default()
+        );
     }
 
     fn blob() -> impl Strategy<Value = Vec<(usize, usize)>> {

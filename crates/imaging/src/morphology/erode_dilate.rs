@@ -230,7 +230,7 @@ fn clip_window(k: usize, a: usize, n: usize) -> (usize, usize) {
 }
 
 /// Rows per rayon task, so tiny images do not pay for scheduling.
-const MIN_ROWS_PER_TASK: usize = 16;
+const MIN_ROWS_PER_TASK: usize = 64;
 
 struct RowScratch<T> {
     pad: Vec<T>,
@@ -334,35 +334,37 @@ fn rect_pass<T: MorphPixel, O: Reduce<T>>(
     if kh > DIRECT_MAX {
         return rect_pass_tall::<T, O>(src, dst, kw, kh, ax, ay);
     }
-    dst.par_rows_mut().with_min_len(MIN_ROWS_PER_TASK).for_each_init(
-        || RowScratch::<T>::new::<O>(w, kw),
-        |s, (y, out)| {
-            let r0 = y.saturating_sub(ay);
-            let r1 = (y + kh - ay).min(h);
-            let mid = &mut s.pad[ax..ax + w];
-            match r1 - r0 {
-                3 => {
-                    for (((m, &a), &b), &c) in mid
-                        .iter_mut()
-                        .zip(src.row(r0))
-                        .zip(src.row(r0 + 1))
-                        .zip(src.row(r0 + 2))
-                    {
-                        *m = O::f(O::f(a, b), c);
+    dst.par_rows_mut()
+        .with_min_len(MIN_ROWS_PER_TASK)
+        .for_each_init(
+            || RowScratch::<T>::new::<O>(w, kw),
+            |s, (y, out)| {
+                let r0 = y.saturating_sub(ay);
+                let r1 = (y + kh - ay).min(h);
+                let mid = &mut s.pad[ax..ax + w];
+                match r1 - r0 {
+                    3 => {
+                        for (((m, &a), &b), &c) in mid
+                            .iter_mut()
+                            .zip(src.row(r0))
+                            .zip(src.row(r0 + 1))
+                            .zip(src.row(r0 + 2))
+                        {
+                            *m = O::f(O::f(a, b), c);
+                        }
                     }
-                }
-                _ => {
-                    mid.copy_from_slice(src.row(r0));
-                    for r in r0 + 1..r1 {
-                        for (m, &p) in mid.iter_mut().zip(src.row(r)) {
-                            *m = O::f(*m, p);
+                    _ => {
+                        mid.copy_from_slice(src.row(r0));
+                        for r in r0 + 1..r1 {
+                            for (m, &p) in mid.iter_mut().zip(src.row(r)) {
+                                *m = O::f(*m, p);
+                            }
                         }
                     }
                 }
-            }
-            hpass::<T, O>(&s.pad, out, kw, &mut s.g, &mut s.h);
-        },
-    );
+                hpass::<T, O>(&s.pad, out, kw, &mut s.g, &mut s.h);
+            },
+        );
 }
 
 /// Tall rectangles: row pass into a buffer, then van Herk / Gil-Werman down
@@ -476,23 +478,25 @@ fn mask_pass<T: MorphPixel, O: Reduce<T>>(
     let (w, h) = src.dims();
     let (ax, ay) = plan.anchor;
     let kw = plan.width;
-    dst.par_rows_mut().with_min_len(MIN_ROWS_PER_TASK).for_each_init(
-        || vec![O::ID; w + kw - 1],
-        |pad, (y, out)| {
-            out.fill(O::ID);
-            for (i, offs) in &plan.rows {
-                let Some(r) = (y + i).checked_sub(ay).filter(|&r| r < h) else {
-                    continue;
-                };
-                pad[ax..ax + w].copy_from_slice(src.row(r));
-                for &j in offs {
-                    for (o, &p) in out.iter_mut().zip(&pad[j..j + w]) {
-                        *o = O::f(*o, p);
+    dst.par_rows_mut()
+        .with_min_len(MIN_ROWS_PER_TASK)
+        .for_each_init(
+            || vec![O::ID; w + kw - 1],
+            |pad, (y, out)| {
+                out.fill(O::ID);
+                for (i, offs) in &plan.rows {
+                    let Some(r) = (y + i).checked_sub(ay).filter(|&r| r < h) else {
+                        continue;
+                    };
+                    pad[ax..ax + w].copy_from_slice(src.row(r));
+                    for &j in offs {
+                        for (o, &p) in out.iter_mut().zip(&pad[j..j + w]) {
+                            *o = O::f(*o, p);
+                        }
                     }
                 }
-            }
-        },
-    );
+            },
+        );
 }
 
 /// Plain per-pixel erosion (`erode = true`) or dilation, iterated literally:
@@ -523,7 +527,11 @@ pub fn morph_reference<T: MorphPixel>(
                     let sx = x as i64 + j as i64 - ax as i64;
                     let sy = y as i64 + i as i64 - ay as i64;
                     if let Some(p) = v.try_get(sx, sy) {
-                        acc = if erode { T::min2(acc, p) } else { T::max2(acc, p) };
+                        acc = if erode {
+                            T::min2(acc, p)
+                        } else {
+                            T::max2(acc, p)
+                        };
                     }
                 }
             }
@@ -541,7 +549,9 @@ mod tests {
     use crate::morphology::ElementShape;
 
     fn noise(w: usize, h: usize, seed: u64) -> Image<u8> {
-        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let mut s = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         Image::from_fn(w, h, |_, _| {
             s = s
                 .wrapping_mul(6364136223846793005)
@@ -553,8 +563,21 @@ mod tests {
 
     fn elements() -> Vec<StructuringElement> {
         let mut v = Vec::new();
-        for &(w, h) in &[(3, 3), (1, 3), (3, 1), (2, 2), (5, 4), (9, 1), (1, 10), (11, 13)] {
-            for shape in [ElementShape::Rect, ElementShape::Ellipse, ElementShape::Cross] {
+        for &(w, h) in &[
+            (3, 3),
+            (1, 3),
+            (3, 1),
+            (2, 2),
+            (5, 4),
+            (9, 1),
+            (1, 10),
+            (11, 13),
+        ] {
+            for shape in [
+                ElementShape::Rect,
+                ElementShape::Ellipse,
+                ElementShape::Cross,
+            ] {
                 v.push(StructuringElement::new(shape, w, h).unwrap());
                 v.push(StructuringElement::with_anchor(shape, w, h, (w - 1, 0)).unwrap());
             }
@@ -578,9 +601,17 @@ mod tests {
             for e in elements() {
                 for it in [0, 1, 2, 3] {
                     let got = erode(src, &e, it).unwrap();
-                    assert_eq!(got, morph_reference(src, &e, it, true), "erode {w}x{h} {e:?} x{it}");
+                    assert_eq!(
+                        got,
+                        morph_reference(src, &e, it, true),
+                        "erode {w}x{h} {e:?} x{it}"
+                    );
                     let got = dilate(src, &e, it).unwrap();
-                    assert_eq!(got, morph_reference(src, &e, it, false), "dilate {w}x{h} {e:?} x{it}");
+                    assert_eq!(
+                        got,
+                        morph_reference(src, &e, it, false),
+                        "dilate {w}x{h} {e:?} x{it}"
+                    );
                     if it == 2 {
                         let got = erode(srcf.as_ref(), &e, it).unwrap();
                         assert_eq!(got, morph_reference(srcf.as_ref(), &e, it, true));
@@ -597,7 +628,13 @@ mod tests {
         let src = noise(13, 11, 9);
         let e = StructuringElement::rect(3, 3).unwrap();
         let mut big = Image::<u8>::filled(20, 15, 7).unwrap();
-        erode_into(src.as_ref(), big.view_mut(Rect::new(3, 2, 13, 11)).unwrap(), &e, 1).unwrap();
+        erode_into(
+            src.as_ref(),
+            big.view_mut(Rect::new(3, 2, 13, 11)).unwrap(),
+            &e,
+            1,
+        )
+        .unwrap();
         let want = morph_reference(src.as_ref(), &e, 1, true);
         assert_eq!(big.view(Rect::new(3, 2, 13, 11)).unwrap().to_image(), want);
         assert_eq!(big.get(0, 0), 7);

@@ -59,12 +59,12 @@ pub fn fill_holes_into(
         let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
         for ny in y0..=y1 {
             let row = src.row(ny);
-            for nx in x0..=x1 {
+            for (nx, &v) in row.iter().enumerate().take(x1 + 1).skip(x0) {
                 if !eight && nx != x && ny != y {
                     continue;
                 }
                 let j = ny * w + nx;
-                if !reached[j] && row[nx] == 0 {
+                if !reached[j] && v == 0 {
                     reached[j] = true;
                     stack.push(j as u32);
                 }

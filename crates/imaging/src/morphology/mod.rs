@@ -240,7 +240,13 @@ mod tests {
         ring.set(2, 2, 0);
         ring.set(1, 1, 0);
         // 4-connected background: both enclosed. 8-connected: still enclosed.
-        assert!(fill_holes(ring.as_ref(), crate::components::Connectivity::Eight).unwrap().as_slice().iter().all(|&v| v == 255));
+        assert!(
+            fill_holes(ring.as_ref(), crate::components::Connectivity::Eight)
+                .unwrap()
+                .as_slice()
+                .iter()
+                .all(|&v| v == 255)
+        );
         // A diagonal leak: (1,1) touches the border only diagonally via (0,0).
         ring.set(0, 0, 0);
         let f4 = fill_holes(ring.as_ref(), crate::components::Connectivity::Four).unwrap();
