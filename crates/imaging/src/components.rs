@@ -94,6 +94,7 @@ struct Run {
 #[derive(Debug, Default)]
 struct Stripe {
     y0: usize,
+    bits: Vec<u64>,
     runs: Vec<Run>,
     row_ptr: Vec<u32>,
     parent: Vec<u32>,
@@ -142,62 +143,84 @@ impl ComponentsScratch {
     }
 }
 
-const ONES: u64 = 0x0101_0101_0101_0101;
 const HIGHS: u64 = 0x8080_8080_8080_8080;
 
-#[inline]
-fn word(row: &[u8], x: usize) -> u64 {
-    u64::from_le_bytes(row[x..x + 8].try_into().expect("8 bytes"))
+/// One bit per byte of `v` (bit `i` set iff byte `i` is nonzero): the high
+/// bit of `b | (b & 0x7f) + 0x7f` is set iff `b != 0`, and the multiply
+/// gathers the eight high bits into the top byte without carries.
+#[inline(always)]
+fn nonzero_bits8(v: u64) -> u64 {
+    const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+    let hi = (v | (v & LOW7).wrapping_add(LOW7)) & HIGHS;
+    (hi >> 7).wrapping_mul(0x0102_0408_1020_4080) >> 56
 }
 
-/// Appends the runs of nonzero bytes of `row`, eight bytes at a time: the
-/// first nonzero byte of a word is its lowest set bit / 8 (little endian),
-/// the first zero byte the lowest bit of `(v - 0x01..) & !v & 0x80..`
-/// (exact for the lowest zero byte: borrows only travel upwards).
+/// Packs `row` into a bitmap (bit x set iff `row[x] != 0`), 64 pixels a word;
+/// bits past the row end are 0.
 #[inline]
-fn extract_runs(row: &[u8], runs: &mut Vec<Run>) {
+fn pack_row(row: &[u8], bits: &mut Vec<u64>) {
+    bits.clear();
+    let mut chunks = row.chunks_exact(64);
+    for c in &mut chunks {
+        let mut acc = 0u64;
+        for (k, b) in c.chunks_exact(8).enumerate() {
+            let v = u64::from_le_bytes(b.try_into().expect("8 bytes"));
+            acc |= nonzero_bits8(v) << (8 * k);
+        }
+        bits.push(acc);
+    }
+    let rest = chunks.remainder();
+    if !rest.is_empty() {
+        let mut acc = 0u64;
+        for (k, &b) in rest.iter().enumerate() {
+            acc |= u64::from(b != 0) << k;
+        }
+        bits.push(acc);
+    }
+}
+
+/// Appends the runs of nonzero bytes of `row`: packs the row into a bitmap,
+/// then finds run starts and ends with `trailing_zeros`.
+#[inline]
+fn extract_runs(row: &[u8], bits: &mut Vec<u64>, runs: &mut Vec<Run>) {
+    pack_row(row, bits);
     let w = row.len();
-    let mut x = 0;
+    let n = bits.len();
+    let mut i = 0;
+    let mut word = bits[0];
     loop {
-        loop {
-            if x + 8 <= w {
-                let v = word(row, x);
-                if v == 0 {
-                    x += 8;
-                    continue;
-                }
-                x += (v.trailing_zeros() / 8) as usize;
-            } else {
-                while x < w && row[x] == 0 {
-                    x += 1;
-                }
+        // Next set bit: run start.
+        while word == 0 {
+            i += 1;
+            if i == n {
+                return;
             }
-            break;
+            word = bits[i];
         }
-        if x >= w {
-            return;
-        }
-        let start = x;
-        loop {
-            if x + 8 <= w {
-                let v = word(row, x);
-                let z = v.wrapping_sub(ONES) & !v & HIGHS;
-                if z == 0 {
-                    x += 8;
-                    continue;
-                }
-                x += (z.trailing_zeros() / 8) as usize;
-            } else {
-                while x < w && row[x] != 0 {
-                    x += 1;
-                }
+        let start = i * 64 + word.trailing_zeros() as usize;
+        // Next clear bit: run end.
+        let mut inv = !word & (!0u64 << (start % 64));
+        while inv == 0 {
+            i += 1;
+            if i == n {
+                break;
             }
-            break;
+            inv = !bits[i];
         }
+        let end = if i == n {
+            w
+        } else {
+            (i * 64 + inv.trailing_zeros() as usize).min(w)
+        };
         runs.push(Run {
             x0: start as u32,
-            x1: x as u32,
+            x1: end as u32,
         });
+        if end >= w {
+            return;
+        }
+        // Continue from `end` (a clear bit) in word i.
+        word = bits[i] & (!0u64 << (end % 64));
     }
 }
 
@@ -245,7 +268,7 @@ fn label_stripe(src: ImageRef<'_, u8>, y1: usize, e: u32, s: &mut Stripe) {
     s.row_ptr.push(0);
     for y in s.y0..y1 {
         let start = s.runs.len();
-        extract_runs(src.row(y), &mut s.runs);
+        extract_runs(src.row(y), &mut s.bits, &mut s.runs);
         let end = s.runs.len();
         s.parent.extend(start as u32..end as u32);
         if y > s.y0 {

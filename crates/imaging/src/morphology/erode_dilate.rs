@@ -232,6 +232,32 @@ fn clip_window(k: usize, a: usize, n: usize) -> (usize, usize) {
 /// Rows per rayon task, so tiny images do not pay for scheduling.
 const MIN_ROWS_PER_TASK: usize = 64;
 
+/// Below this many element-cell visits a kernel runs on the calling thread:
+/// a 3x3 pass over a VGA frame takes microseconds, less than waking a pool.
+const PAR_MIN_OPS: usize = 1 << 22;
+
+/// Runs `f(scratch, y, row)` over the rows of `dst`: in parallel (rayon, bands
+/// of rows, one scratch per task) when the work `ops` pays for scheduling,
+/// else sequentially with one scratch. Each row is computed the same way
+/// either way, so the result does not depend on the path taken.
+fn for_rows<T: Pixel, S>(
+    mut dst: ImageMut<'_, T>,
+    ops: usize,
+    init: impl Fn() -> S + Send + Sync,
+    f: impl Fn(&mut S, usize, &mut [T]) + Send + Sync,
+) {
+    if ops >= PAR_MIN_OPS && rayon::current_num_threads() > 1 {
+        dst.par_rows_mut()
+            .with_min_len(MIN_ROWS_PER_TASK)
+            .for_each_init(init, |s, (y, row)| f(s, y, row));
+    } else {
+        let mut s = init();
+        for (y, row) in dst.rows_mut().enumerate() {
+            f(&mut s, y, row);
+        }
+    }
+}
+
 struct RowScratch<T> {
     pad: Vec<T>,
     g: Vec<T>,
@@ -334,37 +360,37 @@ fn rect_pass<T: MorphPixel, O: Reduce<T>>(
     if kh > DIRECT_MAX {
         return rect_pass_tall::<T, O>(src, dst, kw, kh, ax, ay);
     }
-    dst.par_rows_mut()
-        .with_min_len(MIN_ROWS_PER_TASK)
-        .for_each_init(
-            || RowScratch::<T>::new::<O>(w, kw),
-            |s, (y, out)| {
-                let r0 = y.saturating_sub(ay);
-                let r1 = (y + kh - ay).min(h);
-                let mid = &mut s.pad[ax..ax + w];
-                match r1 - r0 {
-                    3 => {
-                        for (((m, &a), &b), &c) in mid
-                            .iter_mut()
-                            .zip(src.row(r0))
-                            .zip(src.row(r0 + 1))
-                            .zip(src.row(r0 + 2))
-                        {
-                            *m = O::f(O::f(a, b), c);
-                        }
+    for_rows(
+        dst,
+        w * h * (kw + kh),
+        || RowScratch::<T>::new::<O>(w, kw),
+        |s, y, out| {
+            let r0 = y.saturating_sub(ay);
+            let r1 = (y + kh - ay).min(h);
+            let mid = &mut s.pad[ax..ax + w];
+            match r1 - r0 {
+                3 => {
+                    for (((m, &a), &b), &c) in mid
+                        .iter_mut()
+                        .zip(src.row(r0))
+                        .zip(src.row(r0 + 1))
+                        .zip(src.row(r0 + 2))
+                    {
+                        *m = O::f(O::f(a, b), c);
                     }
-                    _ => {
-                        mid.copy_from_slice(src.row(r0));
-                        for r in r0 + 1..r1 {
-                            for (m, &p) in mid.iter_mut().zip(src.row(r)) {
-                                *m = O::f(*m, p);
-                            }
+                }
+                _ => {
+                    mid.copy_from_slice(src.row(r0));
+                    for r in r0 + 1..r1 {
+                        for (m, &p) in mid.iter_mut().zip(src.row(r)) {
+                            *m = O::f(*m, p);
                         }
                     }
                 }
-                hpass::<T, O>(&s.pad, out, kw, &mut s.g, &mut s.h);
-            },
-        );
+            }
+            hpass::<T, O>(&s.pad, out, kw, &mut s.g, &mut s.h);
+        },
+    );
 }
 
 /// Tall rectangles: row pass into a buffer, then van Herk / Gil-Werman down
@@ -478,25 +504,26 @@ fn mask_pass<T: MorphPixel, O: Reduce<T>>(
     let (w, h) = src.dims();
     let (ax, ay) = plan.anchor;
     let kw = plan.width;
-    dst.par_rows_mut()
-        .with_min_len(MIN_ROWS_PER_TASK)
-        .for_each_init(
-            || vec![O::ID; w + kw - 1],
-            |pad, (y, out)| {
-                out.fill(O::ID);
-                for (i, offs) in &plan.rows {
-                    let Some(r) = (y + i).checked_sub(ay).filter(|&r| r < h) else {
-                        continue;
-                    };
-                    pad[ax..ax + w].copy_from_slice(src.row(r));
-                    for &j in offs {
-                        for (o, &p) in out.iter_mut().zip(&pad[j..j + w]) {
-                            *o = O::f(*o, p);
-                        }
+    let count: usize = plan.rows.iter().map(|(_, o)| o.len() + 1).sum();
+    for_rows(
+        dst,
+        w * h * count,
+        || vec![O::ID; w + kw - 1],
+        |pad, y, out| {
+            out.fill(O::ID);
+            for (i, offs) in &plan.rows {
+                let Some(r) = (y + i).checked_sub(ay).filter(|&r| r < h) else {
+                    continue;
+                };
+                pad[ax..ax + w].copy_from_slice(src.row(r));
+                for &j in offs {
+                    for (o, &p) in out.iter_mut().zip(&pad[j..j + w]) {
+                        *o = O::f(*o, p);
                     }
                 }
-            },
-        );
+            }
+        },
+    );
 }
 
 /// Plain per-pixel erosion (`erode = true`) or dilation, iterated literally:
