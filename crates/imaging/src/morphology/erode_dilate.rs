@@ -348,7 +348,7 @@ fn hpass<T: MorphPixel, O: Reduce<T>>(
 
 fn rect_pass<T: MorphPixel, O: Reduce<T>>(
     src: ImageRef<'_, T>,
-    mut dst: ImageMut<'_, T>,
+    dst: ImageMut<'_, T>,
     kw: usize,
     kh: usize,
     ax: usize,
@@ -498,7 +498,7 @@ impl MaskPlan {
 
 fn mask_pass<T: MorphPixel, O: Reduce<T>>(
     src: ImageRef<'_, T>,
-    mut dst: ImageMut<'_, T>,
+    dst: ImageMut<'_, T>,
     plan: &MaskPlan,
 ) {
     let (w, h) = src.dims();
