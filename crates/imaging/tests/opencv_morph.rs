@@ -213,3 +213,49 @@ fn moments_and_hu_match_opencv() {
         }
     }
 }
+
+#[test]
+fn connected_components_match_opencv_on_a_vga_mask() {
+    let fx = fixture();
+    let png = image::open(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/morph/cc_big.png"
+    ))
+    .expect("fixture png");
+    let src = imaging::interop::from_dynamic_gray(&png).unwrap();
+    assert_eq!(src.dims(), (640, 480));
+    for c in fx["cc_big"].as_array().unwrap() {
+        let conn = if usize_of(&c["connectivity"]) == 4 {
+            Connectivity::Four
+        } else {
+            Connectivity::Eight
+        };
+        let cc = connected_components(src.as_ref(), conn).unwrap();
+        assert_eq!(cc.count() + 1, usize_of(&c["n"]), "{conn:?}");
+        let checksum: u64 = cc
+            .labels
+            .as_slice()
+            .iter()
+            .enumerate()
+            .map(|(i, &l)| u64::from(l) * (i as u64 % 1_000_003))
+            .sum();
+        assert_eq!(checksum, c["checksum"].as_u64().unwrap(), "{conn:?} labels");
+        let stats = c["stats"].as_array().unwrap();
+        let cents = c["centroids"].as_array().unwrap();
+        for (l, s) in cc.stats.iter().enumerate() {
+            let row: Vec<usize> = stats[l + 1]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(usize_of)
+                .collect();
+            assert_eq!(
+                [s.bbox.x, s.bbox.y, s.bbox.width, s.bbox.height, s.area],
+                [row[0], row[1], row[2], row[3], row[4]]
+            );
+            let cxy = cents[l + 1].as_array().unwrap();
+            assert!((s.centroid_x - cxy[0].as_f64().unwrap()).abs() < 1e-9);
+            assert!((s.centroid_y - cxy[1].as_f64().unwrap()).abs() < 1e-9);
+        }
+    }
+}
