@@ -7,7 +7,7 @@
 
 use imaging::Image;
 use imaging::components::{BlobStats, ComponentsScratch, Connectivity, connected_components_into};
-use imaging::morphology::{StructuringElement, dilate_into, erode_into};
+use imaging::morphology::{ElementShape, StructuringElement, dilate_into, erode_into};
 use std::time::Instant;
 
 fn read_pgm(path: &str) -> Option<Image<u8>> {
@@ -70,8 +70,12 @@ fn bench(label: &str, gray: &Image<u8>, mask: &Image<u8>) {
         )
         .unwrap();
     });
+    let big = StructuringElement::rect(21, 21).unwrap();
+    let er21 = median_us(|| erode_into(gray.as_ref(), out.as_mut(), &big, 1).unwrap());
+    let ell = StructuringElement::new(ElementShape::Ellipse, 5, 5).unwrap();
+    let ell5 = median_us(|| erode_into(gray.as_ref(), out.as_mut(), &ell, 1).unwrap());
     println!(
-        "{label}: erode3x3 {er:.1} us, dilate3x3 {di:.1} us, cc8 {cc:.1} us ({} blobs)",
+        "{label}: erode3x3 {er:.1} us, dilate3x3 {di:.1} us, cc8 {cc:.1} us ({} blobs), erode rect21 {er21:.1} us, erode ellipse5 {ell5:.1} us",
         stats.len()
     );
 }

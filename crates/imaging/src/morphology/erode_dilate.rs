@@ -10,8 +10,9 @@
 //! - all-ones (rectangular) elements are separable: per output row, the
 //!   minimum of the `kh` source rows (element-wise over whole rows, which the
 //!   compiler vectorises), then a running minimum of width `kw` along the row.
-//!   Widths above [`DIRECT_MAX`] use van Herk / Gil-Werman (three operations
-//!   per pixel whatever the width); heights above [`DIRECT_MAX`] do the row
+//!   Widths above [`DIRECT_MAX`] use doubling (spans 2, 4, 8, ..., all
+//!   vectorised), above [`DOUBLING_MAX`] van Herk / Gil-Werman (three
+//!   operations per pixel whatever the width); heights above [`VERTICAL_DIRECT_MAX`] do the row
 //!   pass first and van Herk / Gil-Werman down the columns on whole rows.
 //!   `iterations > 1` of a rectangle is one pass of the grown rectangle
 //!   `(k - 1) * iterations + 1` (identical since outside pixels never win, and
@@ -28,8 +29,18 @@ use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
 use rayon::prelude::*;
 
-/// Longest window done by direct per-offset passes; longer ones use van Herk / Gil-Werman.
+/// Longest window done by direct per-offset passes.
 pub const DIRECT_MAX: usize = 8;
+
+/// Tallest rectangle whose column pass reduces the `kh` source rows of each
+/// output row directly (`kh - 1` vectorised row passes, no image-sized
+/// buffers); taller ones run van Herk / Gil-Werman down the columns.
+pub const VERTICAL_DIRECT_MAX: usize = 24;
+
+/// Longest row window done by doubling (log2(k) + 1 vectorised passes:
+/// spans 2, 4, 8, ... then two overlapping halves); longer ones use van Herk
+/// / Gil-Werman (three scalar operations per pixel whatever k).
+pub const DOUBLING_MAX: usize = 64;
 
 /// A pixel type morphology works on: totally ordered for our purposes, with
 /// a top and bottom value used as the "never wins" border.
@@ -278,7 +289,7 @@ impl<T: MorphPixel> RowScratch<T> {
 
 /// Running reduction of width `kw` over `pad` (length `out.len() + kw - 1`):
 /// `out[x] = f(pad[x..x + kw])`.
-#[inline]
+#[inline(always)]
 fn hpass<T: MorphPixel, O: Reduce<T>>(
     pad: &[T],
     out: &mut [T],
@@ -319,6 +330,28 @@ fn hpass<T: MorphPixel, O: Reduce<T>>(
                 }
             }
         }
+        k if k <= DOUBLING_MAX => {
+            // Doubling: after the step of span p, g[x] = f(pad[x..x + 2p]);
+            // then the window [x, x + k) = f(g[x..x + P], g[x + k - P..x + k]).
+            let (mut a, mut b) = (&mut g[..], &mut h[..]);
+            let mut len = pad.len() - 1;
+            for ((o, &u), &v) in a[..len].iter_mut().zip(pad).zip(&pad[1..]) {
+                *o = O::f(u, v);
+            }
+            let mut p = 2;
+            while 2 * p <= k {
+                let n = len - p;
+                for ((o, &u), &v) in b[..n].iter_mut().zip(&a[..n]).zip(&a[p..p + n]) {
+                    *o = O::f(u, v);
+                }
+                std::mem::swap(&mut a, &mut b);
+                len = n;
+                p *= 2;
+            }
+            for ((o, &u), &v) in out.iter_mut().zip(&a[..w]).zip(&a[k - p..k - p + w]) {
+                *o = O::f(u, v);
+            }
+        }
         k => {
             // van Herk / Gil-Werman: prefix (g) and suffix (h) reductions
             // within blocks of k; window [x, x + k) = f(h[x], g[x + k - 1]).
@@ -357,40 +390,99 @@ fn rect_pass<T: MorphPixel, O: Reduce<T>>(
     let (w, h) = src.dims();
     let (kw, ax) = clip_window(kw, ax, w);
     let (kh, ay) = clip_window(kh, ay, h);
-    if kh > DIRECT_MAX {
+    if kh > VERTICAL_DIRECT_MAX {
         return rect_pass_tall::<T, O>(src, dst, kw, kh, ax, ay);
     }
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = std::is_x86_feature_detected!("avx2");
     for_rows(
         dst,
         w * h * (kw + kh),
         || RowScratch::<T>::new::<O>(w, kw),
         |s, y, out| {
-            let r0 = y.saturating_sub(ay);
-            let r1 = (y + kh - ay).min(h);
-            let mid = &mut s.pad[ax..ax + w];
-            match r1 - r0 {
-                3 => {
-                    for (((m, &a), &b), &c) in mid
-                        .iter_mut()
-                        .zip(src.row(r0))
-                        .zip(src.row(r0 + 1))
-                        .zip(src.row(r0 + 2))
-                    {
-                        *m = O::f(O::f(a, b), c);
-                    }
-                }
-                _ => {
-                    mid.copy_from_slice(src.row(r0));
-                    for r in r0 + 1..r1 {
-                        for (m, &p) in mid.iter_mut().zip(src.row(r)) {
-                            *m = O::f(*m, p);
-                        }
-                    }
-                }
+            let g = RectRow {
+                src,
+                kw,
+                kh,
+                ax,
+                ay,
+            };
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: AVX2 support was checked at run time just above.
+                return unsafe { rect_row_avx2::<T, O>(&g, y, s, out) };
             }
-            hpass::<T, O>(&s.pad, out, kw, &mut s.g, &mut s.h);
+            rect_row::<T, O>(&g, y, s, out);
         },
     );
+}
+
+/// Geometry of one rectangle pass.
+struct RectRow<'a, T: MorphPixel> {
+    src: ImageRef<'a, T>,
+    kw: usize,
+    kh: usize,
+    ax: usize,
+    ay: usize,
+}
+
+/// One output row of a rectangle pass: the column reduction of the `kh`
+/// source rows into the padded buffer, then the row pass.
+#[inline(always)]
+fn rect_row<T: MorphPixel, O: Reduce<T>>(
+    g: &RectRow<'_, T>,
+    y: usize,
+    s: &mut RowScratch<T>,
+    out: &mut [T],
+) {
+    let RectRow {
+        src,
+        kw,
+        kh,
+        ax,
+        ay,
+    } = *g;
+    let (w, h) = src.dims();
+    let r0 = y.saturating_sub(ay);
+    let r1 = (y + kh - ay).min(h);
+    let mid = &mut s.pad[ax..ax + w];
+    match r1 - r0 {
+        3 => {
+            for (((m, &a), &b), &c) in mid
+                .iter_mut()
+                .zip(src.row(r0))
+                .zip(src.row(r0 + 1))
+                .zip(src.row(r0 + 2))
+            {
+                *m = O::f(O::f(a, b), c);
+            }
+        }
+        _ => {
+            mid.copy_from_slice(src.row(r0));
+            for r in r0 + 1..r1 {
+                for (m, &p) in mid.iter_mut().zip(src.row(r)) {
+                    *m = O::f(*m, p);
+                }
+            }
+        }
+    }
+    hpass::<T, O>(&s.pad, out, kw, &mut s.g, &mut s.h);
+}
+
+/// [`rect_row`] compiled for AVX2 (32 pixels per instruction for u8),
+/// chosen at run time when the CPU has it.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn rect_row_avx2<T: MorphPixel, O: Reduce<T>>(
+    g: &RectRow<'_, T>,
+    y: usize,
+    s: &mut RowScratch<T>,
+    out: &mut [T],
+) {
+    rect_row::<T, O>(g, y, s, out);
 }
 
 /// Tall rectangles: row pass into a buffer, then van Herk / Gil-Werman down
@@ -470,60 +562,149 @@ fn rect_pass_tall<T: MorphPixel, O: Reduce<T>>(
         });
 }
 
-/// Set cells of a general element, grouped by element row.
+/// Set cells of a general element: element rows with the same set cells
+/// form a group (an ellipse has few distinct rows); each row's cells are
+/// split into contiguous runs `(start, length)`.
 struct MaskPlan {
     width: usize,
     anchor: (usize, usize),
-    rows: Vec<(usize, Vec<usize>)>,
+    groups: Vec<(Vec<usize>, Vec<(usize, usize)>)>,
 }
 
 impl MaskPlan {
     fn new(e: &StructuringElement) -> Self {
-        let rows = e
-            .mask()
-            .chunks_exact(e.width())
-            .enumerate()
-            .filter_map(|(i, r)| {
-                let offs: Vec<usize> = (0..r.len()).filter(|&j| r[j] != 0).collect();
-                (!offs.is_empty()).then_some((i, offs))
-            })
-            .collect();
+        let mut groups: Vec<(Vec<usize>, Vec<(usize, usize)>)> = Vec::new();
+        for (i, r) in e.mask().chunks_exact(e.width()).enumerate() {
+            let mut runs = Vec::new();
+            let mut j = 0;
+            while j < r.len() {
+                if r[j] == 0 {
+                    j += 1;
+                    continue;
+                }
+                let start = j;
+                while j < r.len() && r[j] != 0 {
+                    j += 1;
+                }
+                runs.push((start, j - start));
+            }
+            if runs.is_empty() {
+                continue;
+            }
+            match groups.iter_mut().find(|(_, g)| *g == runs) {
+                Some((rows, _)) => rows.push(i),
+                None => groups.push((vec![i], runs)),
+            }
+        }
         MaskPlan {
             width: e.width(),
             anchor: e.anchor(),
-            rows,
+            groups,
         }
+    }
+
+    /// Row passes per output row (to decide on threading).
+    fn cost(&self) -> usize {
+        self.groups
+            .iter()
+            .map(|(rows, runs)| rows.len() + runs.iter().map(|r| r.1.min(8) + 1).sum::<usize>())
+            .sum()
     }
 }
 
+/// General elements, per output row and group: the element-wise reduction
+/// of the group's source rows (vertical), then for each run a running
+/// reduction of its length along the row (horizontal, as for rectangles),
+/// folded into the output.
 fn mask_pass<T: MorphPixel, O: Reduce<T>>(
     src: ImageRef<'_, T>,
     dst: ImageMut<'_, T>,
     plan: &MaskPlan,
 ) {
     let (w, h) = src.dims();
-    let (ax, ay) = plan.anchor;
     let kw = plan.width;
-    let count: usize = plan.rows.iter().map(|(_, o)| o.len() + 1).sum();
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = std::is_x86_feature_detected!("avx2");
     for_rows(
         dst,
-        w * h * count,
-        || vec![O::ID; w + kw - 1],
-        |pad, y, out| {
-            out.fill(O::ID);
-            for (i, offs) in &plan.rows {
-                let Some(r) = (y + i).checked_sub(ay).filter(|&r| r < h) else {
-                    continue;
-                };
-                pad[ax..ax + w].copy_from_slice(src.row(r));
-                for &j in offs {
-                    for (o, &p) in out.iter_mut().zip(&pad[j..j + w]) {
-                        *o = O::f(*o, p);
-                    }
-                }
+        w * h * plan.cost(),
+        || (RowScratch::<T>::new::<O>(w, kw), vec![O::ID; w]),
+        |(s, tmp), y, out| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: AVX2 support was checked at run time just above.
+                return unsafe { mask_row_avx2::<T, O>(src, plan, y, s, tmp, out) };
             }
+            mask_row::<T, O>(src, plan, y, s, tmp, out);
         },
     );
+}
+
+/// One output row of a general-element pass.
+#[inline(always)]
+fn mask_row<T: MorphPixel, O: Reduce<T>>(
+    src: ImageRef<'_, T>,
+    plan: &MaskPlan,
+    y: usize,
+    s: &mut RowScratch<T>,
+    tmp: &mut [T],
+    out: &mut [T],
+) {
+    let (w, h) = src.dims();
+    let (ax, ay) = plan.anchor;
+    let mut first = true;
+    for (rows, runs) in &plan.groups {
+        let mut any = false;
+        for &i in rows {
+            let Some(r) = (y + i).checked_sub(ay).filter(|&r| r < h) else {
+                continue;
+            };
+            let mid = &mut s.pad[ax..ax + w];
+            if any {
+                for (m, &p) in mid.iter_mut().zip(src.row(r)) {
+                    *m = O::f(*m, p);
+                }
+            } else {
+                mid.copy_from_slice(src.row(r));
+                any = true;
+            }
+        }
+        if !any {
+            continue;
+        }
+        for &(j, len) in runs {
+            let seg = &s.pad[j..j + len - 1 + w];
+            if first {
+                hpass::<T, O>(seg, out, len, &mut s.g, &mut s.h);
+                first = false;
+            } else {
+                hpass::<T, O>(seg, tmp, len, &mut s.g, &mut s.h);
+                for (o, &t) in out.iter_mut().zip(tmp.iter()) {
+                    *o = O::f(*o, t);
+                }
+            }
+        }
+    }
+    if first {
+        out.fill(O::ID);
+    }
+}
+
+/// [`mask_row`] compiled for AVX2, chosen at run time when the CPU has it.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn mask_row_avx2<T: MorphPixel, O: Reduce<T>>(
+    src: ImageRef<'_, T>,
+    plan: &MaskPlan,
+    y: usize,
+    s: &mut RowScratch<T>,
+    tmp: &mut [T],
+    out: &mut [T],
+) {
+    mask_row::<T, O>(src, plan, y, s, tmp, out);
 }
 
 /// Plain per-pixel erosion (`erode = true`) or dilation, iterated literally:
@@ -610,6 +791,10 @@ mod tests {
             }
         }
         v.push(StructuringElement::rect(25, 3).unwrap());
+        v.push(StructuringElement::with_anchor(ElementShape::Rect, 12, 27, (3, 20)).unwrap());
+        v.push(StructuringElement::new(ElementShape::Ellipse, 21, 17).unwrap());
+        v.push(StructuringElement::with_anchor(ElementShape::Rect, 70, 2, (9, 1)).unwrap());
+        v.push(StructuringElement::with_anchor(ElementShape::Rect, 33, 1, (32, 0)).unwrap());
         v.push(StructuringElement::with_anchor(ElementShape::Rect, 4, 30, (0, 29)).unwrap());
         v.push(StructuringElement::from_mask(3, 2, &[1, 0, 1, 0, 0, 1], (1, 1)).unwrap());
         v
@@ -617,7 +802,15 @@ mod tests {
 
     #[test]
     fn optimised_kernels_match_the_reference() {
-        let sizes = [(1, 1), (1, 17), (19, 1), (23, 17), (40, 9), (7, 41)];
+        let sizes = [
+            (1, 1),
+            (1, 17),
+            (19, 1),
+            (23, 17),
+            (40, 9),
+            (7, 41),
+            (90, 3),
+        ];
         let mut seed = 1;
         for &(w, h) in &sizes {
             seed += 1;

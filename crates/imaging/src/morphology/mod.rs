@@ -11,7 +11,8 @@ mod fill_holes;
 
 pub use element::{ElementShape, StructuringElement};
 pub use erode_dilate::{
-    DIRECT_MAX, MorphPixel, dilate, dilate_into, erode, erode_into, morph_reference,
+    DIRECT_MAX, DOUBLING_MAX, MorphPixel, VERTICAL_DIRECT_MAX, dilate, dilate_into, erode,
+    erode_into, morph_reference,
 };
 pub use fill_holes::{fill_holes, fill_holes_into};
 
