@@ -568,12 +568,15 @@ fn rect_pass_tall<T: MorphPixel, O: Reduce<T>>(
 struct MaskPlan {
     width: usize,
     anchor: (usize, usize),
-    groups: Vec<(Vec<usize>, Vec<(usize, usize)>)>,
+    groups: Vec<RowGroup>,
 }
+
+/// Element rows sharing the same set cells, and those cells as runs `(start, length)`.
+type RowGroup = (Vec<usize>, Vec<(usize, usize)>);
 
 impl MaskPlan {
     fn new(e: &StructuringElement) -> Self {
-        let mut groups: Vec<(Vec<usize>, Vec<(usize, usize)>)> = Vec::new();
+        let mut groups: Vec<RowGroup> = Vec::new();
         for (i, r) in e.mask().chunks_exact(e.width()).enumerate() {
             let mut runs = Vec::new();
             let mut j = 0;
