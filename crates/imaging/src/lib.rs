@@ -21,6 +21,7 @@
 
 pub mod border;
 pub mod color;
+pub mod components;
 pub mod draw;
 pub mod edges;
 pub mod error;
@@ -32,6 +33,8 @@ pub mod image;
 pub mod integral;
 pub mod interop;
 pub mod io;
+pub mod moments;
+pub mod morphology;
 pub mod pixel;
 pub mod pyramid;
 pub mod resize;
