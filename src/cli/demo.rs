@@ -52,7 +52,10 @@ pub fn parse_size(s: &str) -> Result<(usize, usize)> {
 pub fn preset_by_name(name: &str) -> Result<Preset> {
     Preset::from_name(name).ok_or_else(|| {
         let names: Vec<&str> = Preset::all().map(|p| p.name()).collect();
-        anyhow!("unknown preset `{name}`; valid presets: {}", names.join(", "))
+        anyhow!(
+            "unknown preset `{name}`; valid presets: {}",
+            names.join(", ")
+        )
     })
 }
 
@@ -65,7 +68,11 @@ struct Step {
 fn step(steps: &mut Vec<Step>, name: &'static str, what: String, start: Instant) {
     let seconds = start.elapsed().as_secs_f64();
     println!("{name:<10} {what} ({:.1} ms)", seconds * 1e3);
-    steps.push(Step { name, what, seconds });
+    steps.push(Step {
+        name,
+        what,
+        seconds,
+    });
 }
 
 /// Moving-object blobs from two consecutive gray frames: Gaussian blur,
@@ -98,17 +105,43 @@ impl MotionBlobs {
     }
 
     fn update(&mut self, gray: &Image<u8>, blobs: &mut Vec<BlobStats>) -> Result<()> {
-        filter::gaussian_blur_into(gray.as_ref(), self.blurred.as_mut(), &filter::GaussianParams::new(1.0))?;
+        filter::gaussian_blur_into(
+            gray.as_ref(),
+            self.blurred.as_mut(),
+            &filter::GaussianParams::new(1.0),
+        )?;
         blobs.clear();
         let Some(prev) = &mut self.prev else {
             self.prev = Some(self.blurred.clone());
             return Ok(());
         };
-        for ((m, &a), &b) in self.mask.as_mut_slice().iter_mut().zip(self.blurred.as_slice()).zip(prev.as_slice()) {
-            *m = if a.abs_diff(b) >= self.threshold { 255 } else { 0 };
+        for ((m, &a), &b) in self
+            .mask
+            .as_mut_slice()
+            .iter_mut()
+            .zip(self.blurred.as_slice())
+            .zip(prev.as_slice())
+        {
+            *m = if a.abs_diff(b) >= self.threshold {
+                255
+            } else {
+                0
+            };
         }
-        morphology_ex_into(self.mask.as_ref(), self.cleaned.as_mut(), MorphOp::Close, &self.element, 1)?;
-        connected_components_into(self.cleaned.as_ref(), self.labels.as_mut(), Connectivity::Eight, &mut self.scratch, blobs)?;
+        morphology_ex_into(
+            self.mask.as_ref(),
+            self.cleaned.as_mut(),
+            MorphOp::Close,
+            &self.element,
+            1,
+        )?;
+        connected_components_into(
+            self.cleaned.as_ref(),
+            self.labels.as_mut(),
+            Connectivity::Eight,
+            &mut self.scratch,
+            blobs,
+        )?;
         blobs.retain(|b| b.area >= self.min_area);
         prev.as_mut_slice().copy_from_slice(self.blurred.as_slice());
         Ok(())
@@ -116,7 +149,12 @@ impl MotionBlobs {
 }
 
 /// Side-by-side panel: annotated frame | flow picture.
-fn compose(frame: &Frame, flow_rgb: &Image<Rgb8>, blobs: &[BlobStats], panel: &mut Image<Rgb8>) -> Result<()> {
+fn compose(
+    frame: &Frame,
+    flow_rgb: &Image<Rgb8>,
+    blobs: &[BlobStats],
+    panel: &mut Image<Rgb8>,
+) -> Result<()> {
     let (w, h) = frame.image.dims();
     panel.ensure_size(2 * w, h)?;
     for y in 0..h {
@@ -134,18 +172,35 @@ fn compose(frame: &Frame, flow_rgb: &Image<Rgb8>, blobs: &[BlobStats], panel: &m
         draw::draw_rect(panel.as_mut(), b.bbox, c, 1);
     }
     let label = format!("frame {}  blobs {}", frame.index, blobs.len());
-    draw::draw_text(panel.as_mut(), (2, 2), &label, [255, 255, 0], 1, Some([0, 0, 0]));
-    draw::draw_text(panel.as_mut(), (w as i64 + 2, 2), "ground-truth flow", [0, 0, 0], 1, Some([255, 255, 255]));
+    draw::draw_text(
+        panel.as_mut(),
+        (2, 2),
+        &label,
+        [255, 255, 0],
+        1,
+        Some([0, 0, 0]),
+    );
+    draw::draw_text(
+        panel.as_mut(),
+        (w as i64 + 2, 2),
+        "ground-truth flow",
+        [0, 0, 0],
+        1,
+        Some([255, 255, 255]),
+    );
     Ok(())
 }
 
 fn write_gif(path: &Path, frames: &[Image<Rgb8>]) -> Result<()> {
-    let first = frames.first().ok_or_else(|| anyhow!("no frames to write"))?;
+    let first = frames
+        .first()
+        .ok_or_else(|| anyhow!("no frames to write"))?;
     let (w, h) = (first.width() as u16, first.height() as u16);
     let mut file = imaging::io::AtomicFile::create(path)?;
     {
         let mut enc = gif::Encoder::new(file.writer(), w, h, &[]).context("GIF header")?;
-        enc.set_repeat(gif::Repeat::Infinite).context("GIF header")?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .context("GIF header")?;
         for f in frames {
             let bytes: &[u8] = imaging::pixel::channels(f.as_slice());
             let mut gf = gif::Frame::from_rgb_speed(w, h, bytes, 20);
@@ -171,11 +226,18 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let (w, h) = (scene.width(), scene.height());
     let n = scene.frames();
     let frames_dir = a.out.join("frames");
-    std::fs::create_dir_all(&frames_dir).with_context(|| format!("creating {}", frames_dir.display()))?;
-    println!("scene      preset {} ({}), {n} frames of {w}x{h}, seed {}", preset.name(), preset.description(), a.seed);
+    std::fs::create_dir_all(&frames_dir)
+        .with_context(|| format!("creating {}", frames_dir.display()))?;
+    println!(
+        "scene      preset {} ({}), {n} frames of {w}x{h}, seed {}",
+        preset.name(),
+        preset.description(),
+        a.seed
+    );
 
     let mut steps = Vec::new();
-    let (mut t_render, mut t_flow, mut t_detect, mut t_draw, mut t_write) = (0f64, 0f64, 0f64, 0f64, 0f64);
+    let (mut t_render, mut t_flow, mut t_detect, mut t_draw, mut t_write) =
+        (0f64, 0f64, 0f64, 0f64, 0f64);
     let mut frame = scene.new_frame();
     let mut flow = imaging::synth::FlowTruth::new(w, h)?;
     let mut flow_rgb = Image::<Rgb8>::new(w, h)?;
@@ -206,7 +268,10 @@ pub fn run(a: DemoArgs) -> Result<()> {
             for o in frame.objects.iter().filter(|o| o.pixels > 0) {
                 gt_visible += 1;
                 let c = o.centroid.unwrap_or(o.position);
-                if blobs.iter().any(|b| b.bbox.contains(c.x.max(0.0) as usize, c.y.max(0.0) as usize)) {
+                if blobs.iter().any(|b| {
+                    b.bbox
+                        .contains(c.x.max(0.0) as usize, c.y.max(0.0) as usize)
+                }) {
                     hits += 1;
                 }
             }
@@ -227,8 +292,23 @@ pub fn run(a: DemoArgs) -> Result<()> {
     bar.finish_and_clear();
     let per = |t: f64| t * 1e3 / n as f64;
     for (name, what, secs) in [
-        ("render", format!("rendered {n} frames with exact ground truth ({:.2} ms/frame)", per(t_render)), t_render),
-        ("flow", format!("ground-truth flow of {} frame pairs in the Middlebury colour code ({:.2} ms/frame)", n - 1, per(t_flow)), t_flow),
+        (
+            "render",
+            format!(
+                "rendered {n} frames with exact ground truth ({:.2} ms/frame)",
+                per(t_render)
+            ),
+            t_render,
+        ),
+        (
+            "flow",
+            format!(
+                "ground-truth flow of {} frame pairs in the Middlebury colour code ({:.2} ms/frame)",
+                n - 1,
+                per(t_flow)
+            ),
+            t_flow,
+        ),
         (
             "detect",
             format!(
@@ -237,17 +317,37 @@ pub fn run(a: DemoArgs) -> Result<()> {
             ),
             t_detect,
         ),
-        ("annotate", format!("drew ground-truth boxes, blobs and labels ({:.2} ms/frame)", per(t_draw)), t_draw),
-        ("frames", format!("wrote {n} PNGs to {}", frames_dir.display()), t_write),
+        (
+            "annotate",
+            format!(
+                "drew ground-truth boxes, blobs and labels ({:.2} ms/frame)",
+                per(t_draw)
+            ),
+            t_draw,
+        ),
+        (
+            "frames",
+            format!("wrote {n} PNGs to {}", frames_dir.display()),
+            t_write,
+        ),
     ] {
         println!("{name:<10} {what} ({:.1} ms)", secs * 1e3);
-        steps.push(Step { name, what, seconds: secs });
+        steps.push(Step {
+            name,
+            what,
+            seconds: secs,
+        });
     }
 
     let s = Instant::now();
     let gif_path = a.out.join("demo.gif");
     write_gif(&gif_path, &gif_frames)?;
-    step(&mut steps, "gif", format!("wrote {} ({} frames)", gif_path.display(), gif_frames.len()), s);
+    step(
+        &mut steps,
+        "gif",
+        format!("wrote {} ({} frames)", gif_path.display(), gif_frames.len()),
+        s,
+    );
 
     let summary = serde_json::json!({
         "preset": preset.name(),
@@ -261,9 +361,16 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let json_path = a.out.join("summary.json");
     imaging::io::write_atomic_io(&json_path, |w| {
         use std::io::Write;
-        writeln!(w, "{}", serde_json::to_string_pretty(&summary).unwrap_or_default())
+        writeln!(
+            w,
+            "{}",
+            serde_json::to_string_pretty(&summary).unwrap_or_default()
+        )
     })?;
-    let text: String = steps.iter().map(|s| format!("{:<10} {} ({:.1} ms)\n", s.name, s.what, s.seconds * 1e3)).collect();
+    let text: String = steps
+        .iter()
+        .map(|s| format!("{:<10} {} ({:.1} ms)\n", s.name, s.what, s.seconds * 1e3))
+        .collect();
     imaging::io::write_atomic_io(a.out.join("summary.txt"), |w| {
         use std::io::Write;
         w.write_all(text.as_bytes())

@@ -18,7 +18,8 @@ pub struct Case {
 /// A natural-looking colour frame: frame 10 of the scene generator's
 /// `battery-6` preset (textured background, several textured objects).
 pub fn natural_frame(w: usize, h: usize) -> Result<Image<Rgb8>> {
-    let scene = imaging::synth::Preset::Battery6.scene(&imaging::synth::PresetOptions::new().size(w, h))?;
+    let scene =
+        imaging::synth::Preset::Battery6.scene(&imaging::synth::PresetOptions::new().size(w, h))?;
     Ok(scene.render_frame(10)?.image)
 }
 
@@ -93,7 +94,9 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
         let mut out = Image::<u8>::new(w, h)?;
         cases.push(Case {
             name: "pyr_down",
-            run: Box::new(move || imaging::pyramid::pyr_down_into(g.as_ref(), out.as_mut()).expect("valid")),
+            run: Box::new(move || {
+                imaging::pyramid::pyr_down_into(g.as_ref(), out.as_mut()).expect("valid")
+            }),
         });
     }
     {
@@ -112,6 +115,43 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
                     imaging::warp::WarpBorder::Replicate,
                 )
                 .expect("valid")
+            }),
+        });
+    }
+    let element = imaging::morphology::StructuringElement::rect(3, 3)?;
+    for (name, erode) in [("erode_3x3", true), ("dilate_3x3", false)] {
+        let m = input.mask.clone();
+        let e = element.clone();
+        let mut out = Image::<u8>::zeros_like(m.as_ref());
+        cases.push(Case {
+            name,
+            run: Box::new(move || {
+                if erode {
+                    imaging::morphology::erode_into(m.as_ref(), out.as_mut(), &e, 1).expect("valid")
+                } else {
+                    imaging::morphology::dilate_into(m.as_ref(), out.as_mut(), &e, 1)
+                        .expect("valid")
+                }
+            }),
+        });
+    }
+    {
+        use imaging::components::{ComponentsScratch, Connectivity, connected_components_into};
+        let m = input.mask.clone();
+        let mut labels = Image::<u32>::zeros_like(m.as_ref());
+        let mut scratch = ComponentsScratch::new();
+        let mut stats = Vec::new();
+        cases.push(Case {
+            name: "components_8",
+            run: Box::new(move || {
+                connected_components_into(
+                    m.as_ref(),
+                    labels.as_mut(),
+                    Connectivity::Eight,
+                    &mut scratch,
+                    &mut stats,
+                )
+                .expect("valid");
             }),
         });
     }
