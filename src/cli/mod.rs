@@ -2,6 +2,7 @@
 
 mod demo;
 mod eval;
+mod info;
 pub mod progress;
 
 use anyhow::Result;
@@ -25,6 +26,11 @@ enum Command {
         after_help = "Example:\n  pursuit eval flow --result flow10.flo --gt other-gt-flow/RubberWhale/flow10.flo"
     )]
     Eval(eval::EvalArgs),
+    /// Describe a frame sequence: frame count, size, numbering, mean colour.
+    #[command(
+        after_help = "Example:\n  pursuit info --input otb/Crossing/img\n  pursuit info --input 'cdnet/baseline/highway/input/in%06d.jpg'"
+    )]
+    Info(info::InfoArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -33,5 +39,6 @@ pub fn run() -> Result<()> {
     match cli.command {
         Command::Demo(a) => demo::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Info(a) => info::run(a),
     }
 }
