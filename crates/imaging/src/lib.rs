@@ -49,3 +49,4 @@ pub mod color;
 pub mod draw;
 pub mod flow_color;
 pub mod histogram;
+pub mod segmentation;
