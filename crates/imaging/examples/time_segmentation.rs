@@ -4,7 +4,8 @@
 //! (default input: a synthetic 640x480 image; pass e.g. a Middlebury frame).
 
 use imaging::segmentation::{
-    FelzenszwalbParams, MeanShiftColor, MeanShiftParams, Segmentation, Segmenter, mean_shift_filter_into,
+    FelzenszwalbParams, MeanShiftColor, MeanShiftParams, Segmentation, Segmenter,
+    mean_shift_filter_into,
 };
 use imaging::{Image, Rgb8};
 use std::time::Instant;
@@ -55,13 +56,17 @@ fn run(img: &Image<Rgb8>, tag: &str) {
     time(&format!("felzenszwalb s0.8 k500 m20 {tag}"), 5, || {
         s.felzenszwalb_into(img.as_ref(), &p, &mut seg).unwrap()
     });
+    if std::env::var("FH_ONLY").is_ok() {
+        return;
+    }
     let mp = MeanShiftParams::new(10, 20.0).with_color(MeanShiftColor::Rgb);
     let mut out = Image::<Rgb8>::zeros_like(img.as_ref());
     time(&format!("mean_shift_filter sp10 sr20 {tag}"), 1, || {
         mean_shift_filter_into(img.as_ref(), out.as_mut(), &mp).unwrap()
     });
     time(&format!("mean_shift_segment sp7 sr6.5 {tag}"), 1, || {
-        s.mean_shift_into(img.as_ref(), &MeanShiftParams::default(), &mut seg).unwrap()
+        s.mean_shift_into(img.as_ref(), &MeanShiftParams::default(), &mut seg)
+            .unwrap()
     });
 }
 

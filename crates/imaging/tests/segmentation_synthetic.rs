@@ -94,10 +94,17 @@ fn larger_k_gives_fewer_regions() {
     let (img, _) = scene(10.0, 2);
     let counts: Vec<usize> = [2.0f32, 8.0, 32.0, 128.0, 512.0, 8192.0, 65536.0]
         .iter()
-        .map(|&k| felzenszwalb(img.as_ref(), &FelzenszwalbParams::new(0.8, k, 1)).unwrap().len())
+        .map(|&k| {
+            felzenszwalb(img.as_ref(), &FelzenszwalbParams::new(0.8, k, 1))
+                .unwrap()
+                .len()
+        })
         .collect();
     println!("regions over k sweep: {counts:?}");
-    assert!(counts.windows(2).all(|w| w[1] < w[0]), "not strictly decreasing: {counts:?}");
+    assert!(
+        counts.windows(2).all(|w| w[1] < w[0]),
+        "not strictly decreasing: {counts:?}"
+    );
 }
 
 #[test]
@@ -137,7 +144,11 @@ fn inner_variance(img: &Image<Rgb8>, gt: &Image<u32>) -> f64 {
     let vars: Vec<f64> = sums
         .iter()
         .filter(|s| s[6] > 0.0)
-        .map(|s| (0..3).map(|k| s[3 + k] / s[6] - (s[k] / s[6]).powi(2)).sum::<f64>())
+        .map(|s| {
+            (0..3)
+                .map(|k| s[3 + k] / s[6] - (s[k] / s[6]).powi(2))
+                .sum::<f64>()
+        })
         .collect();
     vars.iter().sum::<f64>() / vars.len() as f64
 }
@@ -161,8 +172,14 @@ fn mean_shift_flattens_flat_regions() {
 fn mean_shift_segmentation_recovers_regions() {
     let (img, gt) = scene(8.0, 5);
     for color in [MeanShiftColor::Rgb, MeanShiftColor::Luv] {
-        let hr = if color == MeanShiftColor::Rgb { 30.0 } else { 20.0 };
-        let p = MeanShiftParams::new(6, hr).with_color(color).with_min_size(50);
+        let hr = if color == MeanShiftColor::Rgb {
+            30.0
+        } else {
+            20.0
+        };
+        let p = MeanShiftParams::new(6, hr)
+            .with_color(color)
+            .with_min_size(50);
         let seg = mean_shift_segment(img.as_ref(), &p).unwrap();
         let br = boundary_recall(seg.labels.as_ref(), gt.as_ref(), 2).unwrap();
         let ue = undersegmentation_error(seg.labels.as_ref(), gt.as_ref()).unwrap();

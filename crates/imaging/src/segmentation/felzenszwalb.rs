@@ -181,7 +181,9 @@ impl Segmenter {
             let g = GaussianParams::new(params.sigma).with_border(params.border);
             gaussian_blur_f32_into(self.float.as_ref(), self.smooth.as_mut(), &g)?;
         } else {
-            self.smooth.as_mut_slice().copy_from_slice(self.float.as_slice());
+            self.smooth
+                .as_mut_slice()
+                .copy_from_slice(self.float.as_slice());
         }
         self.build_edges(w, h);
         radix_sort_high32(&mut self.edges, &mut self.tmp);
@@ -213,6 +215,7 @@ impl Segmenter {
     /// Edge keys of the 8-connected grid of `self.smooth`, generated pixel by
     /// pixel in raster order (directions ascending), so the stable radix sort
     /// equals a full sort of the keys.
+    #[allow(clippy::needless_range_loop)] // `x` indexes four weight rows and names the pixel
     pub(crate) fn build_edges(&mut self, w: usize, h: usize) {
         let img = &self.smooth;
         let count = (w - 1) * h + w * (h - 1) + 2 * (w - 1) * (h - 1);
@@ -283,7 +286,9 @@ impl Segmenter {
         debug_assert_eq!(self.edges.len(), count);
     }
 
-    /// Steps 4 and 5 on the sorted `self.edges`.
+    /// Steps 4 and 5 on the sorted `self.edges`. Edges whose ends are
+    /// already in one component during step 4 stay so, and are no-ops in
+    /// step 5; only the others are kept (in order, in `self.tmp`) for it.
     fn merge(&mut self, n: usize, w: usize, k: f32, min_size: usize) {
         let off = offsets(w);
         let uf = &mut self.uf;
@@ -291,6 +296,8 @@ impl Segmenter {
         self.thresh.clear();
         self.thresh.resize(n, k);
         let th = &mut self.thresh;
+        let rest = &mut self.tmp;
+        rest.clear();
         for &e in &self.edges {
             let (i, d) = edge_ends(e);
             let j = (i as isize + off[d]) as u32;
@@ -303,11 +310,13 @@ impl Segmenter {
             if wt <= th[a as usize] && wt <= th[b as usize] {
                 let r = uf.union(a, b);
                 th[r as usize] = wt + k / uf.size(r) as f32;
+            } else {
+                rest.push(e);
             }
         }
         let min = min_size.min(u32::MAX as usize) as u32;
         if min > 1 {
-            for &e in &self.edges {
+            for &e in rest.iter() {
                 let (i, d) = edge_ends(e);
                 let j = (i as isize + off[d]) as u32;
                 let a = uf.find(i as u32);
@@ -361,7 +370,10 @@ pub mod reference {
     }
 
     /// Reference segmentation; returns the compact raster-order label image.
-    pub fn felzenszwalb_ref(src: ImageRef<'_, Rgb8>, params: &FelzenszwalbParams) -> Result<Image<u32>> {
+    pub fn felzenszwalb_ref(
+        src: ImageRef<'_, Rgb8>,
+        params: &FelzenszwalbParams,
+    ) -> Result<Image<u32>> {
         params.check()?;
         let (w, h) = src.dims();
         let f = src.map(|p| p.map(f32::from));

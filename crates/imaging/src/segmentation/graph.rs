@@ -98,7 +98,7 @@ pub(crate) fn radix_sort_high32(keys: &mut Vec<u64>, tmp: &mut Vec<u64>) {
     tmp.resize(n, 0);
     for p in 0..3 {
         let h = &mut hist[p];
-        if h.iter().any(|&c| c == n) {
+        if h.contains(&n) {
             continue;
         }
         let mut sum = 0;

@@ -97,7 +97,10 @@ impl MeanShiftParams {
 
     fn check(&self) -> Result<()> {
         if !(self.color_radius.is_finite() && self.color_radius > 0.0) {
-            return Err(ImagingError::param("color_radius", "must be finite and > 0"));
+            return Err(ImagingError::param(
+                "color_radius",
+                "must be finite and > 0",
+            ));
         }
         if !(1..=100).contains(&self.max_iter) {
             return Err(ImagingError::param("max_iter", "must be in 1..=100"));
@@ -150,7 +153,8 @@ fn seek(src: ImageRef<'_, Rgb8>, x: usize, y: usize, k: Kernel) -> (Rgb8, [i32; 
         let miny = (y0 - k.sp).max(0);
         let maxx = (x0 + k.sp).min(w - 1);
         let maxy = (y0 + k.sp).min(h - 1);
-        let (mut s0, mut s1, mut s2, mut sx, mut sy, mut count) = (0i32, 0i32, 0i32, 0i32, 0i32, 0i32);
+        let (mut s0, mut s1, mut s2, mut sx, mut sy, mut count) =
+            (0i32, 0i32, 0i32, 0i32, 0i32, 0i32);
         for yy in miny..=maxy {
             let row = &src.row(yy as usize)[minx as usize..=maxx as usize];
             let (mut r0, mut r1, mut r2, mut rx, mut rc) = (0i32, 0i32, 0i32, 0i32, 0i32);
@@ -292,7 +296,12 @@ impl Segmenter {
         }
         let mut modes = Image::<Rgb8>::zeros_like(src);
         let mut pos = vec![[0i32; 2]; n];
-        filter_rows(space.as_ref(), modes.as_mut(), Some(&mut pos), Kernel::new(params));
+        filter_rows(
+            space.as_ref(),
+            modes.as_mut(),
+            Some(&mut pos),
+            Kernel::new(params),
+        );
         self.smooth.ensure_size(w, h)?;
         for (d, s) in self.smooth.as_mut_slice().iter_mut().zip(modes.as_slice()) {
             *d = s.map(f32::from);
@@ -354,7 +363,10 @@ impl Segmenter {
 /// assert_eq!(seg.len(), 2);
 /// # Ok::<(), imaging::ImagingError>(())
 /// ```
-pub fn mean_shift_segment(src: ImageRef<'_, Rgb8>, params: &MeanShiftParams) -> Result<Segmentation> {
+pub fn mean_shift_segment(
+    src: ImageRef<'_, Rgb8>,
+    params: &MeanShiftParams,
+) -> Result<Segmentation> {
     let mut out = Segmentation::placeholder();
     Segmenter::new().mean_shift_into(src, params, &mut out)?;
     Ok(out)
@@ -367,7 +379,10 @@ pub mod reference {
     use super::*;
 
     /// Sequential, literal transcription of OpenCV's level-0 loop.
-    pub fn mean_shift_filter_ref(src: ImageRef<'_, Rgb8>, params: &MeanShiftParams) -> Result<Image<Rgb8>> {
+    pub fn mean_shift_filter_ref(
+        src: ImageRef<'_, Rgb8>,
+        params: &MeanShiftParams,
+    ) -> Result<Image<Rgb8>> {
         params.check()?;
         let k = Kernel::new(params);
         let (w, h) = (src.width() as i64, src.height() as i64);
@@ -401,7 +416,8 @@ pub mod reference {
                     let (x1, y1) = (r(sx), r(sy));
                     let nc = s.map(r);
                     let dc: i64 = (0..3).map(|i| (nc[i] - c[i]).pow(2)).sum();
-                    let stop = (x0 == x1 && y0 == y1) || (x1 - x0).abs() + (y1 - y0).abs() + dc <= k.eps as i64;
+                    let stop = (x0 == x1 && y0 == y1)
+                        || (x1 - x0).abs() + (y1 - y0).abs() + dc <= k.eps as i64;
                     (x0, y0, c) = (x1, y1, nc);
                     if stop {
                         break;

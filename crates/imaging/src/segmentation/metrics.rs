@@ -86,7 +86,11 @@ pub fn boundary_recall(
 fn contingency(result: ImageRef<'_, u32>, gt: ImageRef<'_, u32>) -> Vec<(u32, u32, usize)> {
     let mut keys: Vec<u64> = Vec::with_capacity(gt.width() * gt.height());
     for (rr, gr) in result.rows().zip(gt.rows()) {
-        keys.extend(rr.iter().zip(gr).map(|(&s, &g)| ((s as u64) << 32) | g as u64));
+        keys.extend(
+            rr.iter()
+                .zip(gr)
+                .map(|(&s, &g)| ((s as u64) << 32) | g as u64),
+        );
     }
     keys.sort_unstable();
     let mut out: Vec<(u32, u32, usize)> = Vec::new();
@@ -209,14 +213,26 @@ mod tests {
         let gt = img(4, &[0, 0, 1, 1, 0, 0, 1, 1]);
         let one = img(4, &[5; 8]);
         // Single segment of size 8 overlaps each GT half by 4: min(4, 4) * 2 = 8.
-        assert_eq!(undersegmentation_error(one.as_ref(), gt.as_ref()).unwrap(), 1.0);
-        assert_eq!(achievable_segmentation_accuracy(one.as_ref(), gt.as_ref()).unwrap(), 0.5);
+        assert_eq!(
+            undersegmentation_error(one.as_ref(), gt.as_ref()).unwrap(),
+            1.0
+        );
+        assert_eq!(
+            achievable_segmentation_accuracy(one.as_ref(), gt.as_ref()).unwrap(),
+            0.5
+        );
         assert_eq!(boundary_recall(one.as_ref(), gt.as_ref(), 2).unwrap(), 0.0);
         // Result shifted by one column: [0,1,1,1]: segment A={x=0}, B={x=1..3}.
         let sh = img(4, &[0, 1, 1, 1, 0, 1, 1, 1]);
         // B overlaps G0 by 2 and G1 by 4: min(2,4) + min(4,2) = 4 -> 4/8.
-        assert_eq!(undersegmentation_error(sh.as_ref(), gt.as_ref()).unwrap(), 0.5);
-        assert_eq!(achievable_segmentation_accuracy(sh.as_ref(), gt.as_ref()).unwrap(), 0.75);
+        assert_eq!(
+            undersegmentation_error(sh.as_ref(), gt.as_ref()).unwrap(),
+            0.5
+        );
+        assert_eq!(
+            achievable_segmentation_accuracy(sh.as_ref(), gt.as_ref()).unwrap(),
+            0.75
+        );
         // GT boundary pixels x=1,2; result boundary x=0,1 -> within 1: all.
         assert_eq!(boundary_recall(sh.as_ref(), gt.as_ref(), 1).unwrap(), 1.0);
         assert_eq!(boundary_recall(sh.as_ref(), gt.as_ref(), 0).unwrap(), 0.5);
