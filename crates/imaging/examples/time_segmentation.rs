@@ -1,7 +1,8 @@
 //! Times Felzenszwalb-Huttenlocher and mean-shift on a 640x480 colour frame,
 //! one thread and the global pool.
 //! Run: `cargo run --release -p imaging --example time_segmentation [frame.png]`
-//! (default input: a synthetic 640x480 image; pass e.g. a Middlebury frame).
+//! (default input: a synthetic 640x480 image; pass e.g. a Middlebury frame;
+//! `FH_ONLY=1` times Felzenszwalb-Huttenlocher only).
 
 use imaging::segmentation::{
     FelzenszwalbParams, MeanShiftColor, MeanShiftParams, Segmentation, Segmenter,
