@@ -203,6 +203,88 @@ pub fn save_png_rgb(path: impl AsRef<Path>, img: ImageRef<'_, Rgb8>) -> Result<(
     )
 }
 
+/// Encodes an RGB 8-bit image as baseline JPEG at `quality` (1..=100,
+/// libjpeg's scale; CDnet, OTB, MOTChallenge and DAVIS frames are JPEGs)
+/// through the `image` crate, into memory, so one encoding can be written
+/// to several files.
+///
+/// # Errors
+/// [`ImagingError::InvalidParameter`] for a quality outside 1..=100,
+/// [`ImagingError::TooLarge`] for sides over 65535 (the JPEG limit),
+/// [`ImagingError::Encode`] if the encoder fails.
+pub fn encode_jpeg_rgb(img: ImageRef<'_, Rgb8>, quality: u8) -> Result<Vec<u8>> {
+    if !(1..=100).contains(&quality) {
+        return Err(ImagingError::param(
+            "quality",
+            format!("JPEG quality must be in 1..=100, got {quality}"),
+        ));
+    }
+    let (width, height) = (img.width(), img.height());
+    if width > 65535 || height > 65535 {
+        return Err(ImagingError::TooLarge { width, height });
+    }
+    let mut raw = Vec::with_capacity(width * height * 3);
+    for row in img.rows() {
+        raw.extend_from_slice(channels(row));
+    }
+    let mut out = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut out, quality)
+        .encode(
+            &raw,
+            width as u32,
+            height as u32,
+            image::ExtendedColorType::Rgb8,
+        )
+        .map_err(|e| ImagingError::Encode {
+            path: std::path::PathBuf::from("<jpeg>"),
+            reason: e.to_string(),
+        })?;
+    Ok(out)
+}
+
+/// Saves an RGB 8-bit image as JPEG at `quality` (see [`encode_jpeg_rgb`]), atomically.
+///
+/// # Errors
+/// As [`encode_jpeg_rgb`] and [`save_png_gray`].
+pub fn save_jpeg_rgb(path: impl AsRef<Path>, img: ImageRef<'_, Rgb8>, quality: u8) -> Result<()> {
+    let path = path.as_ref();
+    let bytes = encode_jpeg_rgb(img, quality).map_err(|e| match e {
+        ImagingError::Encode { reason, .. } => ImagingError::Encode {
+            path: path.to_path_buf(),
+            reason,
+        },
+        other => other,
+    })?;
+    crate::io::atomic::write_atomic_io(path, |w| w.write_all(&bytes))
+}
+
+/// Saves a gray 8-bit image as an 8-bit palette BMP with a gray palette (the
+/// form of CDnet's `ROI.bmp`), atomically.
+///
+/// # Errors
+/// As [`save_png_gray`]; [`ImagingError::Encode`] if the encoder fails.
+pub fn save_bmp_gray(path: impl AsRef<Path>, img: ImageRef<'_, u8>) -> Result<()> {
+    let path = path.as_ref();
+    let (width, height) = (img.width(), img.height());
+    let w = u32::try_from(width).map_err(|_| ImagingError::TooLarge { width, height })?;
+    let h = u32::try_from(height).map_err(|_| ImagingError::TooLarge { width, height })?;
+    let mut raw = Vec::with_capacity(width * height);
+    for row in img.rows() {
+        raw.extend_from_slice(row);
+    }
+    let mut file = AtomicFile::create(path)?;
+    image::codecs::bmp::BmpEncoder::new(file.writer())
+        .encode(&raw, w, h, image::ExtendedColorType::L8)
+        .map_err(|e| match e {
+            image::ImageError::IoError(e) => ImagingError::io(path, e),
+            other => ImagingError::Encode {
+                path: path.to_path_buf(),
+                reason: other.to_string(),
+            },
+        })?;
+    file.commit()
+}
+
 /// A PNG decoded without any transformation by the `png` crate: palette
 /// indices stay indices, 16-bit samples stay 16-bit.
 #[derive(Debug)]

@@ -2,7 +2,7 @@
 //!
 //! - [`atomic`]: every writer writes a temporary file beside its destination
 //!   and renames it, so no half-written output ever exists.
-//! - [`image_file`]: load gray/RGB through the `image` crate, save PNG.
+//! - [`image_file`]: load gray/RGB through the `image` crate, save PNG, JPEG, BMP.
 //! - [`sequence`], [`pattern`], [`y4m`], [`ffmpeg`]: frame sequences
 //!   streamed one frame at a time ([`FrameSource`], [`open_sequence`]).
 //! - [`flo`]: Middlebury `.flo` and KITTI flow PNGs.
@@ -31,7 +31,8 @@ pub use flo::{
     write_flo, write_kitti_flow,
 };
 pub use image_file::{
-    image_dims, load_gray, load_rgb, load_rgb_into, save_png_gray, save_png_gray16, save_png_rgb,
+    encode_jpeg_rgb, image_dims, load_gray, load_rgb, load_rgb_into, save_bmp_gray, save_jpeg_rgb,
+    save_png_gray, save_png_gray16, save_png_rgb,
 };
 pub use masks::{
     CdnetLabel, CdnetVideo, SHADOW_VALUE, TemporalRoi, cdnet_result_path, davis_palette,

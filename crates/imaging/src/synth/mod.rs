@@ -24,7 +24,8 @@
 //! [`Preset`]s cover the thesis experiment battery (cases 1a-c, 2-6) and
 //! scenes for flow, focus of expansion, background subtraction and tracking;
 //! [`presets()`] lists them. [`Scene::sequence`] streams frames one at a time,
-//! each with its flow to the next, for writers of benchmark layouts.
+//! each with its flow to the next; [`write_sequence`] writes any scene in
+//! the benchmark folder layouts ([`layout`]).
 //!
 //! # Example
 //! ```
@@ -36,6 +37,7 @@
 //! # Ok::<(), imaging::ImagingError>(())
 //! ```
 
+pub mod layout;
 pub mod motion;
 pub mod presets;
 pub mod render;
@@ -44,6 +46,10 @@ pub mod scene;
 pub mod shape;
 pub mod texture;
 
+pub use layout::{
+    DetectionNoise, FrameFormat, Layout, LayoutOptions, WrittenSummary, write_sequence,
+    write_sequence_with,
+};
 pub use motion::{Deform, Motion, Similarity};
 pub use presets::{Preset, PresetInfo, PresetOptions, presets};
 pub use render::Sequence;
