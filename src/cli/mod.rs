@@ -3,6 +3,7 @@
 mod demo;
 mod eval;
 pub mod progress;
+mod synth;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -25,6 +26,11 @@ enum Command {
         after_help = "Example:\n  pursuit eval flow --result flow10.flo --gt other-gt-flow/RubberWhale/flow10.flo"
     )]
     Eval(eval::EvalArgs),
+    /// Write a synthetic sequence with exact ground truth in benchmark layouts.
+    #[command(
+        after_help = "Examples:\n  pursuit synth --list\n  pursuit synth --preset battery-2 --out /tmp/synth\n  pursuit synth --preset background --layout cdnet --out /tmp/cdnet --frames 50 --size 160x120 --seed 3 --noise 2"
+    )]
+    Synth(synth::SynthArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -33,5 +39,6 @@ pub fn run() -> Result<()> {
     match cli.command {
         Command::Demo(a) => demo::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Synth(a) => synth::run(a),
     }
 }

@@ -61,7 +61,13 @@ fn middlebury_frames_flow_and_occlusions() {
     let gt_dir = dir.path().join("other-gt-flow/synth");
     assert_eq!(
         names(&gt_dir),
-        ["flow07.flo", "flow08.flo", "flow09.flo", "flow10.flo", "flow11.flo"]
+        [
+            "flow07.flo",
+            "flow08.flo",
+            "flow09.flo",
+            "flow10.flo",
+            "flow11.flo"
+        ]
     );
     let mut any_occluded = false;
     for t in 0..5 {
@@ -69,8 +75,11 @@ fn middlebury_frames_flow_and_occlusions() {
         let flo = io::read_flo(gt_dir.join(format!("flow{:02}.flo", t + 7))).unwrap();
         assert_eq!(flo.as_slice(), truth.flow.as_slice(), "flow of frame {t}");
         assert!(flo.as_slice().iter().all(|&v| io::is_flow_known(v)));
-        let occ = io::load_gray(dir.path().join(format!("occlusions/synth/frame{:02}.png", t + 7)))
-            .unwrap();
+        let occ = io::load_gray(
+            dir.path()
+                .join(format!("occlusions/synth/frame{:02}.png", t + 7)),
+        )
+        .unwrap();
         for (&o, &v) in occ.as_slice().iter().zip(truth.valid.as_slice()) {
             assert_eq!(o, if v == 0 { 255 } else { 0 });
         }
@@ -84,7 +93,13 @@ fn middlebury_frames_flow_and_occlusions() {
 fn middlebury_pair_is_numbered_from_ten() {
     let s = scene(Preset::Translation, 2);
     let dir = tempfile::tempdir().unwrap();
-    write_sequence(&s, Layout::Middlebury, dir.path(), &LayoutOptions::new().name("Tr")).unwrap();
+    write_sequence(
+        &s,
+        Layout::Middlebury,
+        dir.path(),
+        &LayoutOptions::new().name("Tr"),
+    )
+    .unwrap();
     assert_eq!(
         names(&dir.path().join("other-data/Tr")),
         ["frame10.png", "frame11.png"]
@@ -92,7 +107,10 @@ fn middlebury_pair_is_numbered_from_ten() {
     assert_eq!(names(&dir.path().join("other-gt-flow/Tr")), ["flow10.flo"]);
     let flo = io::read_flo(dir.path().join("other-gt-flow/Tr/flow10.flo")).unwrap();
     let [u, v] = flo.get(20, 15);
-    assert!((u - 0.37).abs() < 1e-4 && (v + 0.21).abs() < 1e-4, "{u} {v}");
+    assert!(
+        (u - 0.37).abs() < 1e-4 && (v + 0.21).abs() < 1e-4,
+        "{u} {v}"
+    );
 }
 
 #[test]
@@ -124,16 +142,19 @@ fn cdnet_labels_roi_and_temporal_roi() {
     let (nums, imgs) = read_frames(&video.input_dir());
     assert_eq!(nums, [1, 2, 3, 4, 5, 6]);
     let mut seen = BTreeSet::new();
-    for t in 0..6 {
+    for (t, img) in imgs.iter().enumerate() {
         let f = s.render_frame(t).unwrap();
-        assert_eq!(imgs[t].as_slice(), f.image.as_slice());
+        assert_eq!(img.as_slice(), f.image.as_slice());
         let gt = video.read_gt(t as u64 + 1).unwrap();
         assert_eq!(gt.dims(), (48, 32));
         if t < 2 {
             assert!(gt.as_slice().iter().all(|&v| v == 85), "warm-up frame {t}");
             continue;
         }
-        let shadow = f.shadow.as_ref().expect("the background preset casts shadows");
+        let shadow = f
+            .shadow
+            .as_ref()
+            .expect("the background preset casts shadows");
         for y in 0..32 {
             for x in 0..48 {
                 let v = gt.get(x, y);
@@ -187,7 +208,13 @@ fn cdnet_static_occluder_is_background() {
 fn otb_boxes_are_the_target_truth() {
     let s = scene(Preset::Battery1c, 12);
     let dir = tempfile::tempdir().unwrap();
-    write_sequence(&s, Layout::Otb, dir.path(), &LayoutOptions::new().name("Box")).unwrap();
+    write_sequence(
+        &s,
+        Layout::Otb,
+        dir.path(),
+        &LayoutOptions::new().name("Box"),
+    )
+    .unwrap();
     let root = dir.path().join("Box");
     let (nums, imgs) = read_frames(&root.join("img"));
     assert_eq!(nums, (1..=12).collect::<Vec<u64>>());
@@ -221,7 +248,11 @@ fn otb_boxes_are_the_target_truth() {
             assert_eq!(lines[t], "0,0,0,0");
             BoxF::new(-1.0, -1.0, 0.0, 0.0)
         };
-        assert!(close(boxes[t], want), "frame {t}: {:?} vs {want:?}", boxes[t]);
+        assert!(
+            close(boxes[t], want),
+            "frame {t}: {:?} vs {want:?}",
+            boxes[t]
+        );
         if truth.bbox_visible.is_some() {
             // Visible boxes are whole pixels: exact after the 1-based round trip.
             assert_eq!(boxes[t], want);
@@ -235,7 +266,10 @@ fn otb_target_must_exist() {
     let s = scene(Preset::Battery1a, 3);
     let dir = tempfile::tempdir().unwrap();
     let e = write_sequence(&s, Layout::Otb, dir.path(), &LayoutOptions::new().target(2));
-    assert!(matches!(e, Err(ImagingError::InvalidParameter { .. })), "{e:?}");
+    assert!(
+        matches!(e, Err(ImagingError::InvalidParameter { .. })),
+        "{e:?}"
+    );
 }
 
 #[test]
@@ -296,7 +330,10 @@ fn mot_noisy_detections_are_seeded() {
         let opts = LayoutOptions::new().detections(Some(DetectionNoise::new(0.1, 0.3, seed)));
         write_sequence(&s, Layout::Mot, dir.path(), &opts).unwrap();
         let gt = io::read_mot(dir.path().join("synth/gt/gt.txt")).unwrap();
-        (gt, std::fs::read_to_string(dir.path().join("synth/det/det.txt")).unwrap())
+        (
+            gt,
+            std::fs::read_to_string(dir.path().join("synth/det/det.txt")).unwrap(),
+        )
     };
     let (gt, a) = write(7);
     let (_, b) = write(7);
@@ -344,7 +381,11 @@ fn all_layouts_in_subfolders_and_jpeg_is_close() {
     assert!(sum.skipped.is_empty());
     let layouts: Vec<Layout> = sum.roots.iter().map(|r| r.0).collect();
     assert_eq!(layouts, Layout::SINGLE);
-    for sub in ["middlebury/other-data/synth", "cdnet/synthetic/synth/input", "otb/synth/img"] {
+    for sub in [
+        "middlebury/other-data/synth",
+        "cdnet/synthetic/synth/input",
+        "otb/synth/img",
+    ] {
         assert_eq!(read_frames(&dir.path().join(sub)).0.len(), 4, "{sub}");
     }
     for sub in ["mot/synth/img1", "masks/synth/JPEGImages"] {
@@ -371,7 +412,11 @@ fn all_skips_otb_without_objects() {
     assert_eq!(sum.skipped.len(), 1);
     assert_eq!(sum.skipped[0].0, Layout::Otb);
     assert!(!dir.path().join("otb").exists());
-    assert!(io::read_mot(dir.path().join("mot/synth/gt/gt.txt")).unwrap().is_empty());
+    assert!(
+        io::read_mot(dir.path().join("mot/synth/gt/gt.txt"))
+            .unwrap()
+            .is_empty()
+    );
 }
 
 #[test]

@@ -143,7 +143,7 @@ impl Layout {
 
 impl std::fmt::Display for Layout {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        f.pad(self.name())
     }
 }
 
@@ -491,15 +491,16 @@ fn validate(scene: &Scene, layout: Layout, opts: &LayoutOptions) -> Result<()> {
             r.check_inside(scene.width(), scene.height())?;
         }
     }
-    if layout == Layout::Otb && (opts.target == 0 || opts.target as usize > scene.objects().len())
-    {
+    let objects = scene.objects().len();
+    if layout == Layout::Otb && (opts.target == 0 || opts.target as usize > objects) {
+        let has = match objects {
+            0 => "the scene has no objects".to_string(),
+            1 => "the scene has object 1 only".to_string(),
+            n => format!("the scene has objects 1..={n}"),
+        };
         return Err(ImagingError::param(
             "target",
-            format!(
-                "object {} does not exist: the scene has objects 1..={}",
-                opts.target,
-                scene.objects().len()
-            ),
+            format!("object {} does not exist: {has}", opts.target),
         ));
     }
     if opts.target == 0 {
@@ -507,7 +508,7 @@ fn validate(scene: &Scene, layout: Layout, opts: &LayoutOptions) -> Result<()> {
     }
     if parts.contains(&Layout::Mot)
         && let Some(d) = opts.detections
-        && (!(d.sigma.is_finite() && d.sigma >= 0.0) || !(0.0..=1.0).contains(&d.dropout))
+        && !(d.sigma.is_finite() && d.sigma >= 0.0 && (0.0..=1.0).contains(&d.dropout))
     {
         return Err(ImagingError::param(
             "detections",
@@ -651,8 +652,7 @@ impl Writer {
                 mkdir(&gt)?;
                 let r = opts.roi.unwrap_or(Rect::new(0, 0, w, h));
                 let roi = Image::from_fn(w, h, |x, y| {
-                    let inside =
-                        x >= r.x && x < r.x + r.width && y >= r.y && y < r.y + r.height;
+                    let inside = x >= r.x && x < r.x + r.width && y >= r.y && y < r.y + r.height;
                     if inside { 255u8 } else { 0 }
                 })?;
                 save_bmp_gray(root.join("ROI.bmp"), roi.as_ref())?;
@@ -663,9 +663,7 @@ impl Writer {
                     *files += 1;
                 }
                 let first = warmup(scene, opts) + 1;
-                write_atomic_io(root.join("temporalROI.txt"), |f| {
-                    writeln!(f, "{first} {n}")
-                })?;
+                write_atomic_io(root.join("temporalROI.txt"), |f| writeln!(f, "{first} {n}"))?;
                 *files += 1;
                 Writer::Cdnet(CdnetWriter {
                     root,
@@ -707,9 +705,9 @@ impl Writer {
                     )
                 })?;
                 *files += 1;
-                let det = opts.detections.map(|d| {
-                    (d, SplitMix64::new(d.seed), Vec::new())
-                });
+                let det = opts
+                    .detections
+                    .map(|d| (d, SplitMix64::new(d.seed), Vec::new()));
                 if det.is_some() {
                     mkdir(&root.join("det"))?;
                 }
@@ -909,9 +907,9 @@ impl CdnetWriter {
         for y in 0..h {
             let src = self.motion.row(y);
             let dst = self.dilated.row_mut(y);
-            for x in 0..w {
+            for (x, d) in dst.iter_mut().enumerate() {
                 let (lo, hi) = (x.saturating_sub(b), (x + b).min(w - 1));
-                dst[x] = src[lo..=hi].iter().copied().max().unwrap_or(0);
+                *d = src[lo..=hi].iter().copied().max().unwrap_or(0);
             }
         }
         let dilated = &self.dilated;
