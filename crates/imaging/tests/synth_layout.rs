@@ -115,6 +115,12 @@ fn middlebury_pair_is_numbered_from_ten() {
 
 #[test]
 fn cdnet_labels_roi_and_temporal_roi() {
+    for band in [1, 2] {
+        cdnet_case(band);
+    }
+}
+
+fn cdnet_case(band: usize) {
     let s = scene(Preset::Background, 6);
     let dir = tempfile::tempdir().unwrap();
     let roi = Rect::new(3, 2, 40, 27);
@@ -122,6 +128,7 @@ fn cdnet_labels_roi_and_temporal_roi() {
         .name("bg")
         .warmup(2)
         .roi(roi)
+        .unknown_band(band)
         .format(FrameFormat::Png);
     let sum = write_sequence(&s, Layout::Cdnet, dir.path(), &opts).unwrap();
     let root = dir.path().join("synthetic/bg");
@@ -161,8 +168,8 @@ fn cdnet_labels_roi_and_temporal_roi() {
                 seen.insert(v);
                 let obj = f.ids.get(x, y) > 0;
                 // Every object of this preset moves.
-                let near = (y.saturating_sub(1)..=(y + 1).min(31)).any(|yy| {
-                    (x.saturating_sub(1)..=(x + 1).min(47)).any(|xx| f.ids.get(xx, yy) > 0)
+                let near = (y.saturating_sub(band)..=(y + band).min(31)).any(|yy| {
+                    (x.saturating_sub(band)..=(x + band).min(47)).any(|xx| f.ids.get(xx, yy) > 0)
                 });
                 let want = if !inside(x, y) {
                     85
@@ -180,10 +187,13 @@ fn cdnet_labels_roi_and_temporal_roi() {
         }
     }
     assert!(seen.is_subset(&BTreeSet::from([0, 50, 85, 170, 255])));
-    assert!(
-        [0, 50, 85, 170, 255].iter().all(|v| seen.contains(v)),
-        "{seen:?}"
-    );
+    // At 48x32 a 2-pixel band covers the thin shadows entirely.
+    let expected: &[u8] = if band == 1 {
+        &[0, 50, 85, 170, 255]
+    } else {
+        &[0, 85, 170, 255]
+    };
+    assert!(expected.iter().all(|v| seen.contains(v)), "{seen:?}");
 }
 
 #[test]
@@ -445,4 +455,29 @@ fn layout_names_round_trip() {
     }
     let e = "kitti".parse::<Layout>().unwrap_err().to_string();
     assert!(e.contains("middlebury") && e.contains("kitti"), "{e}");
+}
+
+#[test]
+fn jpeg_and_bmp_writers() {
+    let img = Image::from_fn(9, 5, |x, y| [(x * 20) as u8, (y * 40) as u8, 128]).unwrap();
+    for q in [0, 101] {
+        assert!(matches!(
+            io::encode_jpeg_rgb(img.as_ref(), q),
+            Err(ImagingError::InvalidParameter { .. })
+        ));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("a.jpg");
+    io::save_jpeg_rgb(&p, img.as_ref(), 100).unwrap();
+    assert_eq!(
+        &std::fs::read(&p).unwrap()[..2],
+        &[0xFF, 0xD8],
+        "JPEG SOI marker"
+    );
+    assert_eq!(io::load_rgb(&p).unwrap().dims(), (9, 5));
+    let gray = Image::from_fn(7, 3, |x, y| (x * 30 + y) as u8).unwrap();
+    let b = dir.path().join("roi.bmp");
+    io::save_bmp_gray(&b, gray.as_ref()).unwrap();
+    assert_eq!(&std::fs::read(&b).unwrap()[..2], b"BM");
+    assert_eq!(io::load_gray(&b).unwrap().as_slice(), gray.as_slice());
 }

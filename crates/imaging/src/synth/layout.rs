@@ -48,7 +48,7 @@
 //!   image edge and behind occluders too, as MOT annotates) and
 //!   [`crate::synth::ObjectTruth::visibility`]. Classes: every synthetic class
 //!   maps to 1 (pedestrian, the class the MOT devkit scores) with flag 1,
-//!   except [`class::PILLAR`](crate::synth::class::PILLAR), which maps to
+//!   except [`class::PILLAR`], which maps to
 //!   9 (occluder) with flag 0 (ignored). `det/det.txt`
 //!   (`frame,-1,x,y,w,h,1,-1,-1,-1`) when [`LayoutOptions::detections`] is
 //!   set: the GT boxes of flag-1 objects with at least one visible pixel,
