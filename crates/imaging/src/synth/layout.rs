@@ -544,10 +544,12 @@ impl FrameImage<'_> {
         match self.format {
             FrameFormat::Png => save_png_rgb(&path, self.image.as_ref())?,
             FrameFormat::Jpeg => {
-                if self.jpeg.is_none() {
-                    self.jpeg = Some(encode_jpeg_rgb(self.image.as_ref(), self.quality)?);
-                }
-                let bytes = self.jpeg.as_deref().unwrap_or_default();
+                let bytes = match &self.jpeg {
+                    Some(b) => b,
+                    None => self
+                        .jpeg
+                        .insert(encode_jpeg_rgb(self.image.as_ref(), self.quality)?),
+                };
                 write_atomic_io(&path, |w| w.write_all(bytes))?;
             }
         }
@@ -594,7 +596,7 @@ struct OtbWriter {
 struct MotWriter {
     root: PathBuf,
     img: PathBuf,
-    /// `(id, frame) -> record`, sorted at the end.
+    /// Ground-truth records in frame order, sorted by (id, frame) at the end.
     gt: Vec<MotRecord>,
     det: Option<(DetectionNoise, SplitMix64, Vec<MotRecord>)>,
 }
