@@ -4,6 +4,7 @@ mod demo;
 mod eval;
 mod info;
 pub mod progress;
+mod synth;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -31,6 +32,11 @@ enum Command {
         after_help = "Example:\n  pursuit info --input otb/Crossing/img\n  pursuit info --input 'cdnet/baseline/highway/input/in%06d.jpg'"
     )]
     Info(info::InfoArgs),
+    /// Write a synthetic sequence with exact ground truth in benchmark layouts.
+    #[command(
+        after_help = "Examples:\n  pursuit synth --list\n  pursuit synth --preset battery-2 --out /tmp/synth\n  pursuit synth --preset background --layout cdnet --out /tmp/cdnet --frames 50 --size 160x120 --seed 3 --noise 2"
+    )]
+    Synth(synth::SynthArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -40,5 +46,6 @@ pub fn run() -> Result<()> {
         Command::Demo(a) => demo::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Info(a) => info::run(a),
+        Command::Synth(a) => synth::run(a),
     }
 }
