@@ -33,6 +33,8 @@ mod util;
 pub use differencing::{CumulativeDifference, FrameDifference, MovingEdges};
 pub use error::{DetectionError, Result};
 pub use frame::{Frame, FrameBuf, SequenceGuard};
+pub use horprasert::Horprasert;
+pub use sample_consensus::SampleConsensus;
 
 pub use median::MedianBackground;
 pub use mog::Mog;

@@ -1,1 +1,255 @@
-//! placeholder
+//! A sample-based background model in the ViBe family, with spatial
+//! diffusion and a spatial-consistency step: the detector of this crate
+//! that goes past OpenCV's set on CDnet.
+//!
+//! O. Barnich, M. Van Droogenbroeck, *ViBe: A universal background
+//! subtraction algorithm for video sequences*, IEEE TIP 20(6), 2011; the
+//! spatial-consistency idea as in St-Charles et al.'s SuBSENSE (TIP 2015)
+//! post-processing.
+//!
+//! Why this one: it has no warm-up (the model is filled from the first
+//! frame's 3x3 neighbourhoods, so it detects from frame 2; CDnet traffic
+//! has no initialisation frames), its samples from neighbouring pixels
+//! absorb small camera jitter (a jittered background value still matches
+//! one of the neighbours' samples), its decision is a non-parametric count
+//! (no Gaussian assumption that JPEG noise and dynamic background break),
+//! and it runs in a few integer operations per sample.
+//!
+//! Per pixel: N samples. A pixel is background if at least `min_matches`
+//! samples lie within `radius` (L1 over the channels). The raw mask goes
+//! through a 3x3 majority vote (spatial consistency). A background pixel
+//! then, with probability 1/`subsampling`, replaces one random sample by
+//! its value, and, with probability 1/`subsampling`, takes the current
+//! value of one random 8-neighbour that is background (diffusion, written
+//! as a pull so each pixel writes only its own samples). Randomness is a
+//! hash of (frame, x, y), so runs are reproducible and identical at any
+//! thread count.
+
+use crate::error::{Result, param};
+use crate::frame::{Frame, FrameBuf, SequenceGuard, rows_per_task};
+use crate::util::majority3x3;
+use crate::Detector;
+use imaging::ImageMut;
+use rayon::prelude::*;
+
+/// Parameters of [`SampleConsensus`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct SampleConsensusParams {
+    /// N, samples per pixel (1..=255). Default 20 (ViBe).
+    pub samples: usize,
+    /// Matching radius, L1 distance over the channels. Default 20 gray / see
+    /// `radius_color` for colour.
+    pub radius: u32,
+    /// Matching radius on RGB input (L1 over 3 channels). Default 40.
+    pub radius_color: u32,
+    /// Matches needed to be background (1..=samples). Default 2 (ViBe).
+    pub min_matches: usize,
+    /// phi: one update in phi per background pixel and frame. Default 16 (ViBe).
+    pub subsampling: u32,
+    /// 3x3 majority vote on the raw mask. Default true.
+    pub spatial_consistency: bool,
+    /// Seed of the reproducible random choices.
+    pub seed: u64,
+}
+
+impl Default for SampleConsensusParams {
+    fn default() -> Self {
+        SampleConsensusParams {
+            samples: 20,
+            radius: 20,
+            radius_color: 40,
+            min_matches: 2,
+            subsampling: 16,
+            spatial_consistency: true,
+            seed: 0x5eed,
+        }
+    }
+}
+
+/// Sample-consensus background model (see the module docs).
+///
+/// # Example
+/// ```
+/// use detection::{Detector, SampleConsensus};
+/// let mut d = SampleConsensus::new(Default::default())?;
+/// let bg = imaging::Image::<u8>::filled(9, 9, 50)?;
+/// d.apply_new((&bg).into())?;
+/// let mut fg = bg.clone();
+/// for y in 3..6 { for x in 3..6 { fg.set(x, y, 200); } }
+/// let m = d.apply_new((&fg).into())?;
+/// assert_eq!((m.get(4, 4), m.get(0, 0)), (255, 0));
+/// # Ok::<(), detection::DetectionError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct SampleConsensus {
+    p: SampleConsensusParams,
+    guard: SequenceGuard,
+    samples: Vec<u8>,
+    raw: Vec<u8>,
+    out: Vec<u8>,
+    frame_index: u64,
+}
+
+/// SplitMix64 finaliser: a well-mixed 64-bit hash.
+#[inline]
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+    z ^ (z >> 31)
+}
+
+#[inline]
+fn rand(seed: u64, frame: u64, x: usize, y: usize) -> u64 {
+    mix(seed ^ frame.wrapping_mul(0x9e3779b97f4a7c15) ^ ((y as u64) << 32) ^ x as u64)
+}
+
+const NEIGHBOURS: [(isize, isize); 8] = [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)];
+
+impl SampleConsensus {
+    /// A sample-consensus model.
+    ///
+    /// # Errors
+    /// `InvalidParameter` if `samples` is outside 1..=255, `min_matches`
+    /// outside 1..=samples, or `subsampling` is 0.
+    pub fn new(p: SampleConsensusParams) -> Result<Self> {
+        if !(1..=255).contains(&p.samples) {
+            return Err(param("samples", "must be in 1..=255"));
+        }
+        if !(1..=p.samples).contains(&p.min_matches) {
+            return Err(param("min_matches", "must be in 1..=samples"));
+        }
+        if p.subsampling == 0 {
+            return Err(param("subsampling", "must be at least 1"));
+        }
+        Ok(SampleConsensus {
+            p,
+            guard: SequenceGuard::default(),
+            samples: Vec::new(),
+            raw: Vec::new(),
+            out: Vec::new(),
+            frame_index: 0,
+        })
+    }
+
+    fn init(&mut self, frame: Frame<'_>) {
+        let (w, h) = frame.dims();
+        let cn = frame.channels();
+        let n = self.p.samples;
+        self.samples.clear();
+        self.samples.resize(w * h * n * cn, 0);
+        let seed = self.p.seed;
+        self.samples.par_chunks_mut(w * n * cn).enumerate().for_each(|(y, row)| {
+            for x in 0..w {
+                for k in 0..n {
+                    let r = rand(seed, u64::MAX - k as u64, x, y);
+                    // Sample k: the first frame at a random point of the 3x3 neighbourhood.
+                    let nx = (x as isize + (r % 3) as isize - 1).clamp(0, w as isize - 1) as usize;
+                    let ny = (y as isize + ((r >> 8) % 3) as isize - 1).clamp(0, h as isize - 1) as usize;
+                    let src = &frame.row(ny)[nx * cn..(nx + 1) * cn];
+                    row[(x * n + k) * cn..(x * n + k + 1) * cn].copy_from_slice(src);
+                }
+            }
+        });
+        self.frame_index = 0;
+    }
+}
+
+impl Detector for SampleConsensus {
+    fn name(&self) -> &'static str {
+        "sample_consensus"
+    }
+
+    fn apply(&mut self, frame: Frame<'_>, mut mask: ImageMut<'_, u8>) -> Result<()> {
+        let (w, h) = frame.dims();
+        let cn = frame.channels();
+        if self.guard.check(frame, &mask)? {
+            self.init(frame);
+            mask.fill(0);
+            return Ok(());
+        }
+        self.frame_index += 1;
+        let p = &self.p;
+        let n = p.samples;
+        let radius = if cn == 3 { p.radius_color } else { p.radius };
+        // 1. Classification against the samples (read-only model).
+        self.raw.resize(w * h, 0);
+        let samples = &self.samples;
+        self.raw.par_chunks_mut(w).enumerate().with_min_len(rows_per_task(w)).for_each(|(y, raw)| {
+            let src = frame.row(y);
+            let model = &samples[y * w * n * cn..(y + 1) * w * n * cn];
+            for (x, r) in raw.iter_mut().enumerate() {
+                let px = &src[x * cn..(x + 1) * cn];
+                let ms = &model[x * n * cn..(x + 1) * n * cn];
+                let mut matches = 0;
+                for s in ms.chunks_exact(cn) {
+                    let mut d = 0u32;
+                    for c in 0..cn {
+                        d += px[c].abs_diff(s[c]) as u32;
+                    }
+                    if d < radius {
+                        matches += 1;
+                        if matches >= p.min_matches {
+                            break;
+                        }
+                    }
+                }
+                *r = if matches >= p.min_matches { 0 } else { 255 };
+            }
+        });
+        // 2. Spatial consistency.
+        self.out.resize(w * h, 0);
+        if p.spatial_consistency {
+            majority3x3(&self.raw, w, h, &mut self.out);
+        } else {
+            self.out.copy_from_slice(&self.raw);
+        }
+        for (y, m) in mask.rows_mut().enumerate() {
+            m.copy_from_slice(&self.out[y * w..(y + 1) * w]);
+        }
+        // 3. Conservative update and diffusion, each pixel writing its own samples.
+        let (seed, fi, phi) = (p.seed, self.frame_index, p.subsampling as u64);
+        let upd = &self.out;
+        self.samples.par_chunks_mut(w * n * cn).enumerate().with_min_len(rows_per_task(w)).for_each(|(y, model)| {
+            let src = frame.row(y);
+            for x in 0..w {
+                let r = rand(seed, fi, x, y);
+                let ms = &mut model[x * n * cn..(x + 1) * n * cn];
+                if upd[y * w + x] == 0 && r % phi == 0 {
+                    let k = ((r >> 16) % n as u64) as usize;
+                    ms[k * cn..(k + 1) * cn].copy_from_slice(&src[x * cn..(x + 1) * cn]);
+                }
+                if (r >> 8) % phi == 0 {
+                    let (dx, dy) = NEIGHBOURS[((r >> 24) % 8) as usize];
+                    let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
+                    let ny = (y as isize + dy).clamp(0, h as isize - 1) as usize;
+                    if upd[ny * w + nx] == 0 {
+                        let k = ((r >> 32) % n as u64) as usize;
+                        ms[k * cn..(k + 1) * cn].copy_from_slice(&frame.row(ny)[nx * cn..(nx + 1) * cn]);
+                    }
+                }
+            }
+        });
+        Ok(())
+    }
+
+    fn background_into(&self, dst: &mut FrameBuf) -> Result<bool> {
+        let Some((w, h, cn)) = self.guard.shape() else { return Ok(false) };
+        let n = self.p.samples;
+        // The background image is the per-channel mean of the samples.
+        dst.fill_rows(w, h, cn, |y, out| {
+            for x in 0..w {
+                let ms = &self.samples[(y * w + x) * n * cn..(y * w + x + 1) * n * cn];
+                for c in 0..cn {
+                    let s: u32 = ms.chunks_exact(cn).map(|s| s[c] as u32).sum();
+                    out[x * cn + c] = ((s + n as u32 / 2) / n as u32) as u8;
+                }
+            }
+        })?;
+        Ok(true)
+    }
+
+    fn reset(&mut self) {
+        self.guard.reset();
+    }
+}
