@@ -47,6 +47,7 @@ fn main() {
     };
     let raw = opt("--raw");
     let reference = opt("--ref");
+    let dump = opt("--dump");
     let threads: Option<usize> = opt("--threads").map(|t| t.parse().unwrap());
     let dir = Path::new(&args[0]).to_path_buf();
     let mut methods: Vec<String> = args[1..].to_vec();
@@ -93,6 +94,12 @@ fn main() {
             }
         });
         let fps = frames.len() as f64 / t.elapsed().as_secs_f64();
+        if let Some(d) = &dump {
+            for (i, mask) in masks.iter().enumerate().step_by(25) {
+                let out = image::GrayImage::from_raw(w as u32, h as u32, mask.as_slice().to_vec()).unwrap();
+                out.save(format!("{d}/{m}_{:06}.png", index0 + i)).unwrap();
+            }
+        }
         let mut c = Confusion::default();
         for (i, (mask, gt)) in masks.iter().zip(&gts).enumerate() {
             if (first..=last).contains(&(index0 + i)) {
