@@ -19,7 +19,9 @@ use std::time::Instant;
 fn make(name: &str) -> Box<dyn Detector> {
     match name {
         "diff2" => Box::new(FrameDifference::new(Default::default()).unwrap()),
-        "diff3" => Box::new(FrameDifference::new(differencing::FrameDifferenceParams::new(25, true)).unwrap()),
+        "diff3" => Box::new(
+            FrameDifference::new(differencing::FrameDifferenceParams::new(25, true)).unwrap(),
+        ),
         "cumulative" => Box::new(CumulativeDifference::new(Default::default()).unwrap()),
         "edges" => Box::new(MovingEdges::new(Default::default()).unwrap()),
         "ravg" => Box::new(RunningAverage::new(Default::default()).unwrap()),
@@ -33,7 +35,9 @@ fn make(name: &str) -> Box<dyn Detector> {
 }
 
 fn gray(path: &Path) -> Image<u8> {
-    let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_luma8();
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_luma8();
     Image::from_vec(img.width() as usize, img.height() as usize, img.into_raw()).unwrap()
 }
 
@@ -52,24 +56,51 @@ fn main() {
     let dir = Path::new(&args[0]).to_path_buf();
     let mut methods: Vec<String> = args[1..].to_vec();
     if methods.is_empty() {
-        methods = ["diff2", "diff3", "cumulative", "edges", "ravg", "median", "mog", "mog2", "horprasert", "sample"]
-            .map(String::from)
-            .to_vec();
+        methods = [
+            "diff2",
+            "diff3",
+            "cumulative",
+            "edges",
+            "ravg",
+            "median",
+            "mog",
+            "mog2",
+            "horprasert",
+            "sample",
+        ]
+        .map(String::from)
+        .to_vec();
     }
-    let mut inputs: Vec<_> = std::fs::read_dir(dir.join("input")).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut inputs: Vec<_> = std::fs::read_dir(dir.join("input"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     inputs.sort();
-    let index0: usize = inputs[0].file_stem().unwrap().to_str().unwrap()[2..].parse().unwrap();
-    let (first, last) = parse_temporal_roi(&std::fs::read_to_string(dir.join("temporalROI.txt")).unwrap()).unwrap();
+    let index0: usize = inputs[0].file_stem().unwrap().to_str().unwrap()[2..]
+        .parse()
+        .unwrap();
+    let (first, last) =
+        parse_temporal_roi(&std::fs::read_to_string(dir.join("temporalROI.txt")).unwrap()).unwrap();
     let gt0 = gray(&dir.join(format!("groundtruth/gt{index0:06}.png")));
     let (w, h) = gt0.dims();
     let roi_full = gray(&dir.join("ROI.bmp"));
-    let roi = roi_full.view(imaging::Rect::new(0, 0, w, h)).unwrap().to_image();
+    let roi = roi_full
+        .view(imaging::Rect::new(0, 0, w, h))
+        .unwrap()
+        .to_image();
     let frames: Vec<Image<Rgb8>> = match &raw {
         Some(p) => {
             let bytes = std::fs::read(p).unwrap();
             bytes
                 .chunks_exact(w * h * 3)
-                .map(|c| Image::from_vec(w, h, c.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()).unwrap())
+                .map(|c| {
+                    Image::from_vec(
+                        w,
+                        h,
+                        c.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect(),
+                    )
+                    .unwrap()
+                })
                 .collect()
         }
         None => inputs
@@ -80,10 +111,19 @@ fn main() {
             })
             .collect(),
     };
-    let gts: Vec<Image<u8>> = (0..frames.len()).map(|i| gray(&dir.join(format!("groundtruth/gt{:06}.png", index0 + i)))).collect();
+    let gts: Vec<Image<u8>> = (0..frames.len())
+        .map(|i| gray(&dir.join(format!("groundtruth/gt{:06}.png", index0 + i))))
+        .collect();
     let refs: Option<Vec<u8>> = reference.map(|p| std::fs::read(p).unwrap());
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build().unwrap();
-    println!("{}: {} frames {w}x{h}, evaluating {first}..{last}", dir.display(), frames.len());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .unwrap();
+    println!(
+        "{}: {} frames {w}x{h}, evaluating {first}..{last}",
+        dir.display(),
+        frames.len()
+    );
     for m in &methods {
         let mut det = make(m);
         let mut masks = vec![Image::<u8>::new(w, h).unwrap(); frames.len()];
@@ -96,14 +136,16 @@ fn main() {
         let fps = frames.len() as f64 / t.elapsed().as_secs_f64();
         if let Some(d) = &dump {
             for (i, mask) in masks.iter().enumerate().step_by(25) {
-                let out = image::GrayImage::from_raw(w as u32, h as u32, mask.as_slice().to_vec()).unwrap();
+                let out = image::GrayImage::from_raw(w as u32, h as u32, mask.as_slice().to_vec())
+                    .unwrap();
                 out.save(format!("{d}/{m}_{:06}.png", index0 + i)).unwrap();
             }
         }
         let mut c = Confusion::default();
         for (i, (mask, gt)) in masks.iter().zip(&gts).enumerate() {
             if (first..=last).contains(&(index0 + i)) {
-                c.add_frame(mask.as_ref(), gt.as_ref(), roi.as_ref()).unwrap();
+                c.add_frame(mask.as_ref(), gt.as_ref(), roi.as_ref())
+                    .unwrap();
             }
         }
         print!(
@@ -114,9 +156,15 @@ fn main() {
             c.pwc()
         );
         if let (Some(r), "mog2") = (&refs, m.as_str()) {
-            let ours: Vec<u8> = masks.iter().flat_map(|m| m.as_slice().iter().copied()).collect();
+            let ours: Vec<u8> = masks
+                .iter()
+                .flat_map(|m| m.as_slice().iter().copied())
+                .collect();
             let same = ours.iter().zip(r).filter(|(a, b)| a == b).count();
-            print!("  agreement with cv2 {:.5}", same as f64 / ours.len() as f64);
+            print!(
+                "  agreement with cv2 {:.5}",
+                same as f64 / ours.len() as f64
+            );
         }
         println!();
     }

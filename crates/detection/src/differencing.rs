@@ -5,10 +5,10 @@
 //! the leading and trailing edges (where the object covers or uncovers
 //! background), not its inside.
 
+use crate::Detector;
 use crate::error::{Result, param};
 use crate::frame::{Frame, SequenceGuard, rows_per_task};
 use crate::util::{copy_frame, linf, luma, sobel_l1};
-use crate::Detector;
 use imaging::ImageMut;
 use rayon::prelude::*;
 use std::collections::VecDeque;
@@ -20,27 +20,35 @@ pub struct FrameDifferenceParams {
     /// T: a pixel moves if max over channels of |I_n - I_{n-1}| >= T. Default
     /// 25, about 10% of the 8-bit range (the survey's suggestion).
     pub threshold: u8,
-    /// Three-frame differencing: also require |I_n - I_{n-2}| >= T, which
-    /// removes the "ghost" left where the object was in frame n - 1.
+    /// Three-frame differencing (Kameda and Minoh 1996): the mask of frame
+    /// n marks the object of frame n - 1, |I_n - I_{n-1}| >= T AND
+    /// |I_{n-1} - I_{n-2}| >= T, which drops the uncovered background that
+    /// two-frame differencing also marks (one frame of latency).
     pub three_frame: bool,
 }
 
 impl Default for FrameDifferenceParams {
     fn default() -> Self {
-        FrameDifferenceParams { threshold: 25, three_frame: false }
+        FrameDifferenceParams {
+            threshold: 25,
+            three_frame: false,
+        }
     }
 }
 
 impl FrameDifferenceParams {
     /// Threshold `threshold`, two- or three-frame.
     pub fn new(threshold: u8, three_frame: bool) -> Self {
-        FrameDifferenceParams { threshold, three_frame }
+        FrameDifferenceParams {
+            threshold,
+            three_frame,
+        }
     }
 }
 
-/// Frame differencing: B_n = |I_n - I_{n-1}| >= T (and, three-frame,
-/// |I_n - I_{n-2}| >= T). The first frame (and the second, three-frame,
-/// which falls back to two-frame) has what the history allows; frame 0 is all 0.
+/// Frame differencing: B_n = max_c |I_n - I_{n-1}| >= T, or, three-frame,
+/// B_n = (|I_n - I_{n-1}| >= T) AND (|I_{n-1} - I_{n-2}| >= T), the object
+/// at frame n - 1. Frame 0 (and frame 1, three-frame) gives an empty mask.
 ///
 /// See [`Detector`] for an example.
 #[derive(Debug, Clone)]
@@ -60,13 +68,22 @@ impl FrameDifference {
         if params.threshold == 0 {
             return Err(param("threshold", "must be at least 1"));
         }
-        Ok(FrameDifference { params, guard: SequenceGuard::default(), prev1: Vec::new(), prev2: Vec::new() })
+        Ok(FrameDifference {
+            params,
+            guard: SequenceGuard::default(),
+            prev1: Vec::new(),
+            prev2: Vec::new(),
+        })
     }
 }
 
 impl Detector for FrameDifference {
     fn name(&self) -> &'static str {
-        if self.params.three_frame { "diff3" } else { "diff2" }
+        if self.params.three_frame {
+            "diff3"
+        } else {
+            "diff2"
+        }
     }
 
     fn apply(&mut self, frame: Frame<'_>, mut mask: ImageMut<'_, u8>) -> Result<()> {
@@ -74,24 +91,27 @@ impl Detector for FrameDifference {
         let n = self.guard.frames();
         let (w, cn) = (frame.width(), frame.channels());
         let t = self.params.threshold;
-        if first {
+        let three = self.params.three_frame;
+        if first || (three && n < 3) {
             mask.fill(0);
         } else {
-            let use3 = self.params.three_frame && n >= 3;
             let (p1, p2) = (&self.prev1, &self.prev2);
-            mask.par_rows_mut().with_min_len(rows_per_task(w)).for_each(|(y, m)| {
-                let cur = frame.row(y);
-                let a = &p1[y * w * cn..(y + 1) * w * cn];
-                for (x, mv) in m.iter_mut().enumerate() {
-                    let px = &cur[x * cn..(x + 1) * cn];
-                    let mut on = linf(px, &a[x * cn..(x + 1) * cn]) >= t;
-                    if use3 {
-                        let b = &p2[y * w * cn + x * cn..y * w * cn + (x + 1) * cn];
-                        on &= linf(px, b) >= t;
+            mask.par_rows_mut()
+                .with_min_len(rows_per_task(w))
+                .for_each(|(y, m)| {
+                    let cur = frame.row(y);
+                    let a = &p1[y * w * cn..(y + 1) * w * cn];
+                    for (x, mv) in m.iter_mut().enumerate() {
+                        let px = &cur[x * cn..(x + 1) * cn];
+                        let pa = &a[x * cn..(x + 1) * cn];
+                        let mut on = linf(px, pa) >= t;
+                        if three {
+                            let b = &p2[y * w * cn + x * cn..y * w * cn + (x + 1) * cn];
+                            on &= linf(pa, b) >= t;
+                        }
+                        *mv = if on { 255 } else { 0 };
                     }
-                    *mv = if on { 255 } else { 0 };
-                }
-            });
+                });
         }
         std::mem::swap(&mut self.prev1, &mut self.prev2);
         copy_frame(frame, &mut self.prev1);
@@ -115,7 +135,10 @@ pub struct CumulativeDifferenceParams {
 
 impl Default for CumulativeDifferenceParams {
     fn default() -> Self {
-        CumulativeDifferenceParams { frames: 5, threshold: 25.0 }
+        CumulativeDifferenceParams {
+            frames: 5,
+            threshold: 25.0,
+        }
     }
 }
 
@@ -150,7 +173,11 @@ impl CumulativeDifference {
         if !(params.threshold.is_finite() && params.threshold > 0.0) {
             return Err(param("threshold", "must be finite and > 0"));
         }
-        Ok(CumulativeDifference { params, guard: SequenceGuard::default(), window: VecDeque::new() })
+        Ok(CumulativeDifference {
+            params,
+            guard: SequenceGuard::default(),
+            window: VecDeque::new(),
+        })
     }
 }
 
@@ -164,25 +191,31 @@ impl Detector for CumulativeDifference {
             self.window.clear();
         }
         let n = self.params.frames;
-        let mut buf = if self.window.len() == n { self.window.pop_front().unwrap_or_default() } else { Vec::new() };
+        let mut buf = if self.window.len() == n {
+            self.window.pop_front().unwrap_or_default()
+        } else {
+            Vec::new()
+        };
         copy_frame(frame, &mut buf);
         self.window.push_back(buf);
         let (w, cn) = (frame.width(), frame.channels());
         let t = self.params.threshold;
         let win = &self.window;
         let weights: Vec<f32> = (1..=win.len()).map(|k| k as f32 / n as f32).collect();
-        mask.par_rows_mut().with_min_len(rows_per_task(w)).for_each(|(y, m)| {
-            let o = y * w * cn;
-            let f1 = &win[0][o..o + w * cn];
-            for (x, mv) in m.iter_mut().enumerate() {
-                let p1 = &f1[x * cn..(x + 1) * cn];
-                let mut d = 0f32;
-                for (k, fk) in win.iter().enumerate().skip(1) {
-                    d += weights[k] * linf(p1, &fk[o + x * cn..o + (x + 1) * cn]) as f32;
+        mask.par_rows_mut()
+            .with_min_len(rows_per_task(w))
+            .for_each(|(y, m)| {
+                let o = y * w * cn;
+                let f1 = &win[0][o..o + w * cn];
+                for (x, mv) in m.iter_mut().enumerate() {
+                    let p1 = &f1[x * cn..(x + 1) * cn];
+                    let mut d = 0f32;
+                    for (k, fk) in win.iter().enumerate().skip(1) {
+                        d += weights[k] * linf(p1, &fk[o + x * cn..o + (x + 1) * cn]) as f32;
+                    }
+                    *mv = if d >= t { 255 } else { 0 };
                 }
-                *mv = if d >= t { 255 } else { 0 };
-            }
-        });
+            });
         Ok(())
     }
 
@@ -237,7 +270,13 @@ impl MovingEdges {
         if !(params.threshold.is_finite() && params.threshold > 0.0) {
             return Err(param("threshold", "must be finite and > 0"));
         }
-        Ok(MovingEdges { params, guard: SequenceGuard::default(), prev: Vec::new(), gray: Vec::new(), edges: Vec::new() })
+        Ok(MovingEdges {
+            params,
+            guard: SequenceGuard::default(),
+            prev: Vec::new(),
+            gray: Vec::new(),
+            edges: Vec::new(),
+        })
     }
 }
 
@@ -261,14 +300,21 @@ impl Detector for MovingEdges {
             sobel_l1(&self.gray, w, h, &mut self.edges);
             let t2 = self.params.threshold * self.params.threshold;
             let (prev, edges) = (&self.prev, &self.edges);
-            mask.par_rows_mut().with_min_len(rows_per_task(w)).for_each(|(y, m)| {
-                let cur = frame.row(y);
-                for (x, mv) in m.iter_mut().enumerate() {
-                    let i = y * w + x;
-                    let d = linf(&cur[x * cn..(x + 1) * cn], &prev[i * cn..(i + 1) * cn]) as f32;
-                    *mv = if edges[i] as f32 / 8.0 * d >= t2 { 255 } else { 0 };
-                }
-            });
+            mask.par_rows_mut()
+                .with_min_len(rows_per_task(w))
+                .for_each(|(y, m)| {
+                    let cur = frame.row(y);
+                    for (x, mv) in m.iter_mut().enumerate() {
+                        let i = y * w + x;
+                        let d =
+                            linf(&cur[x * cn..(x + 1) * cn], &prev[i * cn..(i + 1) * cn]) as f32;
+                        *mv = if edges[i] as f32 / 8.0 * d >= t2 {
+                            255
+                        } else {
+                            0
+                        };
+                    }
+                });
         }
         copy_frame(frame, &mut self.prev);
         Ok(())

@@ -118,7 +118,16 @@ impl Horprasert {
         if p.training_frames < 2 {
             return Err(param("training_frames", "must be at least 2"));
         }
-        let all = [p.tau_cd, p.tau_a1, p.tau_a2, p.tau_alo, p.tau_ahi, p.min_sigma, p.min_a, p.min_b];
+        let all = [
+            p.tau_cd,
+            p.tau_a1,
+            p.tau_a2,
+            p.tau_alo,
+            p.tau_ahi,
+            p.min_sigma,
+            p.min_a,
+            p.min_b,
+        ];
         if all.iter().any(|v| !v.is_finite()) {
             return Err(param("tau", "thresholds must be finite"));
         }
@@ -129,9 +138,18 @@ impl Horprasert {
             return Err(param("min_sigma", "floors must be > 0"));
         }
         if !(0.0..=1.0).contains(&p.learning_rate) {
-            return Err(param("learning_rate", format!("must be in [0, 1], got {}", p.learning_rate)));
+            return Err(param(
+                "learning_rate",
+                format!("must be in [0, 1], got {}", p.learning_rate),
+            ));
         }
-        Ok(Horprasert { p, guard: SequenceGuard::default(), training: Vec::new(), model: Vec::new(), classes: None })
+        Ok(Horprasert {
+            p,
+            guard: SequenceGuard::default(),
+            training: Vec::new(),
+            model: Vec::new(),
+            classes: None,
+        })
     }
 
     /// The four-class map of the last frame ([`CLASS_BACKGROUND`],
@@ -212,7 +230,9 @@ impl Detector for Horprasert {
             mask.fill(0);
             return Ok(());
         }
-        let classes = self.classes.get_or_insert_with(|| Image::zeros_like(mask.as_ref()));
+        let classes = self
+            .classes
+            .get_or_insert_with(|| Image::zeros_like(mask.as_ref()));
         let p = &self.p;
         let st = 2 * cn + 2;
         mask.par_rows_mut()
@@ -248,7 +268,8 @@ impl Detector for Horprasert {
                             let v = px[c] as f32;
                             let d = v - md[c];
                             md[c] += a * d;
-                            md[cn + c] = ((1.0 - a) * md[cn + c] + a * d * d).max(p.min_sigma * p.min_sigma);
+                            md[cn + c] =
+                                ((1.0 - a) * md[cn + c] + a * d * d).max(p.min_sigma * p.min_sigma);
                         }
                     }
                 }
@@ -257,7 +278,9 @@ impl Detector for Horprasert {
     }
 
     fn background_into(&self, dst: &mut FrameBuf) -> Result<bool> {
-        let Some((w, h, cn)) = self.guard.shape() else { return Ok(false) };
+        let Some((w, h, cn)) = self.guard.shape() else {
+            return Ok(false);
+        };
         if self.model.is_empty() {
             return Ok(false);
         }

@@ -41,7 +41,6 @@ pub use mog::Mog;
 pub use mog2::Mog2;
 pub use running_average::RunningAverage;
 
-
 use imaging::{Image, ImageMut};
 
 /// Mask value of a foreground pixel.

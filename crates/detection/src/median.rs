@@ -10,10 +10,10 @@
 //! median's change in value, so no sort of K values is ever done.
 //! Memory: 256 + K bytes per channel and pixel.
 
+use crate::Detector;
 use crate::error::{Result, param};
 use crate::frame::{Frame, FrameBuf, SequenceGuard, rows_per_task};
 use crate::util::hysteresis;
-use crate::Detector;
 use imaging::ImageMut;
 use rayon::prelude::*;
 
@@ -32,14 +32,22 @@ pub struct MedianParams {
 
 impl Default for MedianParams {
     fn default() -> Self {
-        MedianParams { window: 31, threshold: 25.0, low_threshold: None }
+        MedianParams {
+            window: 31,
+            threshold: 25.0,
+            low_threshold: None,
+        }
     }
 }
 
 impl MedianParams {
     /// Window `window`, threshold `threshold`, no hysteresis.
     pub fn new(window: usize, threshold: f32) -> Self {
-        MedianParams { window, threshold, low_threshold: None }
+        MedianParams {
+            window,
+            threshold,
+            low_threshold: None,
+        }
     }
     /// With hysteresis down to `low`.
     pub fn with_hysteresis(mut self, low: f32) -> Self {
@@ -85,7 +93,10 @@ impl MedianBackground {
     /// are not positive and finite.
     pub fn new(params: MedianParams) -> Result<Self> {
         if !(1..=255).contains(&params.window) {
-            return Err(param("window", format!("K must be in 1..=255, got {}", params.window)));
+            return Err(param(
+                "window",
+                format!("K must be in 1..=255, got {}", params.window),
+            ));
         }
         let ok = |t: f32| t.is_finite() && t > 0.0;
         if !ok(params.threshold) || !params.low_threshold.is_none_or(ok) {
@@ -192,9 +203,14 @@ impl Detector for MedianBackground {
     }
 
     fn background_into(&self, dst: &mut FrameBuf) -> Result<bool> {
-        let Some((w, h, cn)) = self.guard.shape() else { return Ok(false) };
+        let Some((w, h, cn)) = self.guard.shape() else {
+            return Ok(false);
+        };
         dst.fill_rows(w, h, cn, |y, out| {
-            for (o, st) in out.iter_mut().zip(&self.state[y * w * cn..(y + 1) * w * cn]) {
+            for (o, st) in out
+                .iter_mut()
+                .zip(&self.state[y * w * cn..(y + 1) * w * cn])
+            {
                 *o = st[0];
             }
         })?;

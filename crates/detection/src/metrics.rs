@@ -163,9 +163,18 @@ mod tests {
         let res = Image::from_vec(9, 1, vec![255, 0, 255, 0, 255, 0, 255, 255, 127]).unwrap();
         let roi = Image::filled(9, 1, 1u8).unwrap();
         let mut c = Confusion::default();
-        c.add_frame(res.as_ref(), gt.as_ref(), roi.as_ref()).unwrap();
+        c.add_frame(res.as_ref(), gt.as_ref(), roi.as_ref())
+            .unwrap();
         // 255/255 tp; 0/255 fn; 255/0 fp; 0/0 tn; 255/50 fp; 0/50 tn; 85,170 ignored; 127/255 fn
-        assert_eq!(c, Confusion { tp: 1, fp: 2, tn: 2, fn_: 2 });
+        assert_eq!(
+            c,
+            Confusion {
+                tp: 1,
+                fp: 2,
+                tn: 2,
+                fn_: 2
+            }
+        );
         assert!((c.recall() - 1.0 / 3.0).abs() < 1e-12);
         assert!((c.precision() - 1.0 / 3.0).abs() < 1e-12);
         assert!((c.pwc() - 100.0 * 4.0 / 7.0).abs() < 1e-9);
@@ -175,7 +184,8 @@ mod tests {
         // Outside the spatial ROI nothing counts.
         let roi0 = Image::filled(9, 1, 0u8).unwrap();
         let mut z = Confusion::default();
-        z.add_frame(res.as_ref(), gt.as_ref(), roi0.as_ref()).unwrap();
+        z.add_frame(res.as_ref(), gt.as_ref(), roi0.as_ref())
+            .unwrap();
         assert_eq!(z.total(), 0);
         assert_eq!(z.f_measure(), 0.0);
     }

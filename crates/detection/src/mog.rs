@@ -15,9 +15,9 @@
 //! components whose weights sum past T; the pixel is foreground if its
 //! match is not among them. Learning rate a = 1 / min(n, history).
 
+use crate::Detector;
 use crate::error::{Result, param};
 use crate::frame::{Frame, SequenceGuard, rows_per_task};
-use crate::Detector;
 use imaging::ImageMut;
 use rayon::prelude::*;
 
@@ -60,7 +60,13 @@ impl Default for MogParams {
 impl MogParams {
     /// OpenCV's `createBackgroundSubtractorMOG(history, nmixtures, backgroundRatio, noiseSigma)`.
     pub fn new(history: usize, n_mixtures: usize, background_ratio: f32, noise_sigma: f32) -> Self {
-        MogParams { history, n_mixtures, background_ratio, noise_sigma, ..Self::default() }
+        MogParams {
+            history,
+            n_mixtures,
+            background_ratio,
+            noise_sigma,
+            ..Self::default()
+        }
     }
 }
 
@@ -114,9 +120,17 @@ impl Mog {
         if let Some(a) = params.learning_rate
             && !(0.0..=1.0).contains(&a)
         {
-            return Err(param("learning_rate", format!("must be in [0, 1], got {a}")));
+            return Err(param(
+                "learning_rate",
+                format!("must be in [0, 1], got {a}"),
+            ));
         }
-        Ok(Mog { params, guard: SequenceGuard::default(), nframes: 0, model: Vec::new() })
+        Ok(Mog {
+            params,
+            guard: SequenceGuard::default(),
+            nframes: 0,
+            model: Vec::new(),
+        })
     }
 }
 
@@ -138,7 +152,11 @@ fn mog_row<const CN: usize>(src: &[u8], mask: &mut [u8], model: &mut [f32], c: &
         (w0 as f64 / (DEFAULT_NOISE_SIGMA as f64 * 2.0 * 3f64.sqrt())) as f32
     };
     let var0 = DEFAULT_NOISE_SIGMA * DEFAULT_NOISE_SIGMA * 4.0;
-    for ((px, m), mp) in src.chunks_exact(CN).zip(mask.iter_mut()).zip(model.chunks_exact_mut(stride * kk)) {
+    for ((px, m), mp) in src
+        .chunks_exact(CN)
+        .zip(mask.iter_mut())
+        .zip(model.chunks_exact_mut(stride * kk))
+    {
         let mut pix = [0f32; CN];
         for ch in 0..CN {
             pix[ch] = px[ch] as f32;

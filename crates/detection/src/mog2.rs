@@ -275,7 +275,10 @@ impl Mog2 {
             let mrow = mask.row_mut(y);
             for x in 0..w {
                 let i = y * w + x;
-                let data: Vec<f32> = row[x * cn..(x + 1) * cn].iter().map(|&v| v as f32).collect();
+                let data: Vec<f32> = row[x * cn..(x + 1) * cn]
+                    .iter()
+                    .map(|&v| v as f32)
+                    .collect();
                 mrow[x] = reference::update_pixel(
                     &data,
                     &mut self.gmm[i * nm..(i + 1) * nm],
@@ -338,7 +341,11 @@ impl Detector for Mog2 {
                         break;
                     }
                 }
-                let inv = if total.abs() > f32::EPSILON { 1.0 / total } else { 0.0 };
+                let inv = if total.abs() > f32::EPSILON {
+                    1.0 / total
+                } else {
+                    0.0
+                };
                 for c in 0..cn {
                     out[x * cn + c] = imaging::interop::saturate_u8(acc[c] * inv);
                 }
@@ -479,7 +486,13 @@ fn update_row<const CN: usize>(
 /// Prati et al.'s test: the sample is a darker copy a·mu of a background
 /// component (tau <= a <= 1) with small colour distortion |a·mu - x|² < T_b s² a².
 #[inline]
-fn shadow<const CN: usize>(data: &[f32; CN], nmodes: usize, g: &[[f32; 2]], mu: &[f32], k: &Consts) -> bool {
+fn shadow<const CN: usize>(
+    data: &[f32; CN],
+    nmodes: usize,
+    g: &[[f32; 2]],
+    mu: &[f32],
+    k: &Consts,
+) -> bool {
     let mut tw = 0f32;
     for mode in 0..nmodes {
         let m = &mu[mode * CN..mode * CN + CN];
@@ -585,7 +598,12 @@ pub mod reference {
         }
         let mut n = n_before;
         if !matched && k.alpha > 0.0 {
-            let slot = if n == k.nmix { n - 1 } else { n += 1; n - 1 };
+            let slot = if n == k.nmix {
+                n - 1
+            } else {
+                n += 1;
+                n - 1
+            };
             if n == 1 {
                 g[slot][0] = 1.0;
             } else {
@@ -617,7 +635,8 @@ pub mod reference {
                 }
                 if num <= den && num >= k.tau * den {
                     let a = num / den;
-                    let d2: f32 = (0..cn).fold(0.0, |s, c| s + (a * mu[c] - x[c]) * (a * mu[c] - x[c]));
+                    let d2: f32 =
+                        (0..cn).fold(0.0, |s, c| s + (a * mu[c] - x[c]) * (a * mu[c] - x[c]));
                     if d2 < k.tb * g[m][1] * a * a {
                         return k.shadow_value;
                     }

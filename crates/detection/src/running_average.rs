@@ -1,8 +1,8 @@
 //! Running-average background: B <- (1 - a) B + a F.
 
+use crate::Detector;
 use crate::error::{Result, param};
 use crate::frame::{Frame, FrameBuf, SequenceGuard, rows_per_task};
-use crate::Detector;
 use imaging::ImageMut;
 use rayon::prelude::*;
 
@@ -23,14 +23,22 @@ pub struct RunningAverageParams {
 
 impl Default for RunningAverageParams {
     fn default() -> Self {
-        RunningAverageParams { learning_rate: 0.004, threshold: 25.0, selective: false }
+        RunningAverageParams {
+            learning_rate: 0.004,
+            threshold: 25.0,
+            selective: false,
+        }
     }
 }
 
 impl RunningAverageParams {
     /// Learning rate `a`, threshold `t`, selective update or not.
     pub fn new(learning_rate: f32, threshold: f32, selective: bool) -> Self {
-        RunningAverageParams { learning_rate, threshold, selective }
+        RunningAverageParams {
+            learning_rate,
+            threshold,
+            selective,
+        }
     }
 }
 
@@ -66,12 +74,19 @@ impl RunningAverage {
     /// negative) or the threshold is not positive and finite.
     pub fn new(params: RunningAverageParams) -> Result<Self> {
         if !(0.0..=1.0).contains(&params.learning_rate) {
-            return Err(param("learning_rate", format!("must be in [0, 1], got {}", params.learning_rate)));
+            return Err(param(
+                "learning_rate",
+                format!("must be in [0, 1], got {}", params.learning_rate),
+            ));
         }
         if !(params.threshold.is_finite() && params.threshold > 0.0) {
             return Err(param("threshold", "must be finite and > 0"));
         }
-        Ok(RunningAverage { params, guard: SequenceGuard::default(), bg: Vec::new() })
+        Ok(RunningAverage {
+            params,
+            guard: SequenceGuard::default(),
+            bg: Vec::new(),
+        })
     }
 }
 
@@ -88,14 +103,25 @@ impl Detector for RunningAverage {
                 self.bg.extend(frame.row(y).iter().map(|&v| v as f32));
             }
         }
-        let RunningAverageParams { learning_rate: a, threshold: t, selective } = self.params;
+        let RunningAverageParams {
+            learning_rate: a,
+            threshold: t,
+            selective,
+        } = self.params;
         mask.par_rows_mut()
             .zip(self.bg.par_chunks_mut(w * cn))
             .with_min_len(rows_per_task(w))
             .for_each(|((y, m), b)| {
                 let src = frame.row(y);
-                for ((mv, px), bp) in m.iter_mut().zip(src.chunks_exact(cn)).zip(b.chunks_exact_mut(cn)) {
-                    let d = px.iter().zip(bp.iter()).fold(0f32, |d, (&f, &b)| d.max((f as f32 - b).abs()));
+                for ((mv, px), bp) in m
+                    .iter_mut()
+                    .zip(src.chunks_exact(cn))
+                    .zip(b.chunks_exact_mut(cn))
+                {
+                    let d = px
+                        .iter()
+                        .zip(bp.iter())
+                        .fold(0f32, |d, (&f, &b)| d.max((f as f32 - b).abs()));
                     let fg = d >= t;
                     *mv = if fg { 255 } else { 0 };
                     if !(selective && fg) {
@@ -109,7 +135,9 @@ impl Detector for RunningAverage {
     }
 
     fn background_into(&self, dst: &mut FrameBuf) -> Result<bool> {
-        let Some((w, h, cn)) = self.guard.shape() else { return Ok(false) };
+        let Some((w, h, cn)) = self.guard.shape() else {
+            return Ok(false);
+        };
         dst.fill_rows(w, h, cn, |y, out| {
             for (o, &b) in out.iter_mut().zip(&self.bg[y * w * cn..(y + 1) * w * cn]) {
                 *o = imaging::interop::saturate_u8(b);

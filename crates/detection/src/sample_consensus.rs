@@ -30,10 +30,10 @@
 //! hash of (frame, x, y), so runs are reproducible and identical at any
 //! thread count.
 
+use crate::Detector;
 use crate::error::{Result, param};
 use crate::frame::{Frame, FrameBuf, SequenceGuard, rows_per_task};
 use crate::util::majority3x3;
-use crate::Detector;
 use imaging::ImageMut;
 use rayon::prelude::*;
 
@@ -164,12 +164,22 @@ fn edge_strength(frame: Frame<'_>, x: usize, y: usize, cn: usize) -> u32 {
     let (r, ra, rb) = (frame.row(y), frame.row(ya), frame.row(yb));
     let mut s = 0u32;
     for c in 0..cn {
-        s += r[xb * cn + c].abs_diff(r[xa * cn + c]) as u32 + rb[x * cn + c].abs_diff(ra[x * cn + c]) as u32;
+        s += r[xb * cn + c].abs_diff(r[xa * cn + c]) as u32
+            + rb[x * cn + c].abs_diff(ra[x * cn + c]) as u32;
     }
     s
 }
 
-const NEIGHBOURS: [(isize, isize); 8] = [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)];
+const NEIGHBOURS: [(isize, isize); 8] = [
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+    (-1, 0),
+    (1, 0),
+    (-1, 1),
+    (0, 1),
+    (1, 1),
+];
 
 impl SampleConsensus {
     /// A sample-consensus model.
@@ -205,18 +215,23 @@ impl SampleConsensus {
         self.samples.clear();
         self.samples.resize(w * h * n * cn, 0);
         let seed = self.p.seed;
-        self.samples.par_chunks_mut(w * n * cn).enumerate().for_each(|(y, row)| {
-            for x in 0..w {
-                for k in 0..n {
-                    let r = rand(seed, u64::MAX - k as u64, x, y);
-                    // Sample k: the first frame at a random point of the 3x3 neighbourhood.
-                    let nx = (x as isize + (r % 3) as isize - 1).clamp(0, w as isize - 1) as usize;
-                    let ny = (y as isize + ((r >> 8) % 3) as isize - 1).clamp(0, h as isize - 1) as usize;
-                    let src = &frame.row(ny)[nx * cn..(nx + 1) * cn];
-                    row[(x * n + k) * cn..(x * n + k + 1) * cn].copy_from_slice(src);
+        self.samples
+            .par_chunks_mut(w * n * cn)
+            .enumerate()
+            .for_each(|(y, row)| {
+                for x in 0..w {
+                    for k in 0..n {
+                        let r = rand(seed, u64::MAX - k as u64, x, y);
+                        // Sample k: the first frame at a random point of the 3x3 neighbourhood.
+                        let nx =
+                            (x as isize + (r % 3) as isize - 1).clamp(0, w as isize - 1) as usize;
+                        let ny = (y as isize + ((r >> 8) % 3) as isize - 1).clamp(0, h as isize - 1)
+                            as usize;
+                        let src = &frame.row(ny)[nx * cn..(nx + 1) * cn];
+                        row[(x * n + k) * cn..(x * n + k + 1) * cn].copy_from_slice(src);
+                    }
                 }
-            }
-        });
+            });
         self.frame_index = 0;
     }
 }
@@ -241,30 +256,37 @@ impl Detector for SampleConsensus {
         // 1. Classification against the samples (read-only model).
         self.raw.resize(w * h, 0);
         let samples = &self.samples;
-        self.raw.par_chunks_mut(w).enumerate().with_min_len(rows_per_task(w)).for_each(|(y, raw)| {
-            let src = frame.row(y);
-            let model = &samples[y * w * n * cn..(y + 1) * w * n * cn];
-            let _ = h;
-            for (x, r) in raw.iter_mut().enumerate() {
-                let px = &src[x * cn..(x + 1) * cn];
-                let ms = &model[x * n * cn..(x + 1) * n * cn];
-                let own = matches(px, ms, cn, radius, p.min_matches);
-                let mut bg = own;
-                if !bg && p.neighbour_matching && edge_strength(frame, x, y, cn) >= p.edge_threshold {
-                    for (dx, dy) in NEIGHBOURS {
-                        let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
-                        let ny = (y as isize + dy).clamp(0, h as isize - 1) as usize;
-                        let o = (ny * w + nx) * n * cn;
-                        if matches(px, &samples[o..o + n * cn], cn, radius, p.min_matches) {
-                            bg = true;
-                            break;
+        self.raw
+            .par_chunks_mut(w)
+            .enumerate()
+            .with_min_len(rows_per_task(w))
+            .for_each(|(y, raw)| {
+                let src = frame.row(y);
+                let model = &samples[y * w * n * cn..(y + 1) * w * n * cn];
+                let _ = h;
+                for (x, r) in raw.iter_mut().enumerate() {
+                    let px = &src[x * cn..(x + 1) * cn];
+                    let ms = &model[x * n * cn..(x + 1) * n * cn];
+                    let own = matches(px, ms, cn, radius, p.min_matches);
+                    let mut bg = own;
+                    if !bg
+                        && p.neighbour_matching
+                        && edge_strength(frame, x, y, cn) >= p.edge_threshold
+                    {
+                        for (dx, dy) in NEIGHBOURS {
+                            let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
+                            let ny = (y as isize + dy).clamp(0, h as isize - 1) as usize;
+                            let o = (ny * w + nx) * n * cn;
+                            if matches(px, &samples[o..o + n * cn], cn, radius, p.min_matches) {
+                                bg = true;
+                                break;
+                            }
                         }
                     }
+                    // Bit 0: foreground for the output; bit 1: foreground for the update.
+                    *r = if bg { 0 } else { 1 } | if own { 0 } else { 2 };
                 }
-                // Bit 0: foreground for the output; bit 1: foreground for the update.
-                *r = if bg { 0 } else { 1 } | if own { 0 } else { 2 };
-            }
-        });
+            });
         // 2. Spatial consistency.
         self.out.resize(w * h, 0);
         self.upd.resize(w * h, 0);
@@ -284,35 +306,46 @@ impl Detector for SampleConsensus {
         }
         // 3. Conservative update and diffusion, each pixel writing its own samples.
         let fi = self.frame_index;
-        let phi = if fi < p.fast_start as u64 { p.fast_subsampling } else { p.subsampling } as u64;
+        let phi = if fi < p.fast_start as u64 {
+            p.fast_subsampling
+        } else {
+            p.subsampling
+        } as u64;
         let seed = p.seed;
         let blind = fi < p.fast_start as u64;
         let upd = &self.upd;
-        self.samples.par_chunks_mut(w * n * cn).enumerate().with_min_len(rows_per_task(w)).for_each(|(y, model)| {
-            let src = frame.row(y);
-            for x in 0..w {
-                let r = rand(seed, fi, x, y);
-                let ms = &mut model[x * n * cn..(x + 1) * n * cn];
-                if (blind || upd[y * w + x] == 0) && r % phi == 0 {
-                    let k = ((r >> 16) % n as u64) as usize;
-                    ms[k * cn..(k + 1) * cn].copy_from_slice(&src[x * cn..(x + 1) * cn]);
-                }
-                if (r >> 8) % phi == 0 {
-                    let (dx, dy) = NEIGHBOURS[((r >> 24) % 8) as usize];
-                    let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
-                    let ny = (y as isize + dy).clamp(0, h as isize - 1) as usize;
-                    if upd[ny * w + nx] == 0 {
-                        let k = ((r >> 32) % n as u64) as usize;
-                        ms[k * cn..(k + 1) * cn].copy_from_slice(&frame.row(ny)[nx * cn..(nx + 1) * cn]);
+        self.samples
+            .par_chunks_mut(w * n * cn)
+            .enumerate()
+            .with_min_len(rows_per_task(w))
+            .for_each(|(y, model)| {
+                let src = frame.row(y);
+                for x in 0..w {
+                    let r = rand(seed, fi, x, y);
+                    let ms = &mut model[x * n * cn..(x + 1) * n * cn];
+                    if (blind || upd[y * w + x] == 0) && r % phi == 0 {
+                        let k = ((r >> 16) % n as u64) as usize;
+                        ms[k * cn..(k + 1) * cn].copy_from_slice(&src[x * cn..(x + 1) * cn]);
+                    }
+                    if (r >> 8) % phi == 0 {
+                        let (dx, dy) = NEIGHBOURS[((r >> 24) % 8) as usize];
+                        let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
+                        let ny = (y as isize + dy).clamp(0, h as isize - 1) as usize;
+                        if upd[ny * w + nx] == 0 {
+                            let k = ((r >> 32) % n as u64) as usize;
+                            ms[k * cn..(k + 1) * cn]
+                                .copy_from_slice(&frame.row(ny)[nx * cn..(nx + 1) * cn]);
+                        }
                     }
                 }
-            }
-        });
+            });
         Ok(())
     }
 
     fn background_into(&self, dst: &mut FrameBuf) -> Result<bool> {
-        let Some((w, h, cn)) = self.guard.shape() else { return Ok(false) };
+        let Some((w, h, cn)) = self.guard.shape() else {
+            return Ok(false);
+        };
         let n = self.p.samples;
         // The background image is the per-channel mean of the samples.
         dst.fill_rows(w, h, cn, |y, out| {

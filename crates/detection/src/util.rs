@@ -92,8 +92,10 @@ pub(crate) fn sobel_l1(gray: &[u8], w: usize, h: usize, out: &mut [u16]) {
         let (ya, yb) = (y.saturating_sub(1), (y + 1).min(h - 1));
         for x in 0..w {
             let (xa, xb) = (x.saturating_sub(1), (x + 1).min(w - 1));
-            let gx = (at(xb, ya) + 2 * at(xb, y) + at(xb, yb)) - (at(xa, ya) + 2 * at(xa, y) + at(xa, yb));
-            let gy = (at(xa, yb) + 2 * at(x, yb) + at(xb, yb)) - (at(xa, ya) + 2 * at(x, ya) + at(xb, ya));
+            let gx = (at(xb, ya) + 2 * at(xb, y) + at(xb, yb))
+                - (at(xa, ya) + 2 * at(xa, y) + at(xa, yb));
+            let gy = (at(xa, yb) + 2 * at(x, yb) + at(xb, yb))
+                - (at(xa, ya) + 2 * at(x, ya) + at(xb, ya));
             out[y * w + x] = (gx.abs() + gy.abs()) as u16;
         }
     }
