@@ -90,7 +90,7 @@ impl Default for HorprasertParams {
 ///     let f = imaging::Image::<imaging::Rgb8>::filled(3, 3, [100 + i, 120 - i, 80 + i])?;
 ///     d.apply_new((&f).into())?;
 /// }
-/// let dark = imaging::Image::<imaging::Rgb8>::filled(3, 3, [60, 70, 49])?;
+/// let dark = imaging::Image::<imaging::Rgb8>::filled(3, 3, [81, 95, 65])?; // 0.8 x the mean
 /// let m = d.apply_new((&dark).into())?;
 /// assert_eq!(m.get(1, 1), detection::SHADOW);
 /// assert_eq!(d.classes().unwrap().get(0, 0), CLASS_SHADOW);

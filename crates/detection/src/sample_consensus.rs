@@ -104,12 +104,12 @@ impl Default for SampleConsensusParams {
 /// ```
 /// use detection::{Detector, SampleConsensus};
 /// let mut d = SampleConsensus::new(Default::default())?;
-/// let bg = imaging::Image::<u8>::filled(9, 9, 50)?;
+/// let bg = imaging::Image::<u8>::filled(12, 12, 50)?;
 /// d.apply_new((&bg).into())?;
 /// let mut fg = bg.clone();
-/// for y in 3..6 { for x in 3..6 { fg.set(x, y, 200); } }
+/// for y in 3..8 { for x in 3..8 { fg.set(x, y, 200); } }
 /// let m = d.apply_new((&fg).into())?;
-/// assert_eq!((m.get(4, 4), m.get(0, 0)), (255, 0));
+/// assert_eq!((m.get(5, 5), m.get(0, 0)), (255, 0));
 /// # Ok::<(), detection::DetectionError>(())
 /// ```
 #[derive(Debug, Clone)]

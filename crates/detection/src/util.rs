@@ -101,6 +101,14 @@ pub(crate) fn sobel_l1(gray: &[u8], w: usize, h: usize, out: &mut [u16]) {
     }
 }
 
+/// Copies a frame's channels into a contiguous `w * h * cn` buffer.
+pub(crate) fn copy_frame(frame: crate::Frame<'_>, dst: &mut Vec<u8>) {
+    dst.clear();
+    for y in 0..frame.height() {
+        dst.extend_from_slice(frame.row(y));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,13 +147,5 @@ mod tests {
         let mut o = vec![0u16; 12];
         sobel_l1(&g, 4, 3, &mut o);
         assert_eq!(&o[4..8], &[0, 400, 400, 0]);
-    }
-}
-
-/// Copies a frame's channels into a contiguous `w * h * cn` buffer.
-pub(crate) fn copy_frame(frame: crate::Frame<'_>, dst: &mut Vec<u8>) {
-    dst.clear();
-    for y in 0..frame.height() {
-        dst.extend_from_slice(frame.row(y));
     }
 }
