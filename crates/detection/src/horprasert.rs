@@ -9,7 +9,7 @@
 //! to I) and the chromaticity distortion CD = sqrt(sum_c ((I_c - alpha E_c) / s_c)²);
 //! a_i = RMS(alpha - 1) and b_i = RMS(CD) over the training frames
 //! normalise them: alpha^ = (alpha - 1) / a_i, CD^ = CD / b_i. Classes:
-//! foreground if CD^ > tau_CD or alpha^ < tau_alo; else background if
+//! foreground if CD^ > tau_CD, alpha^ < tau_alo or alpha < `min_shadow_brightness`; else background if
 //! tau_a2 < alpha^ < tau_a1; else shadow if alpha^ < 0; else highlight.
 //! Gray input has no chromaticity (CD = 0): there, a pixel brighter than
 //! `highlight_max` (alpha^ > tau_ahi) is foreground too.
@@ -50,6 +50,10 @@ pub struct HorprasertParams {
     pub tau_alo: f32,
     /// Gray input only: brighter than this is foreground, not highlight. Default 40.
     pub tau_ahi: f32,
+    /// Unnormalised lower bound on alpha for a shadow (a shadow keeps at
+    /// least this fraction of the brightness; darker is foreground), as
+    /// MOG2's tau. Default 0.5.
+    pub min_shadow_brightness: f32,
     /// Floor of s (gray levels), for flat, noiseless pixels. Default 2.
     pub min_sigma: f32,
     /// Floors of a and b, so that pixels without variation in training do
@@ -70,6 +74,7 @@ impl Default for HorprasertParams {
             tau_a2: -6.0,
             tau_alo: -40.0,
             tau_ahi: 40.0,
+            min_shadow_brightness: 0.5,
             min_sigma: 2.0,
             min_a: 0.01,
             min_b: 0.5,
@@ -247,7 +252,11 @@ impl Detector for Horprasert {
                     let (al, cd) = distortion(px, &md[..cn], &md[cn..2 * cn]);
                     let ah = (al - 1.0) / md[2 * cn];
                     let cdh = cd / md[2 * cn + 1];
-                    let class = if cdh > p.tau_cd || ah < p.tau_alo || (cn == 1 && ah > p.tau_ahi) {
+                    let class = if cdh > p.tau_cd
+                        || ah < p.tau_alo
+                        || al < p.min_shadow_brightness
+                        || (cn == 1 && ah > p.tau_ahi)
+                    {
                         CLASS_FOREGROUND
                     } else if ah < p.tau_a1 && ah > p.tau_a2 {
                         CLASS_BACKGROUND
