@@ -13,7 +13,13 @@
 //! and blob stage work with any implementation unchanged.
 //!
 //! Masks are 0 (background) / 255 (foreground), and [`SHADOW`] (127, as
-//! OpenCV) where a model labels shadows. Per-pixel models run over rows in
+//! OpenCV) where a model labels shadows (MOG2, Horprasert).
+//!
+//! Measured on CDnet (OpenCV 5.1.0 alongside; `examples/cdnet_eval.rs`,
+//! `scripts/cv2_cdnet.py`), F-measure highway / traffic: [`Mog2`] 0.445 /
+//! 0.465 (cv2 MOG2 0.444 / 0.465, per-pixel mask agreement 0.99995 /
+//! 0.99999), [`Mog`] 0.261 / 0.680 (cv2 bgsegm MOG 0.261 / 0.680),
+//! [`SampleConsensus`] 0.978 / 0.679. Per-pixel models run over rows in
 //! parallel with rayon; each row is owned by one task, so the output is the
 //! same at any thread count.
 #![deny(missing_docs)]
