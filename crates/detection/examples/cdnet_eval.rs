@@ -149,7 +149,7 @@ fn main() {
             }
         }
         print!(
-            "  {m:<11} F {:.3}  P {:.3}  R {:.3}  PWC {:.2}  {fps:.0} fps",
+            "  {m:<11} F {:.4}  P {:.3}  R {:.3}  PWC {:.2}  {fps:.0} fps",
             c.f_measure(),
             c.precision(),
             c.recall(),

@@ -62,10 +62,10 @@ def main():
         with open("/tmp/cdnet_%s_mog2.u8" % name, "wb") as fh:
             for m in res["mog2"]:
                 fh.write(m.tobytes())
-        print("  cv2 MOG2 F = %.3f" % f_measure(res["mog2"], gts, roi, first, last, index0))
+        print("  cv2 MOG2 F = %.4f" % f_measure(res["mog2"], gts, roi, first, last, index0))
         mog = cv2.bgsegm.createBackgroundSubtractorMOG()
         masks = [mog.apply(f) for f in frames]
-        print("  cv2 bgsegm MOG F = %.3f" % f_measure(masks, gts, roi, first, last, index0))
+        print("  cv2 bgsegm MOG F = %.4f" % f_measure(masks, gts, roi, first, last, index0))
 
 
 if __name__ == "__main__":

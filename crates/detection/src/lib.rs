@@ -19,7 +19,7 @@
 //! `scripts/cv2_cdnet.py`), F-measure highway / traffic: [`Mog2`] 0.445 /
 //! 0.465 (cv2 MOG2 0.444 / 0.465, per-pixel mask agreement 0.99995 /
 //! 0.99999), [`Mog`] 0.261 / 0.680 (cv2 bgsegm MOG 0.261 / 0.680),
-//! [`SampleConsensus`] 0.978 / 0.679. Per-pixel models run over rows in
+//! [`SampleConsensus`] 0.969 / 0.680. Per-pixel models run over rows in
 //! parallel with rayon; each row is owned by one task, so the output is the
 //! same at any thread count.
 #![deny(missing_docs)]

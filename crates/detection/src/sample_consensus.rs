@@ -25,8 +25,10 @@
 //! pixel writes only its own samples). During the first `fast_start`
 //! frames the self-update is blind and faster (see the parameter).
 //!
-//! Measured (one setting, `Default`): CDnet highway F 0.978, traffic
-//! F 0.679; OpenCV 5.1 MOG2 0.444 / 0.465, bgsegm MOG 0.261 / 0.680. Randomness is a
+//! Measured (one setting, `Default`): CDnet highway F 0.9694, traffic
+//! F 0.6801; OpenCV 5.1 MOG2 0.444 / 0.465, bgsegm MOG 0.261 / 0.6795,
+//! GSOC 0.966 on highway (the figures). The traffic margin over MOG
+//! is a tie in practice (0.0006). Randomness is a
 //! hash of (frame, x, y), so runs are reproducible and identical at any
 //! thread count.
 
@@ -59,9 +61,8 @@ pub struct SampleConsensusParams {
     pub spatial_passes: u32,
     /// A pixel that matches none of its own samples is still background if
     /// it matches the samples of one of its 8 neighbours: a shifted copy of
-    /// the background (camera jitter) is then not motion. Default false:
-    /// it costs recall on objects close to the background colour (highway
-    /// F 0.98 -> 0.80) more than it gains on jitter.
+    /// the background (camera jitter) is then not motion. Default true,
+    /// gated by `edge_threshold`.
     pub neighbour_matching: bool,
     /// During the first `fast_start` frames every pixel updates (blind,
     /// not only background pixels) with probability 1 / `fast_subsampling`,
@@ -74,7 +75,9 @@ pub struct SampleConsensusParams {
     /// Neighbour matching applies only where the frame's local contrast
     /// (sum over channels of the central differences) is at least this:
     /// jitter creates false motion at edges, while the flat inside of an
-    /// object must not borrow its neighbours' samples. Default 60.
+    /// object must not borrow its neighbours' samples. Default 400 (only
+    /// strong edges: ungated, neighbour matching costs recall on objects
+    /// close to the background colour, highway F 0.98 -> 0.80).
     pub edge_threshold: u32,
     /// Seed of the reproducible random choices.
     pub seed: u64,
@@ -89,10 +92,10 @@ impl Default for SampleConsensusParams {
             min_matches: 2,
             subsampling: 16,
             spatial_passes: 8,
-            neighbour_matching: false,
+            neighbour_matching: true,
             fast_start: 100,
             fast_subsampling: 2,
-            edge_threshold: 60,
+            edge_threshold: 400,
             seed: 0x5eed,
         }
     }
