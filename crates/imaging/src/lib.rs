@@ -39,6 +39,7 @@ pub mod pixel;
 pub mod pyramid;
 pub mod resize;
 pub mod sample;
+pub mod segmentation;
 pub mod synth;
 pub mod threshold;
 pub mod warp;
@@ -57,9 +58,3 @@ pub type GrayImageF = Image<f32>;
 pub type RgbImage = Image<Rgb8>;
 /// Dense flow field: `(u, v)` per pixel.
 pub type FlowField = Image<FlowVec>;
-
-pub mod color;
-pub mod draw;
-pub mod flow_color;
-pub mod histogram;
-pub mod segmentation;
