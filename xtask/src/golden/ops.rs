@@ -117,8 +117,123 @@ pub fn run(case: &Case) -> Result<Output> {
         }
         "hsv" => Output::Rgb(imaging::color::rgb_to_hsv(frame.image.as_ref())),
         "annotate" => Output::Rgb(annotate(&frame)?),
+        "pyr_down" => {
+            let g = gray_of(&frame);
+            let mut out = g;
+            for _ in 0..case.get("levels", 1usize)? {
+                out = imaging::pyramid::pyr_down(out.as_ref())?;
+            }
+            Output::Gray(out)
+        }
+        "warp_similarity" => {
+            let (w, h) = frame.image.dims();
+            let t = imaging::warp::Similarity::about(
+                w as f64 / 2.0,
+                h as f64 / 2.0,
+                case.req("scale")?,
+                case.req::<f64>("degrees")?.to_radians(),
+            );
+            Output::Rgb(imaging::warp::warp(
+                frame.image.as_ref(),
+                &t,
+                (w, h),
+                imaging::sample::Interpolation::Bilinear,
+                imaging::warp::WarpBorder::Constant([0, 0, 0]),
+            )?)
+        }
+        "morphology" => {
+            let mask = frame.ids.map(|v| if v != 0 { 255 } else { 0 });
+            let op = match case.str("morph")? {
+                "erode" => imaging::morphology::MorphOp::Erode,
+                "dilate" => imaging::morphology::MorphOp::Dilate,
+                "open" => imaging::morphology::MorphOp::Open,
+                "close" => imaging::morphology::MorphOp::Close,
+                "gradient" => imaging::morphology::MorphOp::Gradient,
+                m => bail!("unknown morph `{m}`"),
+            };
+            let shape = match case.get("shape", "rect".to_string())?.as_str() {
+                "rect" => imaging::morphology::ElementShape::Rect,
+                "ellipse" => imaging::morphology::ElementShape::Ellipse,
+                "cross" => imaging::morphology::ElementShape::Cross,
+                e => bail!("unknown shape `{e}`"),
+            };
+            let k = case.get("ksize", 5usize)?;
+            let el = imaging::morphology::StructuringElement::new(shape, k, k)?;
+            Output::Gray(imaging::morphology::morphology_ex(
+                mask.as_ref(),
+                op,
+                &el,
+                1,
+            )?)
+        }
+        "components" => Output::Text(components_text(&frame)?),
+        "felzenszwalb" => {
+            let p = imaging::segmentation::FelzenszwalbParams::new(
+                case.get("sigma", 0.8)?,
+                case.req("k")?,
+                case.get("min_size", 20usize)?,
+            );
+            let seg = imaging::segmentation::felzenszwalb(frame.image.as_ref(), &p)?;
+            segmentation_text(&seg, &frame)?
+        }
+        "mean_shift_filter" => {
+            let p = imaging::segmentation::MeanShiftParams::new(case.req("hs")?, case.req("hr")?);
+            Output::Rgb(imaging::segmentation::mean_shift_filter(
+                frame.image.as_ref(),
+                &p,
+            )?)
+        }
         other => bail!("unknown op `{other}`"),
     })
+}
+
+/// Connected components of the object mask and the Hu invariants of each blob.
+fn components_text(frame: &Frame) -> Result<String> {
+    let mask = frame.ids.map(|v| if v != 0 { 255 } else { 0 });
+    let c = imaging::components::connected_components(
+        mask.as_ref(),
+        imaging::components::Connectivity::Eight,
+    )?;
+    let mut s = String::new();
+    let _ = writeln!(s, "{} blobs", c.count());
+    for (i, b) in c.stats.iter().enumerate() {
+        let label = i as u32 + 1;
+        let blob = c.labels.map(|l| if l == label { 255u8 } else { 0 });
+        let hu = imaging::moments::hu_moments(&imaging::moments::moments(blob.as_ref(), true));
+        let _ = writeln!(
+            s,
+            "blob {label}: area {} box [{} {} {} {}] centroid ({:.2}, {:.2}) hu1..3 [{:.4e} {:.4e} {:.4e}]",
+            b.area,
+            b.bbox.x,
+            b.bbox.y,
+            b.bbox.width,
+            b.bbox.height,
+            b.centroid_x,
+            b.centroid_y,
+            hu[0],
+            hu[1],
+            hu[2]
+        );
+    }
+    Ok(s)
+}
+
+/// Region statistics of a segmentation, and how well it recovers the object masks.
+fn segmentation_text(seg: &imaging::segmentation::Segmentation, frame: &Frame) -> Result<Output> {
+    use imaging::segmentation::metrics;
+    let gt = frame.ids.map(|v| v as u32);
+    let recall = metrics::boundary_recall(seg.labels.as_ref(), gt.as_ref(), 2)?;
+    let use_err = metrics::undersegmentation_error(seg.labels.as_ref(), gt.as_ref())?;
+    let mut sizes: Vec<usize> = seg.regions.iter().map(|r| r.size).collect();
+    sizes.sort_unstable_by(|a, b| b.cmp(a));
+    let top: Vec<String> = sizes.iter().take(8).map(|s| s.to_string()).collect();
+    Ok(Output::Text(format!(
+        "regions {}\nlargest {}\nboundary recall (2 px) {:.4}\nundersegmentation error {:.4}\n",
+        seg.len(),
+        top.join(" "),
+        recall,
+        use_err
+    )))
 }
 
 /// Per-object ground truth as text, floats to two decimals.
