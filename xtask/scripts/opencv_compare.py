@@ -42,6 +42,10 @@ def cases(d):
         "components_8": lambda: cv2.connectedComponentsWithStats(mask, connectivity=8),
         "remap_bilinear": lambda: cv2.remap(gray, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE),
         "canny": lambda: cv2.Canny(gray, 50, 150),
+        "felzenszwalb": (lambda bgr, seg: (lambda: seg.processImage(bgr)))(
+            load(d, "rgb.png", cv2.IMREAD_COLOR),
+            cv2.ximgproc.segmentation.createGraphSegmentation(sigma=0.8, k=500, min_size=20),
+        ),
         "rgb_to_gray": (lambda rgb: (lambda: cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)))(
             cv2.cvtColor(load(d, "rgb.png", cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
         ),

@@ -155,6 +155,17 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
             }),
         });
     }
+    {
+        use imaging::segmentation::{FelzenszwalbParams, Segmentation, Segmenter};
+        let rgb = input.rgb.clone();
+        let mut segmenter = Segmenter::new();
+        let mut seg = Segmentation::placeholder();
+        let p = FelzenszwalbParams::new(0.8, 500.0, 20);
+        cases.push(Case {
+            name: "felzenszwalb",
+            run: Box::new(move || segmenter.felzenszwalb_into(rgb.as_ref(), &p, &mut seg).expect("valid")),
+        });
+    }
     Ok(cases)
 }
 
