@@ -159,3 +159,12 @@ fn help_has_an_example() {
     let text = String::from_utf8(r.stdout).unwrap();
     assert!(text.contains("pursuit synth --preset"), "{text}");
 }
+
+/// `pursuit synth --list` is a public interface (scripts read it): its
+/// exact text is pinned by a reviewed snapshot.
+#[test]
+fn list_output_is_stable() {
+    let out = pursuit(&["synth", "--list"]);
+    assert!(out.status.success());
+    insta::assert_snapshot!("synth_list", String::from_utf8(out.stdout).unwrap());
+}
