@@ -20,6 +20,7 @@
 #![deny(missing_docs)]
 
 pub mod border;
+pub mod corners;
 pub mod edges;
 pub mod error;
 pub mod filter;

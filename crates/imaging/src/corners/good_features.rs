@@ -1,0 +1,265 @@
+//! Shi-Tomasi "good features to track" with the exact selection rules of
+//! OpenCV's `goodFeaturesToTrack`.
+
+use super::response::{TensorParams, corner_harris_into, corner_min_eigen_val_into};
+use crate::error::{ImagingError, Result};
+use crate::geometry::Point2;
+use crate::image::{Image, ImageRef};
+
+/// Parameters of [`good_features_to_track`].
+///
+/// Defaults are those of OpenCV's `GFTTDetector::create` (`maxCorners =
+/// 1000, qualityLevel = 0.01, minDistance = 1, blockSize = 3, gradientSize =
+/// 3, useHarrisDetector = false, k = 0.04`).
+///
+/// # Example
+/// ```
+/// use imaging::corners::GoodFeaturesParams;
+/// let p = GoodFeaturesParams::new(500, 0.01, 10.0).with_harris(0.04);
+/// assert!(p.use_harris && p.max_corners == 500);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct GoodFeaturesParams {
+    /// Keep at most this many corners, strongest first (0 = no limit).
+    pub max_corners: usize,
+    /// Keep responses `> quality_level * max response` (in `(0, 1]` usually).
+    pub quality_level: f64,
+    /// Minimum Euclidean distance between kept corners (`< 1` disables).
+    pub min_distance: f64,
+    /// Structure-tensor window and Sobel aperture (`blockSize`, `gradientSize`).
+    pub tensor: TensorParams,
+    /// Rank by the Harris response instead of the minimum eigenvalue.
+    pub use_harris: bool,
+    /// Harris `k`.
+    pub k: f64,
+}
+
+impl Default for GoodFeaturesParams {
+    fn default() -> Self {
+        GoodFeaturesParams {
+            max_corners: 1000,
+            quality_level: 0.01,
+            min_distance: 1.0,
+            tensor: TensorParams::default(),
+            use_harris: false,
+            k: 0.04,
+        }
+    }
+}
+
+impl GoodFeaturesParams {
+    /// `cv2.goodFeaturesToTrack(img, max_corners, quality_level, min_distance)`.
+    pub fn new(max_corners: usize, quality_level: f64, min_distance: f64) -> Self {
+        GoodFeaturesParams {
+            max_corners,
+            quality_level,
+            min_distance,
+            ..Default::default()
+        }
+    }
+    /// Replaces the structure-tensor window (`blockSize`) and aperture (`gradientSize`).
+    pub fn with_tensor(mut self, tensor: TensorParams) -> Self {
+        self.tensor = tensor;
+        self
+    }
+    /// Ranks by the Harris response with constant `k`.
+    pub fn with_harris(mut self, k: f64) -> Self {
+        self.use_harris = true;
+        self.k = k;
+        self
+    }
+}
+
+/// A selected corner: integer pixel position and its response.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Corner {
+    /// Position (pixel centre).
+    pub pt: Point2,
+    /// Response-map value at the corner.
+    pub response: f32,
+}
+
+/// Corners of an 8-bit image by OpenCV's `goodFeaturesToTrack` rules (Shi &
+/// Tomasi 1994): the minimum-eigenvalue (or Harris) map, then
+/// [`select_corners`]. Returns the corners strongest first.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `mask` differs in size,
+/// [`ImagingError::InvalidParameter`] for a non-positive `quality_level`,
+/// negative `min_distance`, or bad tensor parameters.
+///
+/// # Example
+/// ```
+/// use imaging::{Image, corners::{good_features_to_track, GoodFeaturesParams}};
+/// let img = Image::<u8>::from_fn(30, 30, |x, y| if (10..20).contains(&x) && (10..20).contains(&y) { 255 } else { 0 })?;
+/// let pts = good_features_to_track(img.as_ref(), &GoodFeaturesParams::new(4, 0.1, 5.0), None)?;
+/// assert_eq!(pts.len(), 4);
+/// for p in &pts {
+///     assert!((p.x - 9.5).abs() <= 1.0 || (p.x - 19.5).abs() <= 1.0);
+/// }
+/// # Ok::<(), imaging::ImagingError>(())
+/// ```
+pub fn good_features_to_track(
+    src: ImageRef<'_, u8>,
+    params: &GoodFeaturesParams,
+    mask: Option<ImageRef<'_, u8>>,
+) -> Result<Vec<Point2>> {
+    let mut response = Image::zeros_like(src);
+    Ok(
+        good_features_with_response(src, params, mask, &mut response)?
+            .into_iter()
+            .map(|c| c.pt)
+            .collect(),
+    )
+}
+
+/// As [`good_features_to_track`], writing the response map into the
+/// caller's `response` buffer (resized as needed, so it can be reused across
+/// frames) and returning the corners with their responses.
+///
+/// # Errors
+/// As [`good_features_to_track`].
+pub fn good_features_with_response(
+    src: ImageRef<'_, u8>,
+    params: &GoodFeaturesParams,
+    mask: Option<ImageRef<'_, u8>>,
+    response: &mut Image<f32>,
+) -> Result<Vec<Corner>> {
+    check(params)?;
+    if let Some(m) = mask {
+        m.expect_dims(src.dims(), "good_features_to_track mask")?;
+    }
+    response.ensure_size(src.width(), src.height())?;
+    if params.use_harris {
+        corner_harris_into(src, response.as_mut(), &params.tensor, params.k as f32)?;
+    } else {
+        corner_min_eigen_val_into(src, response.as_mut(), &params.tensor)?;
+    }
+    select_corners(response.as_ref(), params, mask)
+}
+
+fn check(p: &GoodFeaturesParams) -> Result<()> {
+    if !(p.quality_level > 0.0) {
+        return Err(ImagingError::param("quality_level", "must be > 0"));
+    }
+    if !(p.min_distance >= 0.0) {
+        return Err(ImagingError::param("min_distance", "must be >= 0"));
+    }
+    Ok(())
+}
+
+/// The selection step of `goodFeaturesToTrack` on a given response map,
+/// exactly as OpenCV: `max` = the largest response (over `mask` if given);
+/// responses `<= (f32)(quality_level * max)` become 0; candidates are the
+/// pixels not on the 1-pixel image border, inside the mask, non-zero and
+/// equal to the maximum of their 3x3 neighbourhood (of the thresholded map);
+/// they are sorted by response, descending, ties by descending address
+/// (row-major index); then, if `min_distance >= 1`, greedily kept unless a
+/// kept corner lies at squared distance `< min_distance^2`, using OpenCV's
+/// grid of `round(min_distance)` cells (3x3 cells searched); stops at
+/// `max_corners` (0 = no limit).
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `mask` differs in size,
+/// [`ImagingError::InvalidParameter`] for bad `quality_level` or `min_distance`.
+pub fn select_corners(
+    response: ImageRef<'_, f32>,
+    params: &GoodFeaturesParams,
+    mask: Option<ImageRef<'_, u8>>,
+) -> Result<Vec<Corner>> {
+    check(params)?;
+    if let Some(m) = mask {
+        m.expect_dims(response.dims(), "select_corners mask")?;
+    }
+    let (w, h) = response.dims();
+    // minMaxLoc(eig, 0, &maxVal, 0, 0, mask): 0 when the mask is empty.
+    let mut max_val = f32::NEG_INFINITY;
+    for y in 0..h {
+        let r = response.row(y);
+        match mask {
+            Some(m) => {
+                for (&v, &mv) in r.iter().zip(m.row(y)) {
+                    if mv != 0 && v > max_val {
+                        max_val = v;
+                    }
+                }
+            }
+            None => max_val = r.iter().fold(max_val, |a, &v| a.max(v)),
+        }
+    }
+    if max_val == f32::NEG_INFINITY {
+        max_val = 0.0;
+    }
+    let thresh = (max_val as f64 * params.quality_level) as f32;
+    let t = |v: f32| if v > thresh { v } else { 0.0 };
+
+    let mut cand: Vec<(f32, u32)> = Vec::new();
+    if w >= 3 && h >= 3 {
+        for y in 1..h - 1 {
+            let (r0, r1, r2) = (response.row(y - 1), response.row(y), response.row(y + 1));
+            let mrow = mask.map(|m| m.row(y));
+            for x in 1..w - 1 {
+                let v = t(r1[x]);
+                if v == 0.0 || mrow.is_some_and(|m| m[x] == 0) {
+                    continue;
+                }
+                let mut nmax = v;
+                for r in [r0, r1, r2] {
+                    for &n in &r[x - 1..x + 2] {
+                        nmax = nmax.max(t(n));
+                    }
+                }
+                if v == nmax {
+                    cand.push((v, (y * w + x) as u32));
+                }
+            }
+        }
+    }
+    cand.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
+
+    let limit = if params.max_corners == 0 {
+        usize::MAX
+    } else {
+        params.max_corners
+    };
+    let at = |i: u32| ((i as usize % w) as f32, (i as usize / w) as f32);
+    let mut out = Vec::new();
+    if params.min_distance >= 1.0 {
+        let cell = params.min_distance.round_ties_even().max(1.0) as usize;
+        let (gw, gh) = (w.div_ceil(cell), h.div_ceil(cell));
+        let mut grid: Vec<Vec<(f32, f32)>> = vec![Vec::new(); gw * gh];
+        let md2 = params.min_distance * params.min_distance;
+        for &(v, i) in &cand {
+            let (x, y) = at(i);
+            let (cx, cy) = (x as usize / cell, y as usize / cell);
+            let good = (cy.saturating_sub(1)..=(cy + 1).min(gh - 1)).all(|gy| {
+                (cx.saturating_sub(1)..=(cx + 1).min(gw - 1)).all(|gx| {
+                    grid[gy * gw + gx].iter().all(|&(px, py)| {
+                        let (dx, dy) = (x - px, y - py);
+                        ((dx * dx + dy * dy) as f64) >= md2
+                    })
+                })
+            });
+            if good {
+                grid[cy * gw + cx].push((x, y));
+                out.push(Corner {
+                    pt: Point2::new(x, y),
+                    response: v,
+                });
+                if out.len() == limit {
+                    break;
+                }
+            }
+        }
+    } else {
+        out.extend(cand.iter().take(limit).map(|&(v, i)| {
+            let (x, y) = at(i);
+            Corner {
+                pt: Point2::new(x, y),
+                response: v,
+            }
+        }));
+    }
+    Ok(out)
+}
