@@ -88,7 +88,8 @@ fn sample(src: ImageRef<'_, u8>, x0: isize, y0: isize, a: f32, b: f32) -> f32 {
 /// current estimate (image resampled bilinearly with replicated borders,
 /// gradients by central differences, weights `exp(-(dx/hx)^2 - (dy/hy)^2)`,
 /// zero in the dead zone), stopping after `max_iter` steps, a step shorter
-/// than `epsilon`, a singular system or leaving the image; a point that ends
+/// than `epsilon` or a singular system, or before a step that would leave
+/// the image (the last estimate inside is kept); a point that ends
 /// more than the half-window away from its start is left unchanged.
 /// Points are independent and refined in parallel.
 ///
@@ -176,13 +177,12 @@ pub fn corner_sub_pix(
             let nx = (ci.x as f64 + gc * s * b1 - gb * s * b2) as f32;
             let ny = (ci.y as f64 - gb * s * b1 + ga * s * b2) as f32;
             let err = ((nx - ci.x) as f64).powi(2) + ((ny - ci.y) as f64).powi(2);
+            // OpenCV 5 keeps the last estimate inside the image.
+            if nx < 0.0 || nx >= src.width() as f32 || ny < 0.0 || ny >= src.height() as f32 {
+                break;
+            }
             ci = Point2::new(nx, ny);
-            if ci.x < 0.0
-                || ci.x >= src.width() as f32
-                || ci.y < 0.0
-                || ci.y >= src.height() as f32
-                || err <= eps2
-            {
+            if err <= eps2 {
                 break;
             }
         }
