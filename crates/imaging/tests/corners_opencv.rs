@@ -11,7 +11,11 @@ fn fixtures() -> Value {
 }
 
 fn floats(v: &Value) -> Vec<f32> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap() as f32)
+        .collect()
 }
 
 fn points(v: &Value) -> Vec<Point2> {
@@ -25,7 +29,12 @@ fn points(v: &Value) -> Vec<Point2> {
 fn image(case: &Value) -> Image<u8> {
     let w = case["width"].as_u64().unwrap() as usize;
     let h = case["height"].as_u64().unwrap() as usize;
-    let px = case["pixels"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u8).collect();
+    let px = case["pixels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap() as u8)
+        .collect();
     Image::from_vec(w, h, px).unwrap()
 }
 
@@ -33,7 +42,10 @@ fn image(case: &Value) -> Image<u8> {
 fn assert_map_close(ours: &Image<f32>, theirs: &[f32], rel: f32, what: &str) {
     let scale = theirs.iter().fold(0f32, |a, v| a.max(v.abs()));
     for (i, (&a, &b)) in ours.as_slice().iter().zip(theirs).enumerate() {
-        assert!((a - b).abs() <= rel * scale, "{what}: pixel {i}: ours {a} opencv {b} (scale {scale})");
+        assert!(
+            (a - b).abs() <= rel * scale,
+            "{what}: pixel {i}: ours {a} opencv {b} (scale {scale})"
+        );
     }
     assert_eq!(ours.as_slice().len(), theirs.len());
 }
@@ -45,13 +57,33 @@ fn response_maps_match_opencv() {
     for (name, case) in fx["cases"].as_object().unwrap() {
         let img = image(case);
         let r = corner_min_eigen_val(img.as_ref(), &TensorParams::new(3, 3)).unwrap();
-        assert_map_close(&r, &floats(&case["min_eig_3_3"]), 1e-5, &format!("{name} min_eig 3/3"));
+        assert_map_close(
+            &r,
+            &floats(&case["min_eig_3_3"]),
+            1e-5,
+            &format!("{name} min_eig 3/3"),
+        );
         let r = corner_min_eigen_val(img.as_ref(), &TensorParams::new(5, 5)).unwrap();
-        assert_map_close(&r, &floats(&case["min_eig_5_5"]), 1e-5, &format!("{name} min_eig 5/5"));
+        assert_map_close(
+            &r,
+            &floats(&case["min_eig_5_5"]),
+            1e-5,
+            &format!("{name} min_eig 5/5"),
+        );
         let r = corner_harris(img.as_ref(), &TensorParams::new(3, 3), 0.04).unwrap();
-        assert_map_close(&r, &floats(&case["harris_3_3"]), 1e-5, &format!("{name} harris 3/3"));
+        assert_map_close(
+            &r,
+            &floats(&case["harris_3_3"]),
+            1e-5,
+            &format!("{name} harris 3/3"),
+        );
         let r = corner_harris(img.as_ref(), &TensorParams::new(2, 7), 0.06).unwrap();
-        assert_map_close(&r, &floats(&case["harris_2_7"]), 1e-5, &format!("{name} harris 2/7"));
+        assert_map_close(
+            &r,
+            &floats(&case["harris_2_7"]),
+            1e-5,
+            &format!("{name} harris 2/7"),
+        );
     }
 }
 
@@ -95,15 +127,23 @@ fn sub_pix_matches_opencv() {
         let start = points(&case["subpix_start"]);
         for (key, params) in [
             ("subpix_3", SubPixParams::new(3, 3).with_criteria(40, 0.001)),
-            ("subpix_4_zz1", SubPixParams::new(4, 4).with_zero_zone(1, 1).with_criteria(10, 0.0)),
+            (
+                "subpix_4_zz1",
+                SubPixParams::new(4, 4)
+                    .with_zero_zone(1, 1)
+                    .with_criteria(10, 0.0),
+            ),
         ] {
             let mut ours = start.clone();
             corner_sub_pix(img.as_ref(), &mut ours, &params).unwrap();
             let theirs = points(&case[key]);
-            let worst = ours.iter().zip(&theirs).map(|(a, b)| a.distance(b)).fold(0f32, f32::max);
+            let worst = ours
+                .iter()
+                .zip(&theirs)
+                .map(|(a, b)| a.distance(b))
+                .fold(0f32, f32::max);
             // Required 0.05 px; the same iteration agrees to float rounding.
             assert!(worst <= 1e-3, "{name}/{key}: worst {worst}");
         }
     }
 }
-

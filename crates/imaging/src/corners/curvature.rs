@@ -153,7 +153,12 @@ fn facet_kernel(a: usize, b: usize, r: usize) -> SepSum {
 }
 
 /// Applies a sum of separable kernels.
-fn apply(src: ImageRef<'_, f32>, k: &SepSum, border: Border, tmp: &mut Image<f32>) -> Result<Image<f32>> {
+fn apply(
+    src: ImageRef<'_, f32>,
+    k: &SepSum,
+    border: Border,
+    tmp: &mut Image<f32>,
+) -> Result<Image<f32>> {
     let mut acc = Image::zeros_like(src);
     for (i, (kx, ky)) in k.iter().enumerate() {
         if i == 0 {
@@ -193,7 +198,11 @@ fn curvature_into(
                 let g2 = gx * gx + gy * gy;
                 let n = rows.2[x] * gy * gy + rows.4[x] * gx * gx - 2.0 * rows.3[x] * gx * gy;
                 *o = if g2 > g2min {
-                    if power == 1.0 { n / g2 } else { n / (g2 * g2.sqrt()) }
+                    if power == 1.0 {
+                        n / g2
+                    } else {
+                        n / (g2 * g2.sqrt())
+                    }
                 } else {
                     0.0
                 };
@@ -220,7 +229,10 @@ pub fn kitchen_rosenfeld_into(
     dst.expect_dims(src.dims(), "kitchen_rosenfeld destination")?;
     let k = params.window;
     if !matches!(k, 3 | 5 | 7) {
-        return Err(ImagingError::param("window", "Sobel aperture must be 3, 5 or 7"));
+        return Err(ImagingError::param(
+            "window",
+            "Sobel aperture must be 3, 5 or 7",
+        ));
     }
     let kernels = [
         sobel_unit(1, 0, k)?,
@@ -269,7 +281,10 @@ pub fn zuniga_haralick_into(
     dst.expect_dims(src.dims(), "zuniga_haralick destination")?;
     let k = params.window;
     if k < 5 || k % 2 == 0 {
-        return Err(ImagingError::param("window", "facet window must be odd and >= 5"));
+        return Err(ImagingError::param(
+            "window",
+            "facet window must be odd and >= 5",
+        ));
     }
     let r = k / 2;
     let kernels = [
@@ -321,10 +336,19 @@ mod tests {
                 + 0.08 * y * y * y
         };
         for r in [2, 3] {
-            let cases = [((1, 0), 2.0), ((0, 1), -1.5), ((2, 0), 1.4), ((1, 1), 0.3), ((0, 2), -0.8)];
+            let cases = [
+                ((1, 0), 2.0),
+                ((0, 1), -1.5),
+                ((2, 0), 1.4),
+                ((1, 1), 0.3),
+                ((0, 2), -0.8),
+            ];
             for ((a, b), want) in cases {
                 let got = at_centre(&facet_kernel(a, b, r), f);
-                assert!((got - want).abs() < 1e-4, "r={r} d=({a},{b}) got {got} want {want}");
+                assert!(
+                    (got - want).abs() < 1e-4,
+                    "r={r} d=({a},{b}) got {got} want {want}"
+                );
             }
         }
     }
@@ -332,12 +356,22 @@ mod tests {
     /// Unit-gain Sobel kernels return the true derivatives of quadratics.
     #[test]
     fn sobel_unit_gain_on_quadratics() {
-        let f = |x: f64, y: f64| 1.0 + 2.0 * x - 3.0 * y + 0.5 * x * x + 0.25 * x * y - 0.75 * y * y;
+        let f =
+            |x: f64, y: f64| 1.0 + 2.0 * x - 3.0 * y + 0.5 * x * x + 0.25 * x * y - 0.75 * y * y;
         for k in [3, 5, 7] {
-            let cases = [((1, 0), 2.0), ((0, 1), -3.0), ((2, 0), 1.0), ((1, 1), 0.25), ((0, 2), -1.5)];
+            let cases = [
+                ((1, 0), 2.0),
+                ((0, 1), -3.0),
+                ((2, 0), 1.0),
+                ((1, 1), 0.25),
+                ((0, 2), -1.5),
+            ];
             for ((a, b), want) in cases {
                 let got = at_centre(&sobel_unit(a, b, k).unwrap(), f);
-                assert!((got - want).abs() < 1e-4, "k={k} d=({a},{b}) got {got} want {want}");
+                assert!(
+                    (got - want).abs() < 1e-4,
+                    "k={k} d=({a},{b}) got {got} want {want}"
+                );
             }
         }
     }

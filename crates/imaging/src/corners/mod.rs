@@ -25,8 +25,7 @@ pub use curvature::{
     zuniga_haralick_into,
 };
 pub use good_features::{
-    Corner, GoodFeaturesParams, good_features_to_track, good_features_with_response,
-    select_corners,
+    Corner, GoodFeaturesParams, good_features_to_track, good_features_with_response, select_corners,
 };
 pub use moravec::{MoravecParams, MoravecShifts, moravec, moravec_into};
 pub use response::{
@@ -59,7 +58,8 @@ pub fn agreement_within(ours: &[Point2], theirs: &[Point2], radius: f32) -> f32 
     }
     let cell = radius.max(1e-3);
     let key = |p: &Point2| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
-    let mut grid: std::collections::HashMap<(i64, i64), Vec<Point2>> = std::collections::HashMap::new();
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<Point2>> =
+        std::collections::HashMap::new();
     for p in theirs {
         grid.entry(key(p)).or_default().push(*p);
     }
@@ -71,7 +71,8 @@ pub fn agreement_within(ours: &[Point2], theirs: &[Point2], radius: f32) -> f32 
             (cy - 1..=cy + 1).any(|gy| {
                 (cx - 1..=cx + 1).any(|gx| {
                     grid.get(&(gx, gy)).is_some_and(|v| {
-                        v.iter().any(|q| (p.x - q.x).powi(2) + (p.y - q.y).powi(2) <= r2)
+                        v.iter()
+                            .any(|q| (p.x - q.x).powi(2) + (p.y - q.y).powi(2) <= r2)
                     })
                 })
             })

@@ -185,10 +185,9 @@ pub fn moravec_reference(src: ImageRef<'_, u8>, params: &MoravecParams) -> Image
             let mut e = 0.0;
             for j in -r..=r {
                 for i in -r..=r {
-                    let (Some(qx), Some(qy)) = (
-                        b.index(x as isize + i, w),
-                        b.index(y as isize + j, h),
-                    ) else {
+                    let (Some(qx), Some(qy)) =
+                        (b.index(x as isize + i, w), b.index(y as isize + j, h))
+                    else {
                         continue;
                     };
                     let d = px(qx as isize + u, qy as isize + v) - src.get(qx, qy) as f64;

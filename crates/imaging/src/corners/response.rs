@@ -127,11 +127,7 @@ fn tensor_map<T: Copy + Into<f32> + Send + Sync + crate::pixel::Pixel>(
         dst,
         || (vec![0f32; pw], vec![0f32; pw], vec![0f32; pw]),
         |(vxx, vxy, vyy), y, out| {
-            let (bxx, bxy, byy) = (
-                &mut vxx[a..a + w],
-                &mut vxy[a..a + w],
-                &mut vyy[a..a + w],
-            );
+            let (bxx, bxy, byy) = (&mut vxx[a..a + w], &mut vxy[a..a + w], &mut vyy[a..a + w]);
             bxx.fill(0.0);
             bxy.fill(0.0);
             byy.fill(0.0);
@@ -306,7 +302,10 @@ pub mod reference {
     /// Window-summed scaled tensor `(A, B, C)` per pixel.
     pub fn tensor(src: ImageRef<'_, u8>, p: &TensorParams) -> Vec<[f64; 3]> {
         let (w, h) = src.dims();
-        let (d, s) = (deriv_kernel(1, p.ksize).unwrap(), deriv_kernel(0, p.ksize).unwrap());
+        let (d, s) = (
+            deriv_kernel(1, p.ksize).unwrap(),
+            deriv_kernel(0, p.ksize).unwrap(),
+        );
         let gx = sobel_ref(src, &d, &s, p.border);
         let gy = sobel_ref(src, &s, &d, p.border);
         let sc = p.scale();

@@ -14,11 +14,22 @@ fn image(max: usize) -> impl Strategy<Value = Image<u8>> {
 /// Within `rel` of `scale` (the largest tensor trace or response: min-eig
 /// of a rank-1 tensor is a difference of nearly equal terms).
 fn close(a: &Image<f32>, b: &Image<f32>, rel: f32, scale: f32) -> bool {
-    let scale = b.as_slice().iter().fold(scale.max(1e-12), |m, v| m.max(v.abs()));
-    a.as_slice().iter().zip(b.as_slice()).all(|(x, y)| (x - y).abs() <= rel * scale)
+    let scale = b
+        .as_slice()
+        .iter()
+        .fold(scale.max(1e-12), |m, v| m.max(v.abs()));
+    a.as_slice()
+        .iter()
+        .zip(b.as_slice())
+        .all(|(x, y)| (x - y).abs() <= rel * scale)
 }
 
-const BORDERS: [Border; 4] = [Border::Reflect101, Border::Replicate, Border::Reflect, Border::Zero];
+const BORDERS: [Border; 4] = [
+    Border::Reflect101,
+    Border::Replicate,
+    Border::Reflect,
+    Border::Zero,
+];
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
@@ -81,7 +92,10 @@ fn views_equal_copies() {
         corner_min_eigen_val(copy.as_ref(), &p).unwrap().as_slice()
     );
     let m = MoravecParams::default();
-    assert_eq!(moravec(view, &m).unwrap().as_slice(), moravec(copy.as_ref(), &m).unwrap().as_slice());
+    assert_eq!(
+        moravec(view, &m).unwrap().as_slice(),
+        moravec(copy.as_ref(), &m).unwrap().as_slice()
+    );
     let c = CurvatureParams::new(5);
     assert_eq!(
         zuniga_haralick(view, &c).unwrap().as_slice(),
@@ -109,8 +123,16 @@ fn parallel_equals_sequential() {
             pts,
         )
     };
-    let seq = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(run);
-    let par = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap().install(run);
+    let seq = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(run);
+    let par = rayon::ThreadPoolBuilder::new()
+        .num_threads(3)
+        .build()
+        .unwrap()
+        .install(run);
     assert_eq!(seq.0.as_slice(), par.0.as_slice());
     assert_eq!(seq.1.as_slice(), par.1.as_slice());
     assert_eq!(seq.2.as_slice(), par.2.as_slice());
@@ -163,22 +185,39 @@ fn bad_parameters_are_errors() {
     assert!(moravec(img.as_ref(), &MoravecParams::new(4)).is_err());
     assert!(zuniga_haralick(img.as_ref(), &CurvatureParams::new(3)).is_err());
     assert!(kitchen_rosenfeld(img.as_ref(), &CurvatureParams::new(9)).is_err());
-    assert!(good_features_to_track(img.as_ref(), &GoodFeaturesParams::new(5, 0.0, 1.0), None).is_err());
+    assert!(
+        good_features_to_track(img.as_ref(), &GoodFeaturesParams::new(5, 0.0, 1.0), None).is_err()
+    );
     let small = Image::<u8>::filled(4, 4, 0).unwrap();
-    assert!(good_features_to_track(img.as_ref(), &GoodFeaturesParams::default(), Some(small.as_ref())).is_err());
+    assert!(
+        good_features_to_track(
+            img.as_ref(),
+            &GoodFeaturesParams::default(),
+            Some(small.as_ref())
+        )
+        .is_err()
+    );
     let mut pts = [crate::Point2::new(3.0, 3.0)];
     assert!(corner_sub_pix(img.as_ref(), &mut pts, &SubPixParams::new(2, 2)).is_err());
     let mut dst = Image::<f32>::filled(7, 8, 0.0).unwrap();
-    assert!(corner_min_eigen_val_into(img.as_ref(), dst.as_mut(), &TensorParams::default()).is_err());
+    assert!(
+        corner_min_eigen_val_into(img.as_ref(), dst.as_mut(), &TensorParams::default()).is_err()
+    );
     // A flat image has no corners.
-    assert!(good_features_to_track(img.as_ref(), &GoodFeaturesParams::default(), None).unwrap().is_empty());
+    assert!(
+        good_features_to_track(img.as_ref(), &GoodFeaturesParams::default(), None)
+            .unwrap()
+            .is_empty()
+    );
 }
 
 #[test]
 fn agreement_counts_ours_near_theirs() {
     use crate::Point2;
     let ours: Vec<Point2> = (0..10).map(|i| Point2::new(i as f32 * 10.0, 5.0)).collect();
-    let theirs: Vec<Point2> = (0..5).map(|i| Point2::new(i as f32 * 20.0 + 0.9, 5.3)).collect();
+    let theirs: Vec<Point2> = (0..5)
+        .map(|i| Point2::new(i as f32 * 20.0 + 0.9, 5.3))
+        .collect();
     // Points 0, 20, 40, 60, 80 have a partner at distance ~0.95.
     assert_eq!(agreement_within(&ours, &theirs, 1.0), 0.5);
     assert_eq!(agreement_within(&ours, &theirs, 0.5), 0.0);
