@@ -140,10 +140,10 @@ pub fn good_features_with_response(
 }
 
 fn check(p: &GoodFeaturesParams) -> Result<()> {
-    if !(p.quality_level > 0.0) {
+    if p.quality_level.is_nan() || p.quality_level <= 0.0 {
         return Err(ImagingError::param("quality_level", "must be > 0"));
     }
-    if !(p.min_distance >= 0.0) {
+    if p.min_distance.is_nan() || p.min_distance < 0.0 {
         return Err(ImagingError::param("min_distance", "must be >= 0"));
     }
     Ok(())

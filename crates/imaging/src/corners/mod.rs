@@ -53,7 +53,7 @@ pub fn agreement_within(ours: &[Point2], theirs: &[Point2], radius: f32) -> f32 
     if ours.is_empty() {
         return 0.0;
     }
-    if theirs.is_empty() || !(radius >= 0.0) {
+    if theirs.is_empty() || radius.is_nan() || radius < 0.0 {
         return 0.0;
     }
     let cell = radius.max(1e-3);

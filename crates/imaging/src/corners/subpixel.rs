@@ -8,6 +8,7 @@
 //! estimate, with Gaussian weights `w` over the window.
 
 use crate::error::{ImagingError, Result};
+use crate::filter::separable::dispatch_avx2;
 use crate::geometry::Point2;
 use crate::image::ImageRef;
 use rayon::prelude::*;
@@ -68,6 +69,70 @@ impl SubPixParams {
         self
     }
 }
+
+/// Per-task buffers: the resampled patch and per-column partial sums.
+struct Scratch {
+    patch: Vec<f32>,
+    acc: Vec<f32>,
+}
+
+/// Bilinear resampling of the patch whose top-left tap is `(x0, y0)` (all
+/// taps inside the image), weights `a`, `b` along x, y; `buf` holds
+/// `pw x ph` values with `pw = 2 hx + 3` set by the caller.
+#[inline(always)]
+fn fill_patch_impl(
+    src: ImageRef<'_, u8>,
+    x0: usize,
+    y0: usize,
+    a: f32,
+    b: f32,
+    pw: usize,
+    buf: &mut [f32],
+) {
+    let (w00, w01, w10, w11) = ((1.0 - a) * (1.0 - b), a * (1.0 - b), (1.0 - a) * b, a * b);
+    for (i, out) in buf.chunks_exact_mut(pw).enumerate() {
+        let r0 = &src.row(y0 + i)[x0..x0 + pw + 1];
+        let r1 = &src.row(y0 + i + 1)[x0..x0 + pw + 1];
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = w00 * r0[j] as f32
+                + w01 * r0[j + 1] as f32
+                + w10 * r1[j] as f32
+                + w11 * r1[j + 1] as f32;
+        }
+    }
+}
+dispatch_avx2!(fn fill_patch(src: ImageRef<'_, u8>, x0: usize, y0: usize, a: f32, b: f32, pw: usize, buf: &mut [f32]) => fill_patch_impl);
+
+/// Per-column sums over the window of `w g g^T` and `w g g^T p` (5 arrays
+/// of `ww` in `acc`), gradients by central differences on the patch.
+#[inline(always)]
+fn column_sums_impl(buf: &[f32], mask: &[f32], pxs: &[f32], hy: usize, acc: &mut [f32]) {
+    let n = pxs.len();
+    let (pw, wh) = (n + 2, mask.len() / n);
+    acc.fill(0.0);
+    let (sa, rest) = acc.split_at_mut(n);
+    let (sb, rest) = rest.split_at_mut(n);
+    let (sc, rest) = rest.split_at_mut(n);
+    let (s1, s2) = rest.split_at_mut(n);
+    for i in 0..wh {
+        let py = i as f32 - hy as f32;
+        let up = &buf[i * pw + 1..i * pw + 1 + n];
+        let mid = &buf[(i + 1) * pw..(i + 1) * pw + n + 2];
+        let dn = &buf[(i + 2) * pw + 1..(i + 2) * pw + 1 + n];
+        let m = &mask[i * n..(i + 1) * n];
+        for j in 0..n {
+            let tgx = mid[j + 2] - mid[j];
+            let tgy = dn[j] - up[j];
+            let (gxx, gxy, gyy) = (tgx * tgx * m[j], tgx * tgy * m[j], tgy * tgy * m[j]);
+            sa[j] += gxx;
+            sb[j] += gxy;
+            sc[j] += gyy;
+            s1[j] += gxx * pxs[j] + gxy * py;
+            s2[j] += gxy * pxs[j] + gyy * py;
+        }
+    }
+}
+dispatch_avx2!(fn column_sums(buf: &[f32], mask: &[f32], pxs: &[f32], hy: usize, acc: &mut [f32]) => column_sums_impl);
 
 /// Bilinear sample with replicated borders (as `getRectSubPix`).
 #[inline]
@@ -133,7 +198,9 @@ pub fn corner_sub_pix(
     let max_iter = params.max_iter.clamp(1, 100);
     let eps2 = params.epsilon.max(0.0).powi(2);
     let (pw, ph) = (ww + 2, wh + 2);
-    let refine = |buf: &mut Vec<f32>, c: &mut Point2| {
+    let pxs: Vec<f32> = (0..ww).map(|j| j as f32 - hx as f32).collect();
+    let (sw, sh) = (src.width() as isize, src.height() as isize);
+    let refine = |s: &mut Scratch, c: &mut Point2| {
         let start = *c;
         let mut ci = start;
         for _ in 0..max_iter {
@@ -143,32 +210,26 @@ pub fn corner_sub_pix(
             let (fx, fy) = (ox.floor(), oy.floor());
             let (a, b) = (ox - fx, oy - fy);
             let (ix, iy) = (fx as isize, fy as isize);
-            for i in 0..ph {
-                for j in 0..pw {
-                    buf[i * pw + j] = sample(src, ix + j as isize, iy + i as isize, a, b);
+            let buf = &mut s.patch;
+            if ix >= 0 && iy >= 0 && ix + (pw as isize) < sw && iy + (ph as isize) < sh {
+                fill_patch(src, ix as usize, iy as usize, a, b, pw, buf);
+            } else {
+                for i in 0..ph {
+                    for j in 0..pw {
+                        buf[i * pw + j] = sample(src, ix + j as isize, iy + i as isize, a, b);
+                    }
                 }
             }
-            let (mut ga, mut gb, mut gc, mut b1, mut b2) = (0f64, 0f64, 0f64, 0f64, 0f64);
-            for i in 0..wh {
-                let py = i as f64 - hy as f64;
-                let (up, mid, dn) = (
-                    &buf[i * pw..(i + 1) * pw],
-                    &buf[(i + 1) * pw..(i + 2) * pw],
-                    &buf[(i + 2) * pw..(i + 3) * pw],
-                );
-                for j in 0..ww {
-                    let m = mask[i * ww + j] as f64;
-                    let tgx = (mid[j + 2] - mid[j]) as f64;
-                    let tgy = (dn[j + 1] - up[j + 1]) as f64;
-                    let (gxx, gxy, gyy) = (tgx * tgx * m, tgx * tgy * m, tgy * tgy * m);
-                    let px = j as f64 - hx as f64;
-                    ga += gxx;
-                    gb += gxy;
-                    gc += gyy;
-                    b1 += gxx * px + gxy * py;
-                    b2 += gxy * px + gyy * py;
-                }
-            }
+            // Per-column partial sums (vectorisable), reduced once in f64.
+            let acc = &mut s.acc;
+            column_sums(buf, &mask, &pxs, hy, acc);
+            let n = ww;
+            let (sa, rest) = acc.split_at(n);
+            let (sb, rest) = rest.split_at(n);
+            let (sc, rest) = rest.split_at(n);
+            let (s1, s2) = rest.split_at(n);
+            let sum = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>();
+            let (ga, gb, gc, b1, b2) = (sum(sa), sum(sb), sum(sc), sum(s1), sum(s2));
             let det = ga * gc - gb * gb;
             if det.abs() <= f64::EPSILON * f64::EPSILON {
                 break;
@@ -191,16 +252,19 @@ pub fn corner_sub_pix(
         }
         *c = ci;
     };
-    let init = || vec![0f32; pw * ph];
+    let init = || Scratch {
+        patch: vec![0f32; pw * ph],
+        acc: vec![0f32; 5 * ww],
+    };
     if corners.len() >= 16 && rayon::current_num_threads() > 1 {
         corners
             .par_iter_mut()
             .with_min_len(4)
-            .for_each_init(init, |buf, c| refine(buf, c));
+            .for_each_init(init, |s, c| refine(s, c));
     } else {
-        let mut buf = init();
+        let mut s = init();
         for c in corners.iter_mut() {
-            refine(&mut buf, c);
+            refine(&mut s, c);
         }
     }
     Ok(())
