@@ -177,43 +177,43 @@ pub fn select_corners(
     let mut max_val = f32::NEG_INFINITY;
     for y in 0..h {
         let r = response.row(y);
-        match mask {
-            Some(m) => {
-                for (&v, &mv) in r.iter().zip(m.row(y)) {
-                    if mv != 0 && v > max_val {
-                        max_val = v;
-                    }
-                }
-            }
-            None => max_val = r.iter().fold(max_val, |a, &v| a.max(v)),
+        let row_max = match mask {
+            Some(m) => masked_max(r, m.row(y)),
+            None => lane_max(r),
+        };
+        if row_max > max_val {
+            max_val = row_max;
         }
     }
     if max_val == f32::NEG_INFINITY {
         max_val = 0.0;
     }
     let thresh = (max_val as f64 * params.quality_level) as f32;
-    let t = |v: f32| if v > thresh { v } else { 0.0 };
 
     let mut cand: Vec<(f32, u32)> = Vec::new();
     if w >= 3 && h >= 3 {
-        for y in 1..h - 1 {
-            let (r0, r1, r2) = (response.row(y - 1), response.row(y), response.row(y + 1));
-            let mrow = mask.map(|m| m.row(y));
-            for x in 1..w - 1 {
-                let v = t(r1[x]);
-                if v == 0.0 || mrow.is_some_and(|m| m[x] == 0) {
-                    continue;
-                }
-                let mut nmax = v;
-                for r in [r0, r1, r2] {
-                    for &n in &r[x - 1..x + 2] {
-                        nmax = nmax.max(t(n));
-                    }
-                }
-                if v == nmax {
-                    cand.push((v, (y * w + x) as u32));
-                }
+        let band = |y0: usize, y1: usize, out: &mut Vec<(f32, u32)>| {
+            for y in y0..y1 {
+                let rows = [response.row(y - 1), response.row(y), response.row(y + 1)];
+                local_maxima(rows, mask.map(|m| m.row(y)), thresh, y * w, out);
             }
+        };
+        const BAND: usize = 32;
+        if w * h >= crate::filter::separable::PAR_MIN_PIXELS && rayon::current_num_threads() > 1 {
+            use rayon::prelude::*;
+            let bands: Vec<Vec<(f32, u32)>> = (1..h - 1)
+                .step_by(BAND)
+                .collect::<Vec<_>>()
+                .into_par_iter()
+                .map(|y0| {
+                    let mut v = Vec::new();
+                    band(y0, (y0 + BAND).min(h - 1), &mut v);
+                    v
+                })
+                .collect();
+            cand = bands.concat();
+        } else {
+            band(1, h - 1, &mut cand);
         }
     }
     cand.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
@@ -262,4 +262,75 @@ pub fn select_corners(
         }));
     }
     Ok(out)
+}
+
+/// Largest value of a row (NaN ignored), in 8 independent lanes so it vectorises.
+fn lane_max(r: &[f32]) -> f32 {
+    let mut m = [f32::NEG_INFINITY; 8];
+    let mut chunks = r.chunks_exact(8);
+    for c in &mut chunks {
+        for k in 0..8 {
+            m[k] = if c[k] > m[k] { c[k] } else { m[k] };
+        }
+    }
+    let mut best = chunks
+        .remainder()
+        .iter()
+        .fold(f32::NEG_INFINITY, |a, &v| a.max(v));
+    for v in m {
+        best = best.max(v);
+    }
+    best
+}
+
+/// Largest value of a row where the mask is non-zero.
+fn masked_max(r: &[f32], m: &[u8]) -> f32 {
+    let mut best = f32::NEG_INFINITY;
+    for (&v, &mv) in r.iter().zip(m) {
+        if mv != 0 && v > best {
+            best = v;
+        }
+    }
+    best
+}
+
+/// Appends the candidates of the middle row of `rows` (interior columns):
+/// thresholded value non-zero and equal to the 3x3 maximum of the
+/// thresholded map (`TOZERO` at `thresh`, then `dilate`), inside the mask.
+/// (A NaN neighbour rejects the pixel; the maps computed here have none.)
+fn local_maxima(
+    rows: [&[f32]; 3],
+    mask: Option<&[u8]>,
+    thresh: f32,
+    base: usize,
+    out: &mut Vec<(f32, u32)>,
+) {
+    let [r0, r1, r2] = rows;
+    let w = r1.len();
+    let t = |v: f32| if v > thresh { v } else { 0.0 };
+    for x in 1..w - 1 {
+        let v = r1[x];
+        // Most pixels fail the threshold: test it first.
+        if v > thresh && v != 0.0 && mask.is_none_or(|m| m[x] != 0) {
+            let keep = if thresh >= 0.0 {
+                // v > thresh >= 0, so a neighbour beats the thresholded v
+                // exactly when its raw value is larger.
+                v >= r0[x - 1]
+                    && v >= r0[x]
+                    && v >= r0[x + 1]
+                    && v >= r1[x - 1]
+                    && v >= r1[x + 1]
+                    && v >= r2[x - 1]
+                    && v >= r2[x]
+                    && v >= r2[x + 1]
+            } else {
+                [r0, r1, r2]
+                    .iter()
+                    .all(|r| r[x - 1..x + 2].iter().all(|&n| t(n) <= v))
+            };
+            if keep {
+                out.push((v, (base + x) as u32));
+            }
+        }
+    }
 }
