@@ -147,3 +147,66 @@ fn sub_pix_matches_opencv() {
         }
     }
 }
+
+/// A 211x163 image from an integer formula (blurred 3x3 as OpenCV): large
+/// enough for the parallel selection path, and periodic, so some responses
+/// are mathematically tied (mirror-image neighbourhoods). Ours are then
+/// exactly equal and ordered by address (OpenCV's comparator), while
+/// OpenCV's differ in the last bit by its rounding order; so the lists must
+/// be equal up to the order of exactly tied responses: the same points, and
+/// at every rank both points have the same response in our map.
+#[test]
+fn good_features_match_opencv_on_a_larger_periodic_image() {
+    let fx = fixtures();
+    let case = &fx["formula"];
+    let (w, h) = (211, 163);
+    let raw = Image::<u8>::from_fn(w, h, |x, y| {
+        (((x * 37 + y * 91 + x * y) % 251) / 4 * 4) as u8
+    })
+    .unwrap();
+    let p = imaging::filter::GaussianParams::new(0.0).with_ksize(3, 3);
+    let img = imaging::filter::gaussian_blur(raw.as_ref(), &p).unwrap();
+    let sum: u64 = img.as_slice().iter().map(|&v| v as u64).sum();
+    assert_eq!(
+        sum,
+        case["blurred_sum"].as_u64().unwrap(),
+        "input differs from the fixture's"
+    );
+    let resp = corner_min_eigen_val(img.as_ref(), &TensorParams::default()).unwrap();
+    let key = |p: &Point2| (p.y as usize, p.x as usize);
+    for (name, params) in [
+        ("a", GoodFeaturesParams::new(300, 0.01, 5.0)),
+        ("b", GoodFeaturesParams::new(0, 0.05, 0.0)),
+    ] {
+        let theirs = points(&case[name]);
+        let mut swapped = 0;
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let ours =
+                pool.install(|| good_features_to_track(img.as_ref(), &params, None).unwrap());
+            assert_eq!(ours.len(), theirs.len(), "{name}");
+            let (mut a, mut b) = (ours.clone(), theirs.clone());
+            a.sort_by_key(key);
+            b.sort_by_key(key);
+            assert_eq!(a, b, "{name}: different point sets");
+            swapped = 0;
+            for (o, t) in ours.iter().zip(&theirs) {
+                if o != t {
+                    swapped += 1;
+                    let (ro, rt) = (
+                        resp.get(o.x as usize, o.y as usize),
+                        resp.get(t.x as usize, t.y as usize),
+                    );
+                    assert_eq!(ro, rt, "{name}: {o:?} vs {t:?} are not tied");
+                }
+            }
+        }
+        println!(
+            "{name}: {} corners, {swapped} ranks differ only by tie order",
+            theirs.len()
+        );
+    }
+}
