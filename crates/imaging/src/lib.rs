@@ -22,6 +22,7 @@
 pub mod border;
 pub mod color;
 pub mod components;
+pub mod corners;
 pub mod draw;
 pub mod edges;
 pub mod error;
