@@ -41,6 +41,7 @@ def cases(d):
         "dilate_3x3": lambda: cv2.dilate(mask, k3),
         "components_8": lambda: cv2.connectedComponentsWithStats(mask, connectivity=8),
         "remap_bilinear": lambda: cv2.remap(gray, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE),
+        "good_features": lambda: cv2.goodFeaturesToTrack(gray, 500, 0.01, 10),
         "canny": lambda: cv2.Canny(gray, 50, 150),
         "felzenszwalb": (lambda bgr, seg: (lambda: seg.processImage(bgr)))(
             load(d, "rgb.png", cv2.IMREAD_COLOR),
@@ -66,11 +67,17 @@ def median_time(f, runs):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--dir", required=True)
+    ap.add_argument("--dir")
+    ap.add_argument("--gftt", help="print cv2.goodFeaturesToTrack(gray, 500, 0.01, 10) of this image as JSON")
     ap.add_argument("--threads", type=int, default=0, help="0 = OpenCV default (all cores)")
     ap.add_argument("--runs", type=int, default=50)
     ap.add_argument("names", nargs="*")
     a = ap.parse_args()
+    if a.gftt:
+        gray = cv2.imread(a.gftt, cv2.IMREAD_GRAYSCALE)
+        pts = cv2.goodFeaturesToTrack(gray, 500, 0.01, 10)
+        print(json.dumps([[float(p[0][0]), float(p[0][1])] for p in pts]))
+        return
     if a.threads > 0:
         cv2.setNumThreads(a.threads)
     table = cases(a.dir)

@@ -163,13 +163,80 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
         let p = FelzenszwalbParams::new(0.8, 500.0, 20);
         cases.push(Case {
             name: "felzenszwalb",
-            run: Box::new(move || segmenter.felzenszwalb_into(rgb.as_ref(), &p, &mut seg).expect("valid")),
+            run: Box::new(move || {
+                segmenter
+                    .felzenszwalb_into(rgb.as_ref(), &p, &mut seg)
+                    .expect("valid")
+            }),
+        });
+    }
+    {
+        let g = g.clone();
+        let params = imaging::corners::GoodFeaturesParams::new(500, 0.01, 10.0);
+        let mut response = Image::<f32>::zeros_like(g.as_ref());
+        cases.push(Case {
+            name: "good_features",
+            run: Box::new(move || {
+                imaging::corners::good_features_with_response(
+                    g.as_ref(),
+                    &params,
+                    None,
+                    &mut response,
+                )
+                .expect("valid");
+            }),
         });
     }
     Ok(cases)
 }
 
-/// Agreement checks with OpenCV printed under the timing table.
-pub fn agreement(_root: &Path, _input: &Inputs) -> Result<()> {
+/// Agreement checks with OpenCV printed under the timing table: our
+/// goodFeaturesToTrack against cv2's on a real Middlebury frame (fraction
+/// of our corners within 1 px of one of OpenCV's, and the reverse).
+pub fn agreement(script: &Path, python: &str, data: &Path) -> Result<()> {
+    let frame = data.join("middlebury/other-data/RubberWhale/frame10.png");
+    if !frame.exists() {
+        println!(
+            "corner agreement: skipped, {} not found (pass --data)",
+            frame.display()
+        );
+        return Ok(());
+    }
+    let gray = imaging::io::load_gray(&frame)?;
+    let params = imaging::corners::GoodFeaturesParams::new(500, 0.01, 10.0);
+    let ours = imaging::corners::good_features_to_track(gray.as_ref(), &params, None)?;
+    // Both sides see the same gray pixels: ours (bit-exact with
+    // cv2.cvtColor), written as a gray PNG for cv2 to read.
+    let dir = tempfile::tempdir()?;
+    let gray_path = dir.path().join("gray.png");
+    imaging::io::save_png_gray(&gray_path, gray.as_ref())?;
+    let out = std::process::Command::new(python)
+        .arg(script)
+        .arg("--gftt")
+        .arg(&gray_path)
+        .output()?;
+    anyhow::ensure!(
+        out.status.success(),
+        "cv2 goodFeaturesToTrack failed: {}",
+        String::from_utf8_lossy(&out.stderr).trim()
+    );
+    let pts: Vec<[f32; 2]> = serde_json::from_slice(&out.stdout)?;
+    let theirs: Vec<imaging::Point2> = pts
+        .iter()
+        .map(|p| imaging::Point2::new(p[0], p[1]))
+        .collect();
+    let a = imaging::corners::agreement_within(&ours, &theirs, 1.0);
+    let b = imaging::corners::agreement_within(&theirs, &ours, 1.0);
+    let same_order =
+        ours.len() == theirs.len() && ours.iter().zip(&theirs).all(|(p, q)| p.distance(q) < 1e-3);
+    println!(
+        "\ngoodFeaturesToTrack(500, 0.01, 10) on middlebury/RubberWhale/frame10: {} ours, {} cv2; \
+         ours within 1 px of cv2's: {:.4}; cv2's within 1 px of ours: {:.4}; identical list in the same order: {}",
+        ours.len(),
+        theirs.len(),
+        a,
+        b,
+        same_order
+    );
     Ok(())
 }

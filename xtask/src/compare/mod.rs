@@ -31,6 +31,9 @@ pub struct CompareArgs {
     /// Write the table as JSON here too.
     #[arg(long)]
     json: Option<std::path::PathBuf>,
+    /// Benchmark data, for the checks on real frames.
+    #[arg(long, default_value = "../shared/datasets")]
+    data: std::path::PathBuf,
     /// Only cases whose name contains this.
     filter: Option<String>,
 }
@@ -123,7 +126,12 @@ pub fn run(root: &Path, a: CompareArgs) -> Result<()> {
             "ours_all_s": tn.as_secs_f64(), "cv2_all_s": cn,
         }));
     }
-    cases::agreement(root, &input)?;
+    let data = if a.data.is_absolute() {
+        a.data.clone()
+    } else {
+        root.join(&a.data)
+    };
+    cases::agreement(&script, &a.python, &data)?;
     if let Some(p) = a.json {
         std::fs::write(
             &p,

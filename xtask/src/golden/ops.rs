@@ -176,6 +176,33 @@ pub fn run(case: &Case) -> Result<Output> {
             let seg = imaging::segmentation::felzenszwalb(frame.image.as_ref(), &p)?;
             segmentation_text(&seg, &frame)?
         }
+        "good_features" => {
+            let g = gray_of(&frame);
+            let mut p = imaging::corners::GoodFeaturesParams::new(
+                case.get("max", 40usize)?,
+                case.get("quality", 0.01)?,
+                case.get("min_distance", 5.0)?,
+            );
+            p.use_harris = case.get("harris", false)?;
+            let mut pts = imaging::corners::good_features_to_track(g.as_ref(), &p, None)?;
+            let refine = case.get("subpix", false)?;
+            if refine {
+                imaging::corners::corner_sub_pix(
+                    g.as_ref(),
+                    &mut pts,
+                    &imaging::corners::SubPixParams::default(),
+                )?;
+            }
+            let mut s = format!(
+                "{} corners{}\n",
+                pts.len(),
+                if refine { " (sub-pixel refined)" } else { "" }
+            );
+            for q in &pts {
+                let _ = writeln!(s, "{:.2} {:.2}", q.x, q.y);
+            }
+            Output::Text(s)
+        }
         "mean_shift_filter" => {
             let p = imaging::segmentation::MeanShiftParams::new(case.req("hs")?, case.req("hr")?);
             Output::Rgb(imaging::segmentation::mean_shift_filter(
