@@ -165,7 +165,9 @@ fn demo_writes_frames_gif_and_summary() {
         String::from_utf8_lossy(&out.stderr)
     );
     let stdout = String::from_utf8_lossy(&out.stdout);
-    for step in ["render", "flow", "detect", "annotate", "frames", "gif"] {
+    for step in [
+        "render", "flow", "detect", "corners", "annotate", "frames", "gif",
+    ] {
         assert!(
             stdout
                 .lines()

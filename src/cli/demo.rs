@@ -153,6 +153,7 @@ fn compose(
     frame: &Frame,
     flow_rgb: &Image<Rgb8>,
     blobs: &[BlobStats],
+    corners: &[imaging::Point2],
     panel: &mut Image<Rgb8>,
 ) -> Result<()> {
     let (w, h) = frame.image.dims();
@@ -171,7 +172,23 @@ fn compose(
         let c = draw::palette_color(i as u32 + 1);
         draw::draw_rect(panel.as_mut(), b.bbox, c, 1);
     }
-    let label = format!("frame {}  blobs {}", frame.index, blobs.len());
+    for c in corners {
+        let at = (c.x.round() as i64, c.y.round() as i64);
+        draw::draw_marker(
+            panel.as_mut(),
+            at,
+            draw::MarkerKind::TiltedCross,
+            5,
+            [255, 255, 0],
+            1,
+        );
+    }
+    let label = format!(
+        "frame {}  blobs {}  corners {}",
+        frame.index,
+        blobs.len(),
+        corners.len()
+    );
     draw::draw_text(
         panel.as_mut(),
         (2, 2),
@@ -247,6 +264,10 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let mut panel = Image::<Rgb8>::new(2 * w, h)?;
     let mut gif_frames = Vec::new();
     let (mut hits, mut gt_visible) = (0usize, 0usize);
+    let corner_params = imaging::corners::GoodFeaturesParams::new(60, 0.01, 8.0);
+    let mut response = Image::<f32>::new(w, h)?;
+    let mut corner_points = Vec::new();
+    let (mut corner_total, mut t_corners) = (0usize, 0f64);
     let bar = progress::bar(Some(n as u64), "demo");
     for t in 0..n {
         let s = Instant::now();
@@ -278,7 +299,19 @@ pub fn run(a: DemoArgs) -> Result<()> {
         }
 
         let s = Instant::now();
-        compose(&frame, &flow_rgb, &blobs, &mut panel)?;
+        let corners = imaging::corners::good_features_with_response(
+            gray.as_ref(),
+            &corner_params,
+            None,
+            &mut response,
+        )?;
+        corner_points.clear();
+        corner_points.extend(corners.iter().map(|c| c.pt));
+        corner_total += corner_points.len();
+        t_corners += s.elapsed().as_secs_f64();
+
+        let s = Instant::now();
+        compose(&frame, &flow_rgb, &blobs, &corner_points, &mut panel)?;
         t_draw += s.elapsed().as_secs_f64();
 
         let s = Instant::now();
@@ -316,6 +349,15 @@ pub fn run(a: DemoArgs) -> Result<()> {
                 per(t_detect)
             ),
             t_detect,
+        ),
+        (
+            "corners",
+            format!(
+                "Shi-Tomasi good features to track, {:.1} per frame ({:.2} ms/frame)",
+                corner_total as f64 / n as f64,
+                per(t_corners)
+            ),
+            t_corners,
         ),
         (
             "annotate",
