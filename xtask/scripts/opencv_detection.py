@@ -3,7 +3,7 @@
 
 Two modes, each printing one JSON object on stdout:
 
-  accuracy --data DIR [--dump OUT]
+  accuracy --data DIR [--dump OUT] [--threads N]
       For every ChangeDetection.net video DIR/cdnet/<category>/<video>
       (discovered, not listed here), decodes all frames in order with
       cv2.imread and runs OpenCV's MOG2 (history 500, varThreshold 16,
@@ -19,7 +19,8 @@ Two modes, each printing one JSON object on stdout:
         tn, recall, precision, f, pwc}]}
       With --dump OUT, also writes each video's decoded frames as raw RGB
       (OUT/<category>_<video>.rgb: frames of height*width*3 bytes, in order)
-      so the Rust side can run on the identical pixels.
+      so the Rust side can run on the identical pixels. --threads defaults to
+      1: GSOC's result depends on the thread count otherwise.
 
   speed --data DIR --threads N [--frames F] [--warmup W] [--sequence S]
       Times MOG2, KNN and an absdiff pipeline (BGR->gray, absdiff with the
@@ -108,6 +109,11 @@ def row(method, post, seq, c):
 
 
 def accuracy(a):
+    # GSOC's random sampling is split over threads, so its masks change with
+    # the thread count (highway F 0.966 with one thread, 0.968..0.970 with
+    # two); one thread by default makes the scores reproducible.
+    if a.threads > 0:
+        cv2.setNumThreads(a.threads)
     out_videos, rows = [], []
     for seq, d in videos(a.data):
         numbers, frames = load_video(d)
@@ -206,6 +212,7 @@ def main():
     acc = sp.add_parser("accuracy")
     acc.add_argument("--data", required=True)
     acc.add_argument("--dump", help="write the decoded frames here as raw RGB")
+    acc.add_argument("--threads", type=int, default=1, help="0 = OpenCV default; 1 makes GSOC deterministic")
     spd = sp.add_parser("speed")
     spd.add_argument("--data", required=True)
     spd.add_argument("--threads", type=int, default=0, help="0 = OpenCV default (all cores)")

@@ -5,9 +5,12 @@
 //! `xtask/scripts/opencv_compare.py` on the same files for cv2's times, and
 //! prints one table with the ratios (ours / OpenCV: below 1 means faster).
 //! Agreement checks (e.g. corner positions against goodFeaturesToTrack)
-//! print below the table.
+//! print below the table. Then the motion-detection comparison
+//! ([`detection`]: CDnet accuracy and frames per second) runs, unless
+//! `--no-detection`; `--detection-only` runs only it.
 
 pub mod cases;
+pub mod detection;
 pub mod inputs;
 
 use crate::timing::{median_time, ms, with_threads};
@@ -33,6 +36,8 @@ pub struct CompareArgs {
     json: Option<std::path::PathBuf>,
     /// Only cases whose name contains this.
     filter: Option<String>,
+    #[command(flatten)]
+    detection: detection::DetectionArgs,
 }
 
 fn opencv_times(
@@ -67,8 +72,27 @@ fn opencv_times(
     Ok((version, cases))
 }
 
-/// Runs the comparison.
+/// Runs the comparison: the kernel table, then the detection part. An
+/// error of the first (e.g. cv2 missing) is reported after the second ran.
 pub fn run(root: &Path, a: CompareArgs) -> Result<()> {
+    let (det, python) = (a.detection.clone(), a.python.clone());
+    let kernels = if det.detection_only {
+        Ok(())
+    } else {
+        run_kernels(root, a)
+    };
+    if det.no_detection {
+        return kernels;
+    }
+    if let Err(e) = &kernels {
+        eprintln!("xtask: kernel comparison failed: {e:#}\n");
+    }
+    let detection = detection::run(root, &python, &det);
+    kernels.and(detection)
+}
+
+/// The kernel timing table.
+fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
     let (w, h) = inputs::parse_size(&a.size)?;
     let input = inputs::Inputs::generate(w, h)?;
     let dir = tempfile::tempdir()?;
