@@ -88,6 +88,11 @@ pub struct Video {
 /// I/O errors listing the folders; none found is an error.
 pub fn discover(data: &Path) -> Result<Vec<(String, PathBuf)>> {
     let root = data.join("cdnet");
+    ensure!(
+        root.is_dir(),
+        "CDnet data not found at {} (pass --data DIR, the folder holding cdnet/)",
+        root.display()
+    );
     let mut out = Vec::new();
     let list = |d: &Path| -> Result<Vec<PathBuf>> {
         let mut v: Vec<PathBuf> = std::fs::read_dir(d)
@@ -227,7 +232,12 @@ fn score_stream(
             d.apply((&frame).into(), mask.as_mut())?;
             if let Some(gt) = gt {
                 c.0.add_frame(mask.as_ref(), gt.as_ref(), video.roi.as_ref())?;
-                imaging::filter::median_blur_into(mask.as_ref(), med.as_mut(), 5, Border::Replicate)?;
+                imaging::filter::median_blur_into(
+                    mask.as_ref(),
+                    med.as_mut(),
+                    5,
+                    Border::Replicate,
+                )?;
                 c.1.add_frame(med.as_ref(), gt.as_ref(), video.roi.as_ref())?;
             }
         }
@@ -242,7 +252,10 @@ fn score_stream(
 }
 
 /// Scores detectors on a video decoded with `imaging::io`.
-fn score_decoded(video: &Video, dets: &mut [Box<dyn Detector>]) -> Result<Vec<(Confusion, Confusion)>> {
+fn score_decoded(
+    video: &Video,
+    dets: &mut [Box<dyn Detector>],
+) -> Result<Vec<(Confusion, Confusion)>> {
     let mut src = imaging::io::FileListSource::folder(video.dir.join("input"))?;
     score_stream(video, dets, |f| Ok(src.next_into(f)?.map(|_| ())))
 }
@@ -350,7 +363,10 @@ pub fn run(root: &Path, python: &str, a: &DetectionArgs) -> Result<()> {
     } else {
         root.join(&a.data)
     };
-    let script = root.join("xtask").join("scripts").join("opencv_detection.py");
+    let script = root
+        .join("xtask")
+        .join("scripts")
+        .join("opencv_detection.py");
     let found = discover(&data)?;
     let dump = tempfile::tempdir()?;
     let t0 = Instant::now();
@@ -377,7 +393,11 @@ pub fn run(root: &Path, python: &str, a: &DetectionArgs) -> Result<()> {
                 rows.push(AccRow {
                     who: "opencv",
                     method: r["method"].as_str().unwrap_or("?").to_string(),
-                    post: if r["post"] == "median5" { "median5" } else { "raw" },
+                    post: if r["post"] == "median5" {
+                        "median5"
+                    } else {
+                        "raw"
+                    },
                     sequence: r["sequence"].as_str().unwrap_or("?").to_string(),
                     c: confusion_from_json(r)?,
                     f_cv2_decoded: None,
@@ -503,10 +523,7 @@ fn print_accuracy(version: &str, found: &[(String, PathBuf)], rows: &mut [AccRow
             .map(|r| r.c.f_measure())
             .fold(f64::NEG_INFINITY, f64::max);
         let mut these: Vec<&AccRow> = rows.iter().filter(|r| &r.sequence == seq).collect();
-        these.sort_by(|a, b| {
-            (a.who, &a.method, a.post)
-                .cmp(&(b.who, &b.method, b.post))
-        });
+        these.sort_by(|a, b| (a.who, &a.method, a.post).cmp(&(b.who, &b.method, b.post)));
         for r in these {
             let f = r.c.f_measure();
             let mark = if f == best { "*" } else { " " };
@@ -655,4 +672,79 @@ fn print_speed(
         }
     }
     json
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use imaging::io::image_file::{save_bmp_gray, save_png_gray, save_png_rgb};
+
+    /// A 4x2 CDnet video: frames 1..=3, temporal ROI 2..3, a ROI wider than
+    /// the frames with one pixel outside, one moving pixel appearing in frame 2.
+    fn tiny_video(root: &Path) {
+        let v = root.join("cdnet").join("cat").join("vid");
+        std::fs::create_dir_all(v.join("input")).unwrap();
+        std::fs::create_dir_all(v.join("groundtruth")).unwrap();
+        std::fs::write(v.join("temporalROI.txt"), "2 3\n").unwrap();
+        let mut roi = Image::<u8>::filled(6, 2, 255).unwrap();
+        roi.set(0, 1, 0);
+        save_bmp_gray(v.join("ROI.bmp"), roi.as_ref()).unwrap();
+        let still = Image::<Rgb8>::filled(4, 2, [10, 10, 10]).unwrap();
+        let mut moved = still.clone();
+        moved.set(1, 0, [200, 200, 200]);
+        for (n, f) in [(1, &still), (2, &moved), (3, &moved)] {
+            save_png_rgb(v.join(format!("input/in{n:06}.png")), f.as_ref()).unwrap();
+        }
+        // Frame 1 is outside the temporal ROI: its (all-motion) truth must not count.
+        let all = Image::<u8>::filled(4, 2, 255).unwrap();
+        let mut gt2 = Image::<u8>::new(4, 2).unwrap();
+        gt2.set(1, 0, 255);
+        gt2.set(2, 0, 255);
+        gt2.set(3, 1, 170);
+        let mut gt3 = Image::<u8>::new(4, 2).unwrap();
+        gt3.set(1, 0, 255);
+        for (n, g) in [(1, &all), (2, &gt2), (3, &gt3)] {
+            save_png_gray(v.join(format!("groundtruth/gt{n:06}.png")), g.as_ref()).unwrap();
+        }
+    }
+
+    #[test]
+    fn scores_follow_the_cdnet_rules() {
+        let dir = tempfile::tempdir().unwrap();
+        tiny_video(dir.path());
+        let make =
+            || -> Box<dyn Detector> { Box::new(FrameDifference::new(Default::default()).unwrap()) };
+        // Frame 2: mask 255 only at (1,0); evaluated 8 - ROI (0,1) - 170 (3,1) = 6
+        // pixels: tp (1,0), fn (2,0), tn 4. Frame 3: nothing moves; 7 evaluated:
+        // fn (1,0), tn 6.
+        let raw = score_ours(dir.path(), make, false).unwrap();
+        let want = Confusion {
+            tp: 1,
+            fp: 0,
+            tn: 10,
+            fn_: 2,
+        };
+        assert_eq!(raw, vec![("cat/vid".to_string(), want)]);
+        // The 5x5 median (replicated border) removes the lone pixel.
+        let med = score_ours(dir.path(), make, true).unwrap();
+        assert_eq!(
+            med[0].1,
+            Confusion {
+                tp: 0,
+                fp: 0,
+                tn: 10,
+                fn_: 3
+            }
+        );
+    }
+
+    #[test]
+    fn missing_data_is_a_clear_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let e = discover(dir.path()).unwrap_err().to_string();
+        assert!(e.contains("CDnet data not found"), "{e}");
+        std::fs::create_dir_all(dir.path().join("cdnet/cat/empty")).unwrap();
+        let e = discover(dir.path()).unwrap_err().to_string();
+        assert!(e.contains("no CDnet video"), "{e}");
+    }
 }
