@@ -185,9 +185,12 @@ impl Video {
     }
 }
 
+/// Builds a fresh detector.
+pub type MakeDetector = fn() -> Box<dyn Detector>;
+
 /// Our methods in the accuracy table: name and constructor (library defaults;
 /// MOG2's are OpenCV's history 500, varThreshold 16, shadows on).
-pub fn our_methods() -> Vec<(&'static str, fn() -> Box<dyn Detector>)> {
+pub fn our_methods() -> Vec<(&'static str, MakeDetector)> {
     fn b<D: Detector + 'static>(d: detection::Result<D>) -> Box<dyn Detector> {
         Box::new(d.expect("default parameters are valid"))
     }
@@ -384,7 +387,7 @@ pub fn run(root: &Path, python: &str, a: &DetectionArgs) -> Result<()> {
         ],
     );
     let mut cv_error: Option<String> = None;
-    let mut version = "?".to_string();
+    let mut version = "(cv2 unavailable)".to_string();
     let mut rows: Vec<AccRow> = Vec::new();
     match &cv_acc {
         Ok(v) => {
