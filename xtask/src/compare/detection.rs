@@ -289,25 +289,21 @@ fn score_raw(
     })
 }
 
-/// For `cargo xtask eval`: CDnet confusion of one of our methods on every
-/// video under `data/cdnet/*/*` (frames decoded with `imaging::io`), the raw
-/// mask or its 5x5 median (OpenCV's `medianBlur`, replicated border).
-/// Returns `(category/video, confusion)` per video, sorted by name.
+/// Scores every detector `makes` builds on every CDnet video under `data`
+/// (frames decoded once per video, all detectors fed in step): per video
+/// `(category/video, [(raw, 5x5-median)] in the order of makes)`.
 ///
 /// # Errors
 /// Missing or unreadable data, detector errors.
-#[allow(dead_code)] // the entry point for `cargo xtask eval`'s detection rows
-pub fn score_ours(
+pub fn score_all(
     data: &Path,
-    make: impl Fn() -> Box<dyn Detector>,
-    post_median5: bool,
-) -> Result<Vec<(String, Confusion)>> {
+    makes: &[&dyn Fn() -> Box<dyn Detector>],
+) -> Result<Vec<(String, Vec<(Confusion, Confusion)>)>> {
     let mut out = Vec::new();
     for (name, dir) in discover(data)? {
         let video = Video::open(&name, &dir)?;
-        let mut dets = vec![make()];
-        let c = score_decoded(&video, &mut dets)?[0];
-        out.push((name, if post_median5 { c.1 } else { c.0 }));
+        let mut dets: Vec<Box<dyn Detector>> = makes.iter().map(|m| m()).collect();
+        out.push((name, score_decoded(&video, &mut dets)?));
     }
     Ok(out)
 }

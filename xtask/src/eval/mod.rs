@@ -3,11 +3,12 @@
 //! The data is read in place from `../shared/datasets` (or `--data DIR`)
 //! and never copied. Each capability is a module that returns rows of named
 //! metrics; `--check` compares them with the floors recorded in
-//! `xtask/eval-floors.json` (`"capability/sequence/metric": minimum`, or a
-//! maximum for error metrics whose key ends in `_max`), and fails when a
+//! `xtask/eval-floors.json` (`"capability :: sequence :: metric": minimum`,
+//! or a maximum for error metrics whose key ends in `_max`), and fails when a
 //! score drops under its floor. `--json FILE` writes every row.
 
 mod datasets;
+mod detection;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -60,7 +61,7 @@ impl Row {
 type Capability = fn(&Path) -> Result<Vec<Row>>;
 
 fn capabilities() -> Vec<(&'static str, Capability)> {
-    vec![("datasets", datasets::run)]
+    vec![("datasets", datasets::run), ("detection", detection::run)]
 }
 
 /// Runs the evaluation.
@@ -105,13 +106,13 @@ fn print_table(name: &str, rows: &[Row]) {
     keys.sort();
     keys.dedup();
     println!("## {name}");
-    print!("| {:<24} | {:<28} |", "method", "sequence");
+    print!("| {:<36} | {:<28} |", "method", "sequence");
     for k in &keys {
         print!(" {k:>10} |");
     }
     println!();
     for r in rows {
-        print!("| {:<24} | {:<28} |", r.capability, r.sequence);
+        print!("| {:<36} | {:<28} |", r.capability, r.sequence);
         for k in &keys {
             match r.metrics.get(*k) {
                 Some(v) if v.fract() == 0.0 && v.abs() < 1e9 => print!(" {:>10} |", *v as i64),
@@ -136,13 +137,12 @@ fn check_floors(root: &Path, rows: &[Row]) -> Result<()> {
             Some(k) => (k, true),
             None => (key.as_str(), false),
         };
-        let mut parts = key_base.rsplitn(3, '/');
-        let (metric, sequence, capability) = match (parts.next(), parts.next(), parts.next()) {
-            (Some(m), Some(s), Some(c)) => (m, s, c),
-            _ => bail!(
-                "{}: key `{key}` is not capability/sequence/metric",
+        let parts: Vec<&str> = key_base.split(" :: ").collect();
+        let [capability, sequence, metric] = parts[..] else {
+            bail!(
+                "{}: key `{key}` is not `capability :: sequence :: metric`",
                 path.display()
-            ),
+            );
         };
         let Some(row) = rows
             .iter()
