@@ -716,18 +716,20 @@ mod tests {
         // Frame 2: mask 255 only at (1,0); evaluated 8 - ROI (0,1) - 170 (3,1) = 6
         // pixels: tp (1,0), fn (2,0), tn 4. Frame 3: nothing moves; 7 evaluated:
         // fn (1,0), tn 6.
-        let raw = score_ours(dir.path(), make, false).unwrap();
+        let scored = score_all(dir.path(), &[&make]).unwrap();
+        assert_eq!(scored.len(), 1);
+        assert_eq!(scored[0].0, "cat/vid");
+        let (raw, med) = scored[0].1[0];
         let want = Confusion {
             tp: 1,
             fp: 0,
             tn: 10,
             fn_: 2,
         };
-        assert_eq!(raw, vec![("cat/vid".to_string(), want)]);
+        assert_eq!(raw, want);
         // The 5x5 median (replicated border) removes the lone pixel.
-        let med = score_ours(dir.path(), make, true).unwrap();
         assert_eq!(
-            med[0].1,
+            med,
             Confusion {
                 tp: 0,
                 fp: 0,
