@@ -289,6 +289,9 @@ fn score_raw(
     })
 }
 
+/// A detector's confusion on one video: raw, and after a 5x5 median.
+pub type RawAndMedian = (Confusion, Confusion);
+
 /// Scores every detector `makes` builds on every CDnet video under `data`
 /// (frames decoded once per video, all detectors fed in step): per video
 /// `(category/video, [(raw, 5x5-median)] in the order of makes)`.
@@ -298,7 +301,7 @@ fn score_raw(
 pub fn score_all(
     data: &Path,
     makes: &[&dyn Fn() -> Box<dyn Detector>],
-) -> Result<Vec<(String, Vec<(Confusion, Confusion)>)>> {
+) -> Result<Vec<(String, Vec<RawAndMedian>)>> {
     let mut out = Vec::new();
     for (name, dir) in discover(data)? {
         let video = Video::open(&name, &dir)?;
