@@ -26,6 +26,36 @@ pub enum DetectionError {
         /// Channels of this frame.
         actual: usize,
     },
+    /// [`crate::registry::by_name`] got a method name it does not know.
+    #[error("unknown detection method `{name}` (valid: {valid})")]
+    UnknownMethod {
+        /// The name asked for.
+        name: String,
+        /// The valid names, comma separated.
+        valid: String,
+    },
+    /// A setting names a key the method does not have.
+    #[error("method `{method}` has no parameter `{key}` (valid: {valid})")]
+    UnknownKey {
+        /// The method.
+        method: &'static str,
+        /// The key asked for.
+        key: String,
+        /// The method's keys, comma separated.
+        valid: String,
+    },
+    /// A setting's value does not parse for its key.
+    #[error("method `{method}`: bad value `{value}` for `{key}`: {reason}")]
+    BadValue {
+        /// The method.
+        method: &'static str,
+        /// The key.
+        key: String,
+        /// The value given.
+        value: String,
+        /// What was expected.
+        reason: String,
+    },
 }
 
 /// Result alias of the detection crate.
