@@ -8,7 +8,7 @@
 use crate::Detector;
 use crate::error::{Result, param};
 use crate::frame::{Frame, SequenceGuard, rows_per_task};
-use crate::util::{copy_frame, linf, luma, sobel_l1};
+use crate::util::{copy_frame, linf, luma};
 use imaging::ImageMut;
 use rayon::prelude::*;
 use std::collections::VecDeque;
@@ -259,6 +259,8 @@ pub struct MovingEdges {
     prev: Vec<u8>,
     gray: Vec<u8>,
     edges: Vec<u16>,
+    gx: imaging::Image<i16>,
+    gy: imaging::Image<i16>,
 }
 
 impl MovingEdges {
@@ -276,6 +278,8 @@ impl MovingEdges {
             prev: Vec::new(),
             gray: Vec::new(),
             edges: Vec::new(),
+            gx: imaging::Image::new(1, 1)?,
+            gy: imaging::Image::new(1, 1)?,
         })
     }
 }
@@ -296,8 +300,21 @@ impl Detector for MovingEdges {
             for y in 0..h {
                 self.gray.extend(frame.row(y).chunks_exact(cn).map(luma));
             }
-            self.edges.resize(w * h, 0);
-            sobel_l1(&self.gray, w, h, &mut self.edges);
+            // S = |gx| + |gy| of imaging's 3x3 Sobel, borders replicated.
+            let gray = imaging::ImageRef::from_slice(&self.gray, w, h, w)?;
+            self.gx.ensure_size(w, h)?;
+            self.gy.ensure_size(w, h)?;
+            let rep = imaging::Border::Replicate;
+            imaging::edges::sobel_into(gray, self.gx.as_mut(), 1, 0, 3, rep)?;
+            imaging::edges::sobel_into(gray, self.gy.as_mut(), 0, 1, 3, rep)?;
+            self.edges.clear();
+            self.edges.extend(
+                self.gx
+                    .as_slice()
+                    .iter()
+                    .zip(self.gy.as_slice())
+                    .map(|(a, b)| a.unsigned_abs() + b.unsigned_abs()),
+            );
             let t2 = self.params.threshold * self.params.threshold;
             let (prev, edges) = (&self.prev, &self.edges);
             mask.par_rows_mut()

@@ -32,6 +32,7 @@ pub mod median;
 pub mod metrics;
 pub mod mog;
 pub mod mog2;
+pub mod postprocess;
 pub mod registry;
 pub mod running_average;
 pub mod sample_consensus;

@@ -13,7 +13,6 @@
 use crate::Detector;
 use crate::error::{Result, param};
 use crate::frame::{Frame, FrameBuf, SequenceGuard, rows_per_task};
-use crate::util::hysteresis;
 use imaging::ImageMut;
 use rayon::prelude::*;
 
@@ -82,7 +81,6 @@ pub struct MedianBackground {
     count: usize,
     next: usize,
     score: Vec<f32>,
-    stack: Vec<(usize, usize)>,
 }
 
 impl MedianBackground {
@@ -111,7 +109,6 @@ impl MedianBackground {
             count: 0,
             next: 0,
             score: Vec::new(),
-            stack: Vec::new(),
         })
     }
 }
@@ -198,7 +195,13 @@ impl Detector for MedianBackground {
         self.next = (self.next + 1) % k;
         let high = self.params.threshold;
         let low = self.params.low_threshold.unwrap_or(high);
-        hysteresis(&self.score, w, h, high, low, mask.rb(), &mut self.stack);
+        // imaging's hysteresis keeps `> t`; the model's rule is `>= t`, and
+        // for a positive float `v >= t` is exactly `v > prev(t)`.
+        let below = |t: f32| f32::from_bits(t.to_bits() - 1);
+        let (high_s, low_s) = (below(high), below(low.min(high)));
+        let score = imaging::ImageRef::from_slice(&self.score, w, h, w)?;
+        let m = imaging::threshold::hysteresis_threshold(score, low_s, high_s)?;
+        mask.copy_from(m.as_ref())?;
         Ok(())
     }
 

@@ -35,7 +35,6 @@
 use crate::Detector;
 use crate::error::{Result, param};
 use crate::frame::{Frame, FrameBuf, SequenceGuard, rows_per_task};
-use crate::util::majority3x3;
 use imaging::ImageMut;
 use rayon::prelude::*;
 
@@ -300,9 +299,17 @@ impl Detector for SampleConsensus {
             *r = if *r & 1 != 0 { 255 } else { 0 };
         }
         self.out.copy_from_slice(&self.raw);
+        // The 3x3 majority vote of a 0/255 mask is its 3x3 median (the
+        // median of 9 binary values is 255 iff at least 5 are), borders
+        // replicated as the vote always did.
         for _ in 0..p.spatial_passes {
             self.raw.copy_from_slice(&self.out);
-            majority3x3(&self.raw, w, h, &mut self.out);
+            imaging::filter::median_blur_into(
+                imaging::ImageRef::from_slice(&self.raw, w, h, w)?,
+                imaging::ImageMut::from_slice(&mut self.out, w, h, w)?,
+                3,
+                imaging::Border::Replicate,
+            )?;
         }
         for (y, m) in mask.rows_mut().enumerate() {
             m.copy_from_slice(&self.out[y * w..(y + 1) * w]);

@@ -1,0 +1,427 @@
+//! The shared post-processing stage of every detector's mask (median
+//! filter, opening, closing, minimum blob area, hole filling) and blob
+//! extraction (connected components with centroid, area and box), which is
+//! what the survey says a detector outputs.
+//!
+//! Built only from `imaging`'s kernels: `filter::median_blur_into`,
+//! `morphology::{erode_into, dilate_into, fill_holes_into}`,
+//! `components::{remove_small_blobs_into, connected_components_into}`.
+//! Buffers live in [`PostProcess`] and are reused from frame to frame (only
+//! `fill_holes_into`, when enabled, allocates its own work list per call).
+
+use crate::error::{Result, param};
+use crate::{MaskStage, SHADOW};
+use imaging::components::{BlobStats, ComponentsScratch, Connectivity};
+use imaging::morphology::StructuringElement;
+use imaging::{Border, Image, ImageMut, ImageRef, Point2, Rect};
+
+/// Parameters of [`PostProcess`]. Every step can be switched off (size 0).
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct PostParams {
+    /// Median filter size (odd, 1..=255; 0 = off). Default 3, the survey's 3x3.
+    pub median: usize,
+    /// Opening with a `open x open` square (removes specks thinner than it;
+    /// 0 = off). Default 0: after the median, a 3x3 opening mostly erodes
+    /// thin true objects.
+    pub open: usize,
+    /// Closing with a `close x close` square (bridges gaps smaller than it;
+    /// 0 = off). Default 3.
+    pub close: usize,
+    /// Blobs (8-connected) under this many pixels are removed (0 = off). Default 15.
+    pub min_area: usize,
+    /// Fill background regions not connected (4-connected) to the image
+    /// border. Default false (it also fills the gap between two people
+    /// walking side by side).
+    pub fill_holes: bool,
+    /// Shadow pixels ([`SHADOW`], 127) become background before the steps
+    /// (CDnet counts shadows as background). With `false` the steps run on
+    /// the foreground and the shadow labels are put back where the cleaned
+    /// mask is background. Default true.
+    pub shadow_as_background: bool,
+}
+
+impl Default for PostParams {
+    fn default() -> Self {
+        PostParams {
+            median: 3,
+            open: 0,
+            close: 3,
+            min_area: 15,
+            fill_holes: false,
+            shadow_as_background: true,
+        }
+    }
+}
+
+impl PostParams {
+    /// Every step off: the stage leaves 0/255 masks unchanged (shadows kept).
+    pub fn off() -> Self {
+        PostParams {
+            median: 0,
+            open: 0,
+            close: 0,
+            min_area: 0,
+            fill_holes: false,
+            shadow_as_background: false,
+        }
+    }
+
+    /// Sets one parameter from `key=value` text (the CLI's `--post`).
+    ///
+    /// # Errors
+    /// `InvalidParameter` naming the key for an unknown key or a bad value.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<()> {
+        let num = |v: &str| {
+            v.trim().parse::<usize>().map_err(|_| {
+                param(
+                    "post",
+                    format!("`{key}` needs a non-negative integer, got `{v}`"),
+                )
+            })
+        };
+        let flag = |v: &str| match v.trim() {
+            "true" | "1" | "yes" | "on" => Ok(true),
+            "false" | "0" | "no" | "off" => Ok(false),
+            _ => Err(param(
+                "post",
+                format!("`{key}` needs true or false, got `{v}`"),
+            )),
+        };
+        match key {
+            "median" => self.median = num(value)?,
+            "open" => self.open = num(value)?,
+            "close" => self.close = num(value)?,
+            "min_area" => self.min_area = num(value)?,
+            "fill_holes" => self.fill_holes = flag(value)?,
+            "shadow_as_background" => self.shadow_as_background = flag(value)?,
+            _ => {
+                return Err(param(
+                    "post",
+                    format!(
+                        "unknown key `{key}` (valid: median, open, close, min_area, fill_holes, shadow_as_background)"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate(&self) -> Result<()> {
+        if self.median != 0 && (self.median % 2 == 0 || self.median > 255) {
+            return Err(param("median", "must be 0 (off) or odd and at most 255"));
+        }
+        if self.open > 255 || self.close > 255 {
+            return Err(param("open", "element sizes must be at most 255"));
+        }
+        Ok(())
+    }
+}
+
+/// One blob of a cleaned mask: an 8-connected foreground (255) component.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Blob {
+    /// 1-based label, in the order of imaging's labeller (the same labels
+    /// as OpenCV's `connectedComponentsWithStats`).
+    pub id: u32,
+    /// Mean pixel position (0-based pixel centres).
+    pub centroid: Point2,
+    /// Pixel count.
+    pub area: usize,
+    /// Tightest box holding the blob.
+    pub bbox: Rect,
+}
+
+impl Blob {
+    fn from_stats(id: usize, s: &BlobStats) -> Self {
+        Blob {
+            id: id as u32,
+            centroid: s.centroid(),
+            area: s.area,
+            bbox: s.bbox,
+        }
+    }
+}
+
+/// The post-processing stage: median, opening, closing, minimum area, hole
+/// filling in that order, on a 0/255 mask; a [`MaskStage`], so
+/// `Pipeline::new(detector, PostProcess::new(p)?)` cleans any detector.
+///
+/// # Example
+/// ```
+/// use detection::MaskStage;
+/// use detection::postprocess::{PostParams, PostProcess};
+/// let mut m = imaging::Image::<u8>::new(12, 12)?;
+/// for y in 2..8 { for x in 2..9 { m.set(x, y, 255); } }
+/// m.set(11, 11, 255); // a speck
+/// let mut post = PostProcess::new(PostParams::default())?;
+/// post.process(m.as_mut())?;
+/// assert_eq!((m.get(5, 5), m.get(11, 11)), (255, 0));
+/// let blobs = post.blobs(m.as_ref())?;
+/// assert_eq!(blobs.len(), 1);
+/// assert_eq!(blobs[0].bbox, imaging::Rect::new(2, 2, 7, 6));
+/// # Ok::<(), detection::DetectionError>(())
+/// ```
+#[derive(Debug)]
+pub struct PostProcess {
+    p: PostParams,
+    open: Option<StructuringElement>,
+    close: Option<StructuringElement>,
+    a: Image<u8>,
+    b: Image<u8>,
+    shadows: Image<u8>,
+    labels: Image<u32>,
+    cc: ComponentsScratch,
+    stats: Vec<BlobStats>,
+}
+
+impl PostProcess {
+    /// A stage with `p`.
+    ///
+    /// # Errors
+    /// `InvalidParameter` for an even or oversized median, or element sizes above 255.
+    pub fn new(p: PostParams) -> Result<Self> {
+        p.validate()?;
+        let el = |k: usize| -> Result<Option<StructuringElement>> {
+            Ok(if k > 1 {
+                Some(StructuringElement::rect(k, k)?)
+            } else {
+                None
+            })
+        };
+        Ok(PostProcess {
+            open: el(p.open)?,
+            close: el(p.close)?,
+            p,
+            a: Image::new(1, 1)?,
+            b: Image::new(1, 1)?,
+            shadows: Image::new(1, 1)?,
+            labels: Image::new(1, 1)?,
+            cc: ComponentsScratch::new(),
+            stats: Vec::new(),
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &PostParams {
+        &self.p
+    }
+
+    /// Blobs of `mask` (255 = foreground; shadows and other values are
+    /// background) into `out`, replacing its contents; no allocation in
+    /// steady state.
+    ///
+    /// # Errors
+    /// None in practice (sizes agree by construction).
+    pub fn blobs_into(&mut self, mask: ImageRef<'_, u8>, out: &mut Vec<Blob>) -> Result<()> {
+        let (w, h) = mask.dims();
+        self.a.ensure_size(w, h)?;
+        self.labels.ensure_size(w, h)?;
+        for (y, r) in self.a.as_mut().rows_mut().enumerate() {
+            for (d, &s) in r.iter_mut().zip(mask.row(y)) {
+                *d = if s == 255 { 255 } else { 0 };
+            }
+        }
+        imaging::components::connected_components_into(
+            self.a.as_ref(),
+            self.labels.as_mut(),
+            Connectivity::Eight,
+            &mut self.cc,
+            &mut self.stats,
+        )?;
+        out.clear();
+        out.extend(
+            self.stats
+                .iter()
+                .enumerate()
+                .map(|(i, s)| Blob::from_stats(i + 1, s)),
+        );
+        Ok(())
+    }
+
+    /// Allocating [`PostProcess::blobs_into`].
+    ///
+    /// # Errors
+    /// As [`PostProcess::blobs_into`].
+    pub fn blobs(&mut self, mask: ImageRef<'_, u8>) -> Result<Vec<Blob>> {
+        let mut v = Vec::new();
+        self.blobs_into(mask, &mut v)?;
+        Ok(v)
+    }
+}
+
+impl MaskStage for PostProcess {
+    fn process(&mut self, mut mask: ImageMut<'_, u8>) -> Result<()> {
+        let (w, h) = mask.dims();
+        let p = &self.p;
+        self.a.ensure_size(w, h)?;
+        self.b.ensure_size(w, h)?;
+        let keep_shadows = !p.shadow_as_background;
+        if keep_shadows {
+            self.shadows.ensure_size(w, h)?;
+            self.shadows.as_mut().copy_from(mask.as_ref())?;
+        }
+        // Foreground = anything but background and shadow.
+        for (y, r) in self.a.as_mut().rows_mut().enumerate() {
+            for (d, &s) in r.iter_mut().zip(mask.row(y)) {
+                *d = if s == 0 || s == SHADOW { 0 } else { 255 };
+            }
+        }
+        // Each step reads `a` and writes `b`, then the two swap: `a` holds the result.
+        let (a, b) = (&mut self.a, &mut self.b);
+        if p.median > 1 {
+            imaging::filter::median_blur_into(a.as_ref(), b.as_mut(), p.median, Border::Replicate)?;
+            std::mem::swap(a, b);
+        }
+        if let Some(e) = &self.open {
+            imaging::morphology::erode_into(a.as_ref(), b.as_mut(), e, 1)?;
+            imaging::morphology::dilate_into(b.as_ref(), a.as_mut(), e, 1)?;
+        }
+        if let Some(e) = &self.close {
+            imaging::morphology::dilate_into(a.as_ref(), b.as_mut(), e, 1)?;
+            imaging::morphology::erode_into(b.as_ref(), a.as_mut(), e, 1)?;
+        }
+        if p.min_area > 1 {
+            imaging::components::remove_small_blobs_into(
+                a.as_ref(),
+                b.as_mut(),
+                p.min_area,
+                Connectivity::Eight,
+                &mut self.cc,
+            )?;
+            std::mem::swap(a, b);
+        }
+        if p.fill_holes {
+            imaging::morphology::fill_holes_into(a.as_ref(), b.as_mut(), Connectivity::Four)?;
+            std::mem::swap(a, b);
+        }
+        for (y, r) in mask.rows_mut().enumerate() {
+            r.copy_from_slice(a.row(y));
+            if keep_shadows {
+                for (d, &s) in r.iter_mut().zip(self.shadows.row(y)) {
+                    if *d == 0 && s == SHADOW {
+                        *d = SHADOW;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mask(w: usize, h: usize, on: &[(usize, usize)], v: u8) -> Image<u8> {
+        let mut m = Image::new(w, h).unwrap();
+        for &(x, y) in on {
+            m.set(x, y, v);
+        }
+        m
+    }
+
+    fn rect_pixels(x0: usize, y0: usize, w: usize, h: usize) -> Vec<(usize, usize)> {
+        (y0..y0 + h)
+            .flat_map(|y| (x0..x0 + w).map(move |x| (x, y)))
+            .collect()
+    }
+
+    #[test]
+    fn off_is_identity_and_keeps_shadows() {
+        let mut m = mask(7, 5, &[(1, 1), (3, 2)], 255);
+        m.set(5, 4, SHADOW);
+        let before = m.clone();
+        PostProcess::new(PostParams::off())
+            .unwrap()
+            .process(m.as_mut())
+            .unwrap();
+        assert_eq!(m, before);
+    }
+
+    #[test]
+    fn min_area_drops_small_blobs_only() {
+        let mut on = rect_pixels(0, 0, 4, 4); // 16 px
+        on.extend(rect_pixels(8, 8, 3, 3)); // 9 px
+        let mut m = mask(12, 12, &on, 255);
+        let mut p = PostParams::off();
+        p.min_area = 10;
+        PostProcess::new(p).unwrap().process(m.as_mut()).unwrap();
+        let n = m.as_slice().iter().filter(|&&v| v == 255).count();
+        assert_eq!(n, 16);
+        assert_eq!(m.get(9, 9), 0);
+    }
+
+    #[test]
+    fn close_bridges_a_one_pixel_gap_and_holes_fill() {
+        // Two 3x5 bars separated by one empty column.
+        let mut on = rect_pixels(2, 2, 3, 5);
+        on.extend(rect_pixels(6, 2, 3, 5));
+        let mut m = mask(11, 9, &on, 255);
+        let mut p = PostParams::off();
+        p.close = 3;
+        PostProcess::new(p).unwrap().process(m.as_mut()).unwrap();
+        assert_eq!(m.get(5, 4), 255);
+        // A ring with a 1-pixel hole is filled.
+        let mut ring = rect_pixels(1, 1, 5, 5);
+        ring.retain(|&q| q != (3, 3));
+        let mut m = mask(7, 7, &ring, 255);
+        let mut p = PostParams::off();
+        p.fill_holes = true;
+        PostProcess::new(p).unwrap().process(m.as_mut()).unwrap();
+        assert_eq!(m.get(3, 3), 255);
+        assert_eq!(m.get(0, 0), 0);
+    }
+
+    #[test]
+    fn shadows_become_background_or_survive_outside_objects() {
+        let mut m = mask(9, 9, &rect_pixels(0, 0, 9, 3), SHADOW);
+        for (x, y) in rect_pixels(2, 4, 5, 5) {
+            m.set(x, y, 255);
+        }
+        let mut p = PostParams::default();
+        let mut a = m.clone();
+        PostProcess::new(p.clone())
+            .unwrap()
+            .process(a.as_mut())
+            .unwrap();
+        assert!(a.as_slice().iter().all(|&v| v == 0 || v == 255));
+        assert_eq!((a.get(4, 1), a.get(3, 6)), (0, 255));
+        p.shadow_as_background = false;
+        PostProcess::new(p).unwrap().process(m.as_mut()).unwrap();
+        assert_eq!((m.get(4, 1), m.get(3, 6)), (SHADOW, 255));
+    }
+
+    #[test]
+    fn blobs_have_hand_computed_stats() {
+        let mut on = rect_pixels(1, 1, 2, 3); // area 6, centroid (1.5, 2)
+        on.push((6, 0)); // area 1
+        let mut m = mask(8, 5, &on, 255);
+        m.set(7, 4, SHADOW); // not a blob
+        let b = PostProcess::new(PostParams::off())
+            .unwrap()
+            .blobs(m.as_ref())
+            .unwrap();
+        assert_eq!(b.len(), 2);
+        let mut ids: Vec<u32> = b.iter().map(|b| b.id).collect();
+        ids.sort();
+        assert_eq!(ids, [1, 2]);
+        let big = b.iter().find(|b| b.area == 6).unwrap();
+        let dot = b.iter().find(|b| b.area == 1).unwrap();
+        assert_eq!(big.bbox, Rect::new(1, 1, 2, 3));
+        assert_eq!(big.centroid, Point2::new(1.5, 2.0));
+        assert_eq!(dot.bbox, Rect::new(6, 0, 1, 1));
+    }
+
+    #[test]
+    fn bad_parameters_are_typed_errors() {
+        let mut p = PostParams::off();
+        p.median = 4;
+        assert!(PostProcess::new(p).is_err());
+        let mut p = PostParams::default();
+        assert!(p.set("median", "x").is_err());
+        assert!(p.set("dilate", "3").is_err());
+        p.set("min_area", "40").unwrap();
+        assert_eq!(p.min_area, 40);
+    }
+}
