@@ -28,10 +28,88 @@ enum EvalWhat {
         #[arg(long)]
         json: bool,
     },
+    /// Foreground masks: Recall, Precision, F-measure, PWC with the CDnet rules.
+    ///
+    /// Frames inside temporalROI.txt, pixels inside ROI.bmp; ground truth 255
+    /// is motion, 0 and 50 (shadow) background, 85 and 170 ignored. A result
+    /// pixel is foreground only at 255: shadow labels (127) count as
+    /// background, as in the CDnet comparator. A result frame missing inside
+    /// the temporal ROI is an error naming the file.
+    #[command(
+        after_help = "Example:\n  pursuit detect --input cdnet/baseline/highway/input --out /tmp/hw\n  pursuit eval masks --result /tmp/hw --gt cdnet/baseline/highway"
+    )]
+    Masks {
+        /// Folder of result masks bin%06d.png.
+        #[arg(long, value_name = "DIR")]
+        result: PathBuf,
+        /// CDnet video folder (groundtruth/, ROI.bmp, temporalROI.txt).
+        #[arg(long, value_name = "SEQDIR")]
+        gt: PathBuf,
+        /// Print JSON instead of a text line.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn eval_masks(result: &std::path::Path, gt: &std::path::Path, json: bool) -> Result<()> {
+    use detection::metrics::Confusion;
+    let video = imaging::io::CdnetVideo::open(gt)
+        .with_context(|| format!("reading the CDnet folder {}", gt.display()))?;
+    let roi_range = video.temporal_roi;
+    let mut c = Confusion::default();
+    let mut frames = 0u64;
+    let mut full_roi: Option<imaging::Image<u8>> = None;
+    for number in roi_range.first..=roi_range.last {
+        let path = imaging::io::cdnet_result_path(result, number);
+        if !path.exists() {
+            anyhow::bail!(
+                "missing result frame {} (inside the temporal ROI {}..={})",
+                path.display(),
+                roi_range.first,
+                roi_range.last
+            );
+        }
+        let res = imaging::io::load_gray(&path)?;
+        let truth = video.read_gt(number)?;
+        let roi = match &video.roi {
+            Some(r) => r,
+            None => full_roi.get_or_insert_with(|| {
+                imaging::Image::filled(truth.width(), truth.height(), 255)
+                    .expect("ground truth is not empty")
+            }),
+        };
+        c.add_frame(res.as_ref(), truth.as_ref(), roi.as_ref())
+            .with_context(|| format!("scoring {}", path.display()))?;
+        frames += 1;
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "recall": c.recall(), "precision": c.precision(), "f_measure": c.f_measure(),
+                "pwc": c.pwc(), "specificity": c.specificity(), "fpr": c.fpr(), "fnr": c.fnr(),
+                "tp": c.tp, "fp": c.fp, "fn": c.fn_, "tn": c.tn, "frames": frames
+            })
+        );
+    } else {
+        println!(
+            "Recall {:.4}  Precision {:.4}  F-measure {:.4}  PWC {:.4}  ({frames} frames, TP {} FP {} FN {} TN {})",
+            c.recall(),
+            c.precision(),
+            c.f_measure(),
+            c.pwc(),
+            c.tp,
+            c.fp,
+            c.fn_,
+            c.tn
+        );
+    }
+    Ok(())
 }
 
 pub fn run(args: EvalArgs) -> Result<()> {
     match args.what {
+        EvalWhat::Masks { result, gt, json } => eval_masks(&result, &gt, json),
         EvalWhat::Flow { result, gt, json } => {
             let est = imaging::io::flo::read_flo(&result)?;
             let truth = if gt

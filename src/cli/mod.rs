@@ -1,6 +1,7 @@
 //! Command-line interface: one module per subcommand.
 
 mod demo;
+mod detect;
 mod eval;
 mod info;
 pub mod progress;
@@ -22,6 +23,9 @@ enum Command {
     /// Render the built-in synthetic scene, run the pipeline on it and write an annotated result.
     #[command(after_help = "Example:\n  pursuit demo\n  pursuit demo --out /tmp/demo --frames 60")]
     Demo(demo::DemoArgs),
+    /// Detect motion in a frame sequence: CDnet masks bin%06d.png and, optionally, blobs as CSV.
+    #[command(after_help = detect::methods_help())]
+    Detect(detect::DetectArgs),
     /// Score results against benchmark ground truth.
     #[command(
         after_help = "Example:\n  pursuit eval flow --result flow10.flo --gt other-gt-flow/RubberWhale/flow10.flo"
@@ -44,6 +48,7 @@ pub fn run() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Demo(a) => demo::run(a),
+        Command::Detect(a) => detect::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Info(a) => info::run(a),
         Command::Synth(a) => synth::run(a),
