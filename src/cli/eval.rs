@@ -33,8 +33,9 @@ enum EvalWhat {
     /// Frames inside temporalROI.txt, pixels inside ROI.bmp; ground truth 255
     /// is motion, 0 and 50 (shadow) background, 85 and 170 ignored. A result
     /// pixel is foreground only at 255: shadow labels (127) count as
-    /// background, as in the CDnet comparator. A result frame missing inside
-    /// the temporal ROI is an error naming the file.
+    /// background, as in the CDnet comparator. Frames of the temporal ROI
+    /// without a ground-truth file are skipped (truncated copies); a result
+    /// frame missing where ground truth exists is an error naming the file.
     #[command(
         after_help = "Example:\n  pursuit detect --input cdnet/baseline/highway/input --out /tmp/hw\n  pursuit eval masks --result /tmp/hw --gt cdnet/baseline/highway"
     )]
@@ -60,6 +61,10 @@ fn eval_masks(result: &std::path::Path, gt: &std::path::Path, json: bool) -> Res
     let mut frames = 0u64;
     let mut full_roi: Option<imaging::Image<u8>> = None;
     for number in roi_range.first..=roi_range.last {
+        // Frames without ground truth (a truncated copy of a video) are not scored.
+        if !video.gt_path(number).exists() {
+            continue;
+        }
         let path = imaging::io::cdnet_result_path(result, number);
         if !path.exists() {
             anyhow::bail!(
@@ -78,9 +83,25 @@ fn eval_masks(result: &std::path::Path, gt: &std::path::Path, json: bool) -> Res
                     .expect("ground truth is not empty")
             }),
         };
-        c.add_frame(res.as_ref(), truth.as_ref(), roi.as_ref())
+        // Some CDnet ROI.bmp files are wider than the frames (cameraJitter/
+        // traffic: 352x240 for 320x240 frames); the frames cover the top-left part.
+        let (w, h) = res.dims();
+        let roi = if roi.width() >= w && roi.height() >= h {
+            roi.view(imaging::Rect::new(0, 0, w, h))?
+        } else {
+            roi.as_ref()
+        };
+        c.add_frame(res.as_ref(), truth.as_ref(), roi)
             .with_context(|| format!("scoring {}", path.display()))?;
         frames += 1;
+    }
+    if frames == 0 {
+        anyhow::bail!(
+            "no ground truth inside the temporal ROI {}..={} under {}",
+            roi_range.first,
+            roi_range.last,
+            video.root.join("groundtruth").display()
+        );
     }
     if json {
         println!(

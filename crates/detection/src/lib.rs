@@ -19,7 +19,13 @@
 //! `scripts/cv2_cdnet.py`), F-measure highway / traffic: [`Mog2`] 0.445 /
 //! 0.465 (cv2 MOG2 0.444 / 0.465, per-pixel mask agreement 0.99995 /
 //! 0.99999), [`Mog`] 0.261 / 0.680 (cv2 bgsegm MOG 0.261 / 0.680),
-//! [`SampleConsensus`] 0.969 / 0.680. Per-pixel models run over rows in
+//! [`SampleConsensus`] 0.969 / 0.680 raw. Through `pursuit detect` with the
+//! defaults (the registry's `sample-consensus`: the model inside
+//! [`stabilise::Stabilised`], then [`postprocess::PostProcess`] with
+//! `PostParams::default()`), measured with `pursuit eval masks` on the
+//! frames of the shared copies that have ground truth: highway F 0.9746
+//! (P 0.9994, R 0.9509, PWC 0.018), traffic F 0.6903 (P 0.656, R 0.728,
+//! PWC 4.20). Per-pixel models run over rows in
 //! parallel with rayon; each row is owned by one task, so the output is the
 //! same at any thread count.
 #![deny(missing_docs)]
@@ -36,6 +42,7 @@ pub mod postprocess;
 pub mod registry;
 pub mod running_average;
 pub mod sample_consensus;
+pub mod stabilise;
 mod util;
 
 pub use differencing::{CumulativeDifference, FrameDifference, MovingEdges};

@@ -238,6 +238,11 @@ const METHODS: &[MethodInfo] = &[
                 "local contrast needed for neighbour matching",
             ),
             ("seed", "24301", "seed of the reproducible random choices"),
+            (
+                "max_shift",
+                "3",
+                "camera-jitter compensation: largest global shift searched, 0 = off",
+            ),
         ],
     },
 ];
@@ -320,9 +325,20 @@ pub fn by_name(name: &str, settings: &[(String, String)]) -> Result<Box<dyn Dete
         "mog" => Box::new(Mog::new(mog_params(info, settings)?)?),
         "mog2" => Box::new(Mog2::new(mog2_params(info, settings)?)?),
         "horprasert" => Box::new(Horprasert::new(horprasert_params(info, settings)?)?),
-        _ => Box::new(SampleConsensus::new(sample_consensus_params(
-            info, settings,
-        )?)?),
+        _ => {
+            let mut st = crate::stabilise::StabiliseParams::default();
+            let rest: Vec<(String, String)> = settings
+                .iter()
+                .filter(|(k, _)| k != "max_shift")
+                .cloned()
+                .collect();
+            apply(info, settings, |k, v| match k {
+                "max_shift" => set(&mut st.max_shift, v),
+                _ => Ok(()),
+            })?;
+            let sc = SampleConsensus::new(sample_consensus_params(info, &rest)?)?;
+            Box::new(crate::stabilise::Stabilised::new(sc, st)?)
+        }
     })
 }
 
@@ -545,8 +561,11 @@ mod tests {
             MogParams::default()
         );
         assert_eq!(
-            sample_consensus_params(i("sample-consensus"), &defaults(i("sample-consensus")))
-                .unwrap(),
+            sample_consensus_params(
+                i("sample-consensus"),
+                &defaults(i("sample-consensus"))[..defaults(i("sample-consensus")).len() - 1]
+            )
+            .unwrap(),
             SampleConsensusParams::default()
         );
         assert_eq!(
