@@ -25,8 +25,8 @@ pub struct DetectArgs {
     /// Method parameter, repeatable: `--set history=200 --set var_threshold=25`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Post-processing parameter, repeatable: median=3, open=0, close=3,
-    /// min_area=15, fill_holes=false, shadow_as_background=true (the defaults).
+    /// Post-processing parameter, repeatable: median=3, open=0, close=5,
+    /// min_area=15, fill_holes=true, shadow_as_background=true (the defaults).
     #[arg(long = "post", value_name = "KEY=VALUE")]
     post: Vec<String>,
     /// No post-processing: the detector's raw masks (e.g. for OpenCV parity).

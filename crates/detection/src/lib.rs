@@ -23,9 +23,9 @@
 //! defaults (the registry's `sample-consensus`: the model inside
 //! [`stabilise::Stabilised`], then [`postprocess::PostProcess`] with
 //! `PostParams::default()`), measured with `pursuit eval masks` on the
-//! frames of the shared copies that have ground truth: highway F 0.9746
-//! (P 0.9994, R 0.9509, PWC 0.018), traffic F 0.6903 (P 0.656, R 0.728,
-//! PWC 4.20). Per-pixel models run over rows in
+//! frames of the shared copies that have ground truth: highway F 0.9858
+//! (P 0.9995, R 0.9724, PWC 0.010), traffic F 0.7356 (P 0.651, R 0.845,
+//! PWC 3.91); OpenCV's best after a 5x5 median is about 0.97 / 0.70. Per-pixel models run over rows in
 //! parallel with rayon; each row is owned by one task, so the output is the
 //! same at any thread count.
 #![deny(missing_docs)]

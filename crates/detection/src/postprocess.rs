@@ -26,13 +26,17 @@ pub struct PostParams {
     /// thin true objects.
     pub open: usize,
     /// Closing with a `close x close` square (bridges gaps smaller than it;
-    /// 0 = off). Default 3.
+    /// 0 = off). Default 5: on CDnet it rejoins the parts of a vehicle that
+    /// the background colour splits (sample-consensus, highway F 0.975 with
+    /// 3 -> 0.986 with 5; traffic 0.690 -> 0.698). As OpenCV's closing, an
+    /// object within `close / 2` pixels of the image border grows to it.
     pub close: usize,
     /// Blobs (8-connected) under this many pixels are removed (0 = off). Default 15.
     pub min_area: usize,
     /// Fill background regions not connected (4-connected) to the image
-    /// border. Default false (it also fills the gap between two people
-    /// walking side by side).
+    /// border. Default true: detectors miss the inside of uniform objects
+    /// (CDnet traffic F 0.698 -> 0.736 with the 5x5 closing); it also fills
+    /// a gap fully enclosed by two touching objects, which is rare.
     pub fill_holes: bool,
     /// Shadow pixels ([`SHADOW`], 127) become background before the steps
     /// (CDnet counts shadows as background). With `false` the steps run on
@@ -46,9 +50,9 @@ impl Default for PostParams {
         PostParams {
             median: 3,
             open: 0,
-            close: 3,
+            close: 5,
             min_area: 15,
-            fill_holes: false,
+            fill_holes: true,
             shadow_as_background: true,
         }
     }
@@ -151,15 +155,16 @@ impl Blob {
 /// ```
 /// use detection::MaskStage;
 /// use detection::postprocess::{PostParams, PostProcess};
-/// let mut m = imaging::Image::<u8>::new(12, 12)?;
-/// for y in 2..8 { for x in 2..9 { m.set(x, y, 255); } }
-/// m.set(11, 11, 255); // a speck
+/// let mut m = imaging::Image::<u8>::new(20, 20)?;
+/// for y in 5..11 { for x in 5..12 { m.set(x, y, 255); } }
+/// m.set(8, 8, 0); // a pinhole
+/// m.set(17, 17, 255); // a speck
 /// let mut post = PostProcess::new(PostParams::default())?;
 /// post.process(m.as_mut())?;
-/// assert_eq!((m.get(5, 5), m.get(11, 11)), (255, 0));
+/// assert_eq!((m.get(8, 8), m.get(17, 17)), (255, 0));
 /// let blobs = post.blobs(m.as_ref())?;
 /// assert_eq!(blobs.len(), 1);
-/// assert_eq!(blobs[0].bbox, imaging::Rect::new(2, 2, 7, 6));
+/// assert_eq!(blobs[0].bbox, imaging::Rect::new(5, 5, 7, 6));
 /// # Ok::<(), detection::DetectionError>(())
 /// ```
 #[derive(Debug)]
