@@ -31,9 +31,8 @@ use crate::timing::with_threads;
 use anyhow::{Context, Result, anyhow, bail, ensure};
 use clap::Args;
 use detection::metrics::Confusion;
-use detection::{
-    Detector, FrameDifference, MedianBackground, Mog, Mog2, RunningAverage, SampleConsensus,
-};
+use detection::postprocess::{PostParams, PostProcess};
+use detection::{Detector, Pipeline, registry};
 use imaging::io::{CdnetVideo, FrameSource};
 use imaging::{Border, Image, Rgb8};
 use std::path::{Path, PathBuf};
@@ -186,28 +185,34 @@ impl Video {
 }
 
 /// Builds a fresh detector.
-pub type MakeDetector = fn() -> Box<dyn Detector>;
+pub type MakeDetector = Box<dyn Fn() -> Box<dyn Detector>>;
 
-/// Our methods in the accuracy table: name and constructor (library defaults;
-/// MOG2's are OpenCV's history 500, varThreshold 16, shadows on).
-pub fn our_methods() -> Vec<(&'static str, MakeDetector)> {
-    fn b<D: Detector + 'static>(d: detection::Result<D>) -> Box<dyn Detector> {
-        Box::new(d.expect("default parameters are valid"))
-    }
-    vec![
-        ("mog2", || b(Mog2::new(Default::default()))),
-        ("mog", || b(Mog::new(Default::default()))),
-        ("running_average", || {
-            b(RunningAverage::new(Default::default()))
+/// Our methods in the accuracy table: every method of `detection::registry`
+/// with its defaults (MOG2's are OpenCV's history 500, varThreshold 16,
+/// shadows on), and `sample-consensus+post`, which is what `pursuit detect`
+/// runs by default (the shared post-processing stage after the detector).
+pub fn our_methods() -> Vec<(String, MakeDetector)> {
+    let mut out: Vec<(String, MakeDetector)> = registry::methods()
+        .iter()
+        .map(|m| {
+            let name = m.name;
+            let make: MakeDetector = Box::new(move || {
+                registry::by_name(name, &[]).expect("registry defaults are valid")
+            });
+            (name.to_string(), make)
+        })
+        .collect();
+    out.push((
+        "sample-consensus+post".to_string(),
+        Box::new(|| {
+            let det =
+                registry::by_name("sample-consensus", &[]).expect("registry defaults are valid");
+            let stage =
+                PostProcess::new(PostParams::default()).expect("default post-processing is valid");
+            Box::new(Pipeline::new(det, stage))
         }),
-        ("median", || b(MedianBackground::new(Default::default()))),
-        ("frame_difference", || {
-            b(FrameDifference::new(Default::default()))
-        }),
-        ("sample_consensus", || {
-            b(SampleConsensus::new(Default::default()))
-        }),
-    ]
+    ));
+    out
 }
 
 /// Raw and 5x5-median confusion of each detector over one video, fed the
@@ -578,13 +583,12 @@ fn per_frame(method: &str, frames: &[Image<Rgb8>], warmup: usize) -> Result<f64>
     let mut mask = Image::<u8>::new(w, h)?;
     let mut gray = Image::<u8>::new(w, h)?;
     let mut times = Vec::with_capacity(frames.len());
-    let mut det: Box<dyn Detector> = match method {
-        "mog2" => Box::new(Mog2::new(Default::default())?),
-        "running_average" => Box::new(RunningAverage::new(Default::default())?),
-        "median" => Box::new(MedianBackground::new(Default::default())?),
-        "frame_difference" => Box::new(FrameDifference::new(Default::default())?),
-        other => bail!("no timed method {other}"),
+    let registry_name = match method {
+        "running_average" => "running-average",
+        "frame_difference" => "frame-difference",
+        other => other,
     };
+    let mut det = registry::by_name(registry_name, &[])?;
     let to_gray = method == "frame_difference";
     for (i, f) in frames.iter().enumerate() {
         let t = Instant::now();
@@ -714,8 +718,9 @@ mod tests {
     fn scores_follow_the_cdnet_rules() {
         let dir = tempfile::tempdir().unwrap();
         tiny_video(dir.path());
-        let make =
-            || -> Box<dyn Detector> { Box::new(FrameDifference::new(Default::default()).unwrap()) };
+        let make = || -> Box<dyn Detector> {
+            Box::new(detection::FrameDifference::new(Default::default()).unwrap())
+        };
         // Frame 2: mask 255 only at (1,0); evaluated 8 - ROI (0,1) - 170 (3,1) = 6
         // pixels: tp (1,0), fn (2,0), tn 4. Frame 3: nothing moves; 7 evaluated:
         // fn (1,0), tn 6.
