@@ -8,10 +8,10 @@
 use super::progress;
 use anyhow::{Context, Result, anyhow};
 use clap::Args;
-use imaging::components::{BlobStats, ComponentsScratch, Connectivity, connected_components_into};
-use imaging::morphology::{MorphOp, StructuringElement, morphology_ex_into};
+use detection::postprocess::{Blob, PostParams, PostProcess};
+use detection::{Detector, Pipeline, registry};
 use imaging::synth::{Frame, Preset, PresetOptions};
-use imaging::{Image, Rgb8, draw, filter};
+use imaging::{Image, Rgb8, draw};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -75,76 +75,27 @@ fn step(steps: &mut Vec<Step>, name: &'static str, what: String, start: Instant)
     });
 }
 
-/// Moving-object blobs from two consecutive gray frames: Gaussian blur,
-/// absolute difference over a threshold, closing, connected components.
-struct MotionBlobs {
-    prev: Option<Image<u8>>,
-    blurred: Image<u8>,
-    mask: Image<u8>,
-    cleaned: Image<u8>,
-    labels: Image<u32>,
-    scratch: ComponentsScratch,
-    element: StructuringElement,
-    threshold: u8,
-    min_area: usize,
+/// Pixel counts of a detection mask against the ground-truth ids:
+/// (true positives, false positives, false negatives); 127 (shadow) is background.
+fn mask_counts(mask: &Image<u8>, ids: &Image<u8>) -> (usize, usize, usize) {
+    let (mut tp, mut fp, mut fneg) = (0, 0, 0);
+    for (&m, &id) in mask.as_slice().iter().zip(ids.as_slice()) {
+        match (m == 255, id != 0) {
+            (true, true) => tp += 1,
+            (true, false) => fp += 1,
+            (false, true) => fneg += 1,
+            _ => {}
+        }
+    }
+    (tp, fp, fneg)
 }
 
-impl MotionBlobs {
-    fn new(w: usize, h: usize) -> Result<Self> {
-        Ok(MotionBlobs {
-            prev: None,
-            blurred: Image::new(w, h)?,
-            mask: Image::new(w, h)?,
-            cleaned: Image::new(w, h)?,
-            labels: Image::new(w, h)?,
-            scratch: ComponentsScratch::new(),
-            element: StructuringElement::new(imaging::morphology::ElementShape::Ellipse, 5, 5)?,
-            threshold: 20,
-            min_area: 30,
-        })
-    }
-
-    fn update(&mut self, gray: &Image<u8>, blobs: &mut Vec<BlobStats>) -> Result<()> {
-        filter::gaussian_blur_into(
-            gray.as_ref(),
-            self.blurred.as_mut(),
-            &filter::GaussianParams::new(1.0),
-        )?;
-        blobs.clear();
-        let Some(prev) = &mut self.prev else {
-            self.prev = Some(self.blurred.clone());
-            return Ok(());
-        };
-        for ((m, &a), &b) in self
-            .mask
-            .as_mut_slice()
-            .iter_mut()
-            .zip(self.blurred.as_slice())
-            .zip(prev.as_slice())
-        {
-            *m = if a.abs_diff(b) >= self.threshold {
-                255
-            } else {
-                0
-            };
-        }
-        morphology_ex_into(
-            self.mask.as_ref(),
-            self.cleaned.as_mut(),
-            MorphOp::Close,
-            &self.element,
-            1,
-        )?;
-        connected_components_into(
-            self.cleaned.as_ref(),
-            self.labels.as_mut(),
-            Connectivity::Eight,
-            &mut self.scratch,
-            blobs,
-        )?;
-        blobs.retain(|b| b.area >= self.min_area);
-        prev.as_mut_slice().copy_from_slice(self.blurred.as_slice());
-        Ok(())
+fn f_measure(tp: usize, fp: usize, fneg: usize) -> f64 {
+    let d = 2 * tp + fp + fneg;
+    if d == 0 {
+        0.0
+    } else {
+        2.0 * tp as f64 / d as f64
     }
 }
 
@@ -152,7 +103,7 @@ impl MotionBlobs {
 fn compose(
     frame: &Frame,
     flow_rgb: &Image<Rgb8>,
-    blobs: &[BlobStats],
+    blobs: &[Blob],
     corners: &[imaging::Point2],
     panel: &mut Image<Rgb8>,
 ) -> Result<()> {
@@ -259,11 +210,17 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let mut flow = imaging::synth::FlowTruth::new(w, h)?;
     let mut flow_rgb = Image::<Rgb8>::new(w, h)?;
     let mut gray = Image::<u8>::new(w, h)?;
-    let mut detector = MotionBlobs::new(w, h)?;
+    let method = "sample-consensus";
+    let mut detector = Pipeline::new(
+        registry::by_name(method, &[])?,
+        PostProcess::new(PostParams::default())?,
+    );
+    let mut mask = Image::<u8>::new(w, h)?;
     let mut blobs = Vec::new();
     let mut panel = Image::<Rgb8>::new(2 * w, h)?;
     let mut gif_frames = Vec::new();
     let (mut hits, mut gt_visible) = (0usize, 0usize);
+    let (mut mask_tp, mut mask_fp, mut mask_fn) = (0usize, 0usize, 0usize);
     let corner_params = imaging::corners::GoodFeaturesParams::new(60, 0.01, 8.0);
     let mut response = Image::<f32>::new(w, h)?;
     let mut corner_points = Vec::new();
@@ -282,9 +239,13 @@ pub fn run(a: DemoArgs) -> Result<()> {
         t_flow += s.elapsed().as_secs_f64();
 
         let s = Instant::now();
-        imaging::color::rgb_to_gray_into(frame.image.as_ref(), gray.as_mut())?;
-        detector.update(&gray, &mut blobs)?;
+        detector.apply((&frame.image).into(), mask.as_mut())?;
+        detector.stage.blobs_into(mask.as_ref(), &mut blobs)?;
         t_detect += s.elapsed().as_secs_f64();
+        let (tp, fp, fneg) = mask_counts(&mask, &frame.ids);
+        mask_tp += tp;
+        mask_fp += fp;
+        mask_fn += fneg;
         if t > 0 {
             for o in frame.objects.iter().filter(|o| o.pixels > 0) {
                 gt_visible += 1;
@@ -299,6 +260,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
         }
 
         let s = Instant::now();
+        imaging::color::rgb_to_gray_into(frame.image.as_ref(), gray.as_mut())?;
         let corners = imaging::corners::good_features_with_response(
             gray.as_ref(),
             &corner_params,
@@ -345,7 +307,8 @@ pub fn run(a: DemoArgs) -> Result<()> {
         (
             "detect",
             format!(
-                "frame differencing + closing + connected components: {hits} of {gt_visible} visible objects covered by a blob ({:.2} ms/frame)",
+                "{method} + post-processing: mask F-measure {:.3} against the object masks, {hits} of {gt_visible} visible objects hit by a blob ({:.2} ms/frame)",
+                f_measure(mask_tp, mask_fp, mask_fn),
                 per(t_detect)
             ),
             t_detect,
@@ -397,7 +360,12 @@ pub fn run(a: DemoArgs) -> Result<()> {
         "width": w,
         "height": h,
         "seed": a.seed,
-        "detection": {"method": "frame-difference", "objects_covered": hits, "objects_visible": gt_visible},
+        "detection": {
+            "method": method,
+            "f_measure": f_measure(mask_tp, mask_fp, mask_fn),
+            "objects_hit": hits,
+            "objects_visible": gt_visible,
+        },
         "steps": steps.iter().map(|s| serde_json::json!({"step": s.name, "what": s.what, "seconds": s.seconds})).collect::<Vec<_>>(),
     });
     let json_path = a.out.join("summary.json");
