@@ -6,6 +6,7 @@
 //! - other sizes up to 7x7 for floats and 5x5 for 8-bit: a Batcher odd-even
 //!   merge network pruned to the comparators that reach the median, run on
 //!   32 pixels at a time.
+//! - 8-bit 5x5: sorted columns and a pruned merge network (`median5`).
 //! - 8-bit, 7x7 and larger: Huang's sliding histogram (T. S. Huang, G. J. Yang,
 //!   G. Y. Tang, "A fast two-dimensional median filtering algorithm", 1979),
 //!   O(k) per pixel; larger floats sort each window (O(k^2 log k)).
@@ -51,6 +52,19 @@ pub trait MedianChannel: Copy + Default + PartialOrd + Send + Sync + 'static {
         v: &mut [[Self; LANES]],
         out: &mut [Self],
     );
+    /// 5x5 median of one row from five padded rows through the sorted-column
+    /// kernel, with `cols` five scratch rows of the padded length; returns
+    /// `false` (doing nothing) for types without that kernel.
+    #[doc(hidden)]
+    fn median5_row(
+        rows: &[Vec<Self>],
+        cn: usize,
+        cols: &mut [Vec<Self>; 5],
+        out: &mut [Self],
+    ) -> bool {
+        let _ = (rows, cn, cols, out);
+        false
+    }
 }
 
 impl MedianChannel for u8 {
@@ -78,6 +92,10 @@ impl MedianChannel for u8 {
         out: &mut [u8],
     ) {
         network_row_u8(rows, k, cn, net, v, out)
+    }
+    fn median5_row(rows: &[Vec<u8>], cn: usize, cols: &mut [Vec<u8>; 5], out: &mut [u8]) -> bool {
+        super::median5::median5_row(rows, cn, cols, out);
+        true
     }
 }
 
@@ -344,9 +362,12 @@ where
                 ],
                 vec![[P::Channel::default(); LANES]; ksize * ksize],
                 Vec::with_capacity(ksize * ksize),
+                std::array::from_fn::<_, 5, _>(|_| {
+                    vec![P::Channel::default(); if ksize == 5 { pw } else { 0 }]
+                }),
             )
         },
-        |(rows, tmp, v, scratch), y, out| {
+        |(rows, tmp, v, scratch, cols), y, out| {
             for (j, buf) in rows.iter_mut().enumerate() {
                 let yy = y as isize + j as isize - r as isize;
                 let row = match border.index(yy, h) {
@@ -360,6 +381,7 @@ where
             } else if ksize == 3 {
                 let p = [&rows[0][..], &rows[1][..], &rows[2][..]];
                 P::Channel::median3_row(p, cn, tmp, out);
+            } else if ksize == 5 && P::Channel::median5_row(rows, cn, cols, out) {
             } else if use_net {
                 P::Channel::network_row(rows, ksize, cn, &net, v, out);
             } else {

@@ -6,6 +6,7 @@ pub mod box_filter;
 pub mod gaussian;
 pub mod kernel;
 pub mod median;
+mod median5;
 pub mod separable;
 
 pub use box_filter::{box_filter, box_filter_f32, box_filter_f32_into, box_filter_into};

@@ -1,0 +1,215 @@
+//! 8-bit 5x5 median by sorted columns and a pruned merge network.
+//!
+//! For each output row the five source rows are first sorted column by
+//! column (a 9-comparator sorting network for 5 values, over whole rows), so
+//! each 5x5 window is five sorted columns, shared by the five windows that
+//! contain them. The median of the 25 values is then selected by Batcher's
+//! odd-even merge sort network (K. E. Batcher, "Sorting networks and their
+//! applications", 1968) pruned twice: to the comparators on which output 12
+//! depends, and to those that can exchange anything when every column is
+//! already sorted (checked on all 6^5 column-sorted 0/1 inputs, which by the
+//! 0-1 principle covers all inputs). That leaves 85 comparators (24 of them
+//! need only the min or the max), run on 32 pixels at a time as min/max over
+//! byte lanes.
+
+#[inline(always)]
+fn vmin<const L: usize>(a: [u8; L], b: [u8; L]) -> [u8; L] {
+    let mut o = [0u8; L];
+    for i in 0..L {
+        o[i] = a[i].min(b[i]);
+    }
+    o
+}
+
+#[inline(always)]
+fn vmax<const L: usize>(a: [u8; L], b: [u8; L]) -> [u8; L] {
+    let mut o = [0u8; L];
+    for i in 0..L {
+        o[i] = a[i].max(b[i]);
+    }
+    o
+}
+
+/// The 5-input sorting network with 9 comparators (D. E. Knuth, TAOCP vol. 3,
+/// 5.3.4), as (lower, upper) index pairs.
+pub(crate) const SORT5: [(usize, usize); 9] = [
+    (0, 1),
+    (3, 4),
+    (2, 4),
+    (2, 3),
+    (0, 3),
+    (0, 2),
+    (1, 4),
+    (1, 3),
+    (1, 2),
+];
+
+/// `cols[r][i]` = the `r`-th smallest of `rows[0][i], ..., rows[4][i]`.
+#[inline(always)]
+fn sort_columns_impl(rows: &[Vec<u8>], cols: &mut [Vec<u8>; 5]) {
+    let n = rows[0].len();
+    let r: [&[u8]; 5] = std::array::from_fn(|k| &rows[k][..n]);
+    let [c0, c1, c2, c3, c4] = cols;
+    let (c0, c1, c2, c3, c4) = (
+        &mut c0[..n],
+        &mut c1[..n],
+        &mut c2[..n],
+        &mut c3[..n],
+        &mut c4[..n],
+    );
+    for i in 0..n {
+        let mut v = [r[0][i], r[1][i], r[2][i], r[3][i], r[4][i]];
+        for &(a, b) in &SORT5 {
+            let (x, y) = (v[a], v[b]);
+            v[a] = x.min(y);
+            v[b] = x.max(y);
+        }
+        c0[i] = v[0];
+        c1[i] = v[1];
+        c2[i] = v[2];
+        c3[i] = v[3];
+        c4[i] = v[4];
+    }
+}
+
+/// Median of 25 values given as five sorted columns (`v[5 c + r]` is rank
+/// `r` of column `c`), 32 pixels at a time: the pruned merge network.
+#[inline(always)]
+fn merge25<const L: usize>(mut v: [[u8; L]; 25]) -> [u8; L] {
+    macro_rules! cs {
+        ($a:literal, $b:literal) => {{
+            let (x, y) = (v[$a], v[$b]);
+            v[$a] = vmin(x, y);
+            v[$b] = vmax(x, y);
+        }};
+    }
+    macro_rules! lo {
+        ($a:literal, $b:literal) => {
+            v[$a] = vmin(v[$a], v[$b])
+        };
+    }
+    macro_rules! hi {
+        ($a:literal, $b:literal) => {
+            v[$b] = vmax(v[$a], v[$b])
+        };
+    }
+    #[rustfmt::skip]
+    let () = {
+        cs!(4, 5); cs!(14, 15); cs!(5, 7); cs!(8, 10); cs!(9, 11); cs!(12, 14); cs!(5, 6);
+        cs!(9, 10); cs!(13, 14); cs!(0, 4); cs!(1, 5); cs!(2, 6); cs!(8, 12); cs!(10, 14);
+        cs!(11, 15); cs!(16, 20); cs!(17, 21); cs!(18, 22); cs!(19, 23); cs!(2, 4); cs!(3, 5);
+        cs!(10, 12); cs!(11, 13); cs!(18, 20); cs!(19, 21); cs!(1, 2); cs!(3, 4); cs!(5, 6);
+        cs!(9, 10); cs!(11, 12); cs!(13, 14); cs!(17, 18); cs!(19, 20); cs!(21, 22); cs!(0, 8);
+        cs!(1, 9); cs!(2, 10); cs!(3, 11); cs!(4, 12); cs!(5, 13); cs!(6, 14); lo!(7, 15);
+        cs!(4, 8); cs!(5, 9); cs!(6, 10); cs!(7, 11); cs!(20, 24); cs!(2, 4); cs!(3, 5);
+        cs!(6, 8); cs!(7, 9); cs!(10, 12); cs!(11, 13); cs!(22, 24); cs!(1, 2); cs!(3, 4);
+        cs!(5, 6); cs!(7, 8); cs!(9, 10); cs!(11, 12); lo!(13, 14); cs!(21, 22); cs!(23, 24);
+        hi!(0, 16); hi!(1, 17); hi!(2, 18); hi!(3, 19); hi!(4, 20); hi!(5, 21); lo!(6, 22);
+        lo!(7, 23); lo!(8, 24); hi!(8, 16); hi!(9, 17); lo!(10, 18); lo!(11, 19); lo!(12, 20);
+        lo!(13, 21); hi!(6, 10); hi!(7, 11); lo!(12, 16); lo!(13, 17); hi!(10, 12); lo!(11, 13);
+        hi!(11, 12);
+    };
+    v[12]
+}
+
+#[inline(always)]
+fn median5_row_impl<const L: usize>(
+    rows: &[Vec<u8>],
+    cn: usize,
+    cols: &mut [Vec<u8>; 5],
+    out: &mut [u8],
+) {
+    sort_columns_impl(rows, cols);
+    let n = out.len();
+    let load = |j: usize, len: usize| -> [[u8; L]; 25] {
+        let mut v = [[0u8; L]; 25];
+        for (k, e) in v.iter_mut().enumerate() {
+            let s = &cols[k % 5][j + (k / 5) * cn..];
+            if len == L {
+                e.copy_from_slice(&s[..L]);
+            } else {
+                e[..len].copy_from_slice(&s[..len]);
+            }
+        }
+        v
+    };
+    if n < L {
+        out.copy_from_slice(&merge25(load(0, n))[..n]);
+        return;
+    }
+    let mut j = 0;
+    loop {
+        // The last block overlaps the one before it (same values rewritten).
+        let j0 = j.min(n - L);
+        let m = merge25(load(j0, L));
+        out[j0..j0 + L].copy_from_slice(&m);
+        if j0 + L == n {
+            break;
+        }
+        j += L;
+    }
+}
+/// Runs [`median5_row_impl`] with 32 lanes in an AVX2 build or 16 lanes in
+/// the baseline build, chosen at run time; same results in both. (An
+/// AVX-512 build measured slower here.)
+pub(crate) fn median5_row(rows: &[Vec<u8>], cn: usize, cols: &mut [Vec<u8>; 5], out: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2(rows: &[Vec<u8>], cn: usize, cols: &mut [Vec<u8>; 5], out: &mut [u8]) {
+            median5_row_impl::<32>(rows, cn, cols, out)
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { avx2(rows, cn, cols, out) };
+        }
+    }
+    median5_row_impl::<16>(rows, cn, cols, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    const L: usize = 32;
+
+    #[test]
+    fn sort5_sorts_every_binary_input() {
+        for bits in 0u32..32 {
+            let mut v: Vec<u8> = (0..5).map(|i| ((bits >> i) & 1) as u8).collect();
+            let mut s = v.clone();
+            s.sort();
+            for &(a, b) in &SORT5 {
+                let (x, y) = (v[a], v[b]);
+                v[a] = x.min(y);
+                v[b] = x.max(y);
+            }
+            assert_eq!(v, s, "{bits:05b}");
+        }
+    }
+
+    #[test]
+    fn merge_selects_the_median_of_sorted_columns() {
+        // 0-1 principle over all 6^5 column-sorted binary inputs (column c
+        // has z_c zeros then ones), one input per lane.
+        let mut all = Vec::new();
+        for code in 0..6usize.pow(5) {
+            let z: Vec<usize> = (0..5).map(|c| code / 6usize.pow(c as u32) % 6).collect();
+            all.push(z);
+        }
+        for chunk in all.chunks(L) {
+            let mut v = [[0u8; L]; 25];
+            for (l, z) in chunk.iter().enumerate() {
+                for c in 0..5 {
+                    for r in 0..5 {
+                        v[5 * c + r][l] = u8::from(r >= z[c]);
+                    }
+                }
+            }
+            let m = merge25::<L>(v);
+            for (l, z) in chunk.iter().enumerate() {
+                let zeros: usize = z.iter().sum();
+                assert_eq!(m[l], u8::from(zeros <= 12), "{z:?}");
+            }
+        }
+    }
+}
