@@ -37,6 +37,7 @@ def cases(d):
         "pyr_down": lambda: cv2.pyrDown(gray),
         "median_3x3": lambda: cv2.medianBlur(gray, 3),
         "median_5x5": lambda: cv2.medianBlur(gray, 5),
+        "box_5x5": lambda: cv2.blur(gray, (5, 5)),
         "erode_3x3": lambda: cv2.erode(mask, k3),
         "dilate_3x3": lambda: cv2.dilate(mask, k3),
         "components_8": lambda: cv2.connectedComponentsWithStats(mask, connectivity=8),

@@ -82,6 +82,17 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
     {
         let g = g.clone();
         let mut out = Image::<u8>::zeros_like(g.as_ref());
+        cases.push(Case {
+            name: "box_5x5",
+            run: Box::new(move || {
+                filter::box_filter_into(g.as_ref(), out.as_mut(), 5, 5, Border::Reflect101)
+                    .expect("valid")
+            }),
+        });
+    }
+    {
+        let g = g.clone();
+        let mut out = Image::<u8>::zeros_like(g.as_ref());
         let p = edges::CannyParams::new(50.0, 150.0);
         cases.push(Case {
             name: "canny",

@@ -92,6 +92,125 @@ fn box_row_impl(
 }
 dispatch_avx2!(fn box_row(rows: &[Option<&[u8]>], buf: &mut [u32], acc: &mut [u32], out: &mut [u8], g: BoxGeom) => box_row_impl);
 
+/// The source rows `y - kh/2 .. y - kh/2 + kh` (`None` outside for `Zero`).
+fn gather_box_rows<'a, P: Pixel<Channel = u8>>(
+    src: ImageRef<'a, P>,
+    y: usize,
+    kh: usize,
+    border: Border,
+    rows: &mut Vec<Option<&'a [u8]>>,
+) {
+    rows.clear();
+    for j in 0..kh {
+        let yy = y as isize + j as isize - (kh / 2) as isize;
+        rows.push(
+            border
+                .index(yy, src.height())
+                .map(|i| crate::pixel::channels(src.row(i))),
+        );
+    }
+}
+
+/// Multiplier and shift with `(((s + area/2) m) >> 16) >> k == round(s / area)`
+/// for every window sum `s <= 255 area` (checked exhaustively; `m < 2^16`, so
+/// this is a 16-bit high multiply), if `area` is odd (no ties, so
+/// round-half-up equals OpenCV's round-half-even) and the sums fit in `u16`.
+fn fixed_divisor(area: u32) -> Option<(u32, u32)> {
+    if area % 2 == 0 || 255 * area + area / 2 > u16::MAX as u32 {
+        return None;
+    }
+    (0..16).find_map(|k| {
+        let m = (1u64 << (16 + k)).div_ceil(area as u64);
+        if m > u16::MAX as u64 {
+            return None;
+        }
+        let ok = (0..=255 * area as u64).all(|s| {
+            ((((s + (area / 2) as u64) * m) >> 16) >> k) == (s + (area / 2) as u64) / area as u64
+        });
+        ok.then_some((m as u32, k))
+    })
+}
+
+/// `acc[i] = sum_s conv(s[i])` over the slices yielded by `srcs` (each at
+/// least `acc.len()` long), four slices per pass over the row; zero if none.
+#[inline(always)]
+fn sum_slices<'s, S: Copy + 's>(
+    acc: &mut [u16],
+    srcs: impl Iterator<Item = &'s [S]>,
+    conv: impl Fn(S) -> u16 + Copy,
+) {
+    let n = acc.len();
+    let mut srcs = srcs;
+    let mut first = true;
+    macro_rules! pass {
+        ($($s:ident),+) => {{
+            $(let $s = &$s[..n];)+
+            if first {
+                for i in 0..n {
+                    acc[i] = 0u16$(.wrapping_add(conv($s[i])))+;
+                }
+            } else {
+                for i in 0..n {
+                    acc[i] = acc[i]$(.wrapping_add(conv($s[i])))+;
+                }
+            }
+        }};
+    }
+    while let Some(s0) = srcs.next() {
+        match (srcs.next(), srcs.next(), srcs.next()) {
+            (Some(s1), Some(s2), Some(s3)) => pass!(s0, s1, s2, s3),
+            (Some(s1), Some(s2), None) => pass!(s0, s1, s2),
+            (Some(s1), None, _) => pass!(s0, s1),
+            _ => pass!(s0),
+        }
+        first = false;
+    }
+    if first {
+        acc.fill(0);
+    }
+}
+
+/// One output row of the 16-bit path: vertical sums of the `kh` rows into
+/// the padded `buf`, horizontal sums of `kw` taps into `acc`, then
+/// `(((acc + area/2) m) >> 16) >> k`.
+#[inline(always)]
+fn box_row_u16_impl(
+    rows: &[Option<&[u8]>],
+    buf: &mut [u16],
+    acc: &mut [u16],
+    out: &mut [u8],
+    g: BoxGeom,
+    mk: (u32, u32),
+) {
+    let BoxGeom {
+        w,
+        cn,
+        kw,
+        rx,
+        ax,
+        border,
+        ..
+    } = g;
+    let n = w * cn;
+    sum_slices(
+        &mut buf[rx * cn..rx * cn + n],
+        rows.iter().flatten().copied(),
+        |v| v as u16,
+    );
+    fill_padding(buf, w, cn, rx, border);
+    let start = (rx - ax) * cn;
+    let acc = &mut acc[..n];
+    let buf = &buf[..];
+    sum_slices(acc, (0..kw).map(|t| &buf[start + t * cn..]), |v| v);
+    let (m, k) = mk;
+    let half = (g.area / 2) as u16;
+    for (o, &a) in out.iter_mut().zip(acc.iter()) {
+        let hi = (((a + half) as u32 * m) >> 16) as u16;
+        *o = (hi >> k) as u8;
+    }
+}
+dispatch_avx2!(fn box_row_u16(rows: &[Option<&[u8]>], buf: &mut [u16], acc: &mut [u16], out: &mut [u8], g: BoxGeom, mk: (u32, u32)) => box_row_u16_impl);
+
 /// Mean over a `kw x kh` window (any size, even sizes anchored as OpenCV:
 /// `kw/2` pixels to the left), 8-bit: the integer window sum `S` gives
 /// `dst = round_half_even(S * (1 / (kw kh)))` as OpenCV's 8-bit `blur`.
@@ -100,8 +219,8 @@ dispatch_avx2!(fn box_row(rows: &[Option<&[u8]>], buf: &mut [u32], acc: &mut [u3
 /// # Errors
 /// [`ImagingError::SizeMismatch`] if `dst` differs in size,
 /// [`ImagingError::InvalidParameter`] if a side is 0 or above 4097.
-pub fn box_filter_into<P: Pixel<Channel = u8>>(
-    src: ImageRef<'_, P>,
+pub fn box_filter_into<'a, P: Pixel<Channel = u8>>(
+    src: ImageRef<'a, P>,
     dst: ImageMut<'_, P>,
     kw: usize,
     kh: usize,
@@ -110,10 +229,39 @@ pub fn box_filter_into<P: Pixel<Channel = u8>>(
     dst.expect_dims(src.dims(), "box_filter destination")?;
     check(kw, kh)?;
     let (w, cn) = (src.width(), P::CHANNELS);
-    let (ax, ay) = (kw / 2, kh / 2);
+    let ax = kw / 2;
     // pad left by ax and right by kw - 1 - ax: use a symmetric pad of kw - 1.
     let rx = kw - 1;
     let scale = 1.0 / (kw * kh) as f64;
+    let geom = BoxGeom {
+        w,
+        cn,
+        kw,
+        rx,
+        ax,
+        scale,
+        area: (kw * kh) as u32,
+        border,
+    };
+    let gather =
+        |rows: &mut Vec<Option<&'a [u8]>>, y: usize| gather_box_rows(src, y, kh, border, rows);
+    if let Some(mk) = fixed_divisor(geom.area).filter(|_| kw <= 32) {
+        for_each_row(
+            dst,
+            || {
+                (
+                    Vec::with_capacity(kh),
+                    vec![0u16; (w + 2 * rx) * cn],
+                    vec![0u16; w * cn],
+                )
+            },
+            |(rows, buf, acc), y, out| {
+                gather(rows, y);
+                box_row_u16(rows, buf, acc, out, geom, mk);
+            },
+        );
+        return Ok(());
+    }
     for_each_row(
         dst,
         || {
@@ -124,31 +272,8 @@ pub fn box_filter_into<P: Pixel<Channel = u8>>(
             )
         },
         |(rows, buf, acc), y, out| {
-            rows.clear();
-            for j in 0..kh {
-                let yy = y as isize + j as isize - ay as isize;
-                rows.push(
-                    border
-                        .index(yy, src.height())
-                        .map(|i| crate::pixel::channels(src.row(i))),
-                );
-            }
-            box_row(
-                rows,
-                buf,
-                acc,
-                out,
-                BoxGeom {
-                    w,
-                    cn,
-                    kw,
-                    rx,
-                    ax,
-                    scale,
-                    area: (kw * kh) as u32,
-                    border,
-                },
-            );
+            gather(rows, y);
+            box_row(rows, buf, acc, out, geom);
         },
     );
     Ok(())
@@ -214,6 +339,15 @@ pub fn box_filter_f32<P: Pixel<Channel = f32>>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn odd_areas_that_fit_16_bits_take_the_fixed_point_path() {
+        for area in [3, 9, 15, 25, 49, 121, 255] {
+            assert!(fixed_divisor(area).is_some(), "{area}");
+        }
+        assert!(fixed_divisor(16).is_none());
+        assert!(fixed_divisor(257).is_none()); // 255 * 257 + 128 overflows u16
+    }
     use crate::filter::separable::reference::sep_sum;
     use crate::geometry::Rect;
 
