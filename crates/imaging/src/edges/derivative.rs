@@ -6,7 +6,9 @@
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
 use crate::filter::kernel::deriv_kernel;
-use crate::filter::separable::{for_each_row, pad_row, sep_filter_i16_into, sep_filter_into};
+use crate::filter::separable::{
+    for_each_row, gather_rows, pad_row, sep_filter_i16_into, sep_filter_into,
+};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
 
@@ -48,7 +50,60 @@ pub fn sobel_into(
     border: Border,
 ) -> Result<()> {
     let (kx, ky) = sobel_kernels(dx, dy, ksize)?;
+    if ksize == 3 && dx + dy == 1 {
+        dst.expect_dims(src.dims(), "sobel destination")?;
+        sobel3_first(src, dst, dx == 1, border);
+        return Ok(());
+    }
     sep_filter_i16_into(src, dst, &kx, &ky, border)
+}
+
+/// One row of the direct 3x3 first-order Sobel: `d/dx` is the vertical
+/// `[1 2 1]` sum into the padded `buf` then `buf[x+1] - buf[x-1]`; `d/dy` is
+/// `r2 - r0` then the horizontal `[1 2 1]` sum. All in `i16` (at most
+/// `4 * 255`, no saturation needed).
+#[inline(always)]
+fn sobel3_row_impl(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, border: Border, out: &mut [i16]) {
+    let w = out.len();
+    let (r0, r1, r2) = (&r[0][..w], &r[1][..w], &r[2][..w]);
+    {
+        let b = &mut buf[1..w + 1];
+        if is_dx {
+            for i in 0..w {
+                b[i] = r0[i] as i16 + 2 * r1[i] as i16 + r2[i] as i16;
+            }
+        } else {
+            for i in 0..w {
+                b[i] = r2[i] as i16 - r0[i] as i16;
+            }
+        }
+    }
+    crate::filter::separable::fill_padding(buf, w, 1, 1, border);
+    let (b0, b1, b2) = (&buf[..w], &buf[1..w + 1], &buf[2..w + 2]);
+    if is_dx {
+        for i in 0..w {
+            out[i] = b2[i] - b0[i];
+        }
+    } else {
+        for i in 0..w {
+            out[i] = b0[i] + 2 * b1[i] + b2[i];
+        }
+    }
+}
+crate::filter::separable::dispatch_avx2!(fn sobel3_row(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, border: Border, out: &mut [i16]) => sobel3_row_impl);
+
+fn sobel3_first(src: ImageRef<'_, u8>, dst: ImageMut<'_, i16>, is_dx: bool, border: Border) {
+    let w = src.width();
+    let zero = vec![0u8; w];
+    for_each_row(
+        dst,
+        || (Vec::with_capacity(3), vec![0i16; w + 2]),
+        |(rows, buf), y, out| {
+            gather_rows(src, y, 1, border, rows);
+            let r = [0, 1, 2].map(|j: usize| rows[j].unwrap_or(&zero[..]));
+            sobel3_row(r, buf, is_dx, border, out);
+        },
+    );
 }
 
 /// Allocating form of [`sobel_into`].
@@ -416,6 +471,39 @@ pub fn orientation<T: Pixel + Into<f32>>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn direct_sobel3_matches_the_reference_sum() {
+        use crate::filter::separable::reference::sep_sum;
+        use crate::geometry::Rect;
+        let mut seed = 5u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 56) as u8
+        };
+        for &(w, h) in &[(1, 1), (1, 9), (9, 1), (2, 2), (37, 13), (70, 4)] {
+            let big = Image::<u8>::from_fn(w + 3, h + 2, |_, _| rnd()).unwrap();
+            let view = big.view(Rect::new(2, 1, w, h)).unwrap();
+            for b in [
+                Border::Replicate,
+                Border::Reflect101,
+                Border::Reflect,
+                Border::Zero,
+            ] {
+                for (dx, dy, kx, ky) in [
+                    (1, 0, [-1.0, 0.0, 1.0], [1.0, 2.0, 1.0]),
+                    (0, 1, [1.0, 2.0, 1.0], [-1.0, 0.0, 1.0]),
+                ] {
+                    let out = sobel(view, dx, dy, 3, b).unwrap();
+                    let want = sep_sum(view, &kx, &ky, b, |v| v as f64);
+                    let got: Vec<f64> = out.as_slice().iter().map(|&v| v as f64).collect();
+                    assert_eq!(got, want, "{w}x{h} d({dx},{dy}) {b:?}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn sobel_of_a_ramp_is_constant() {
