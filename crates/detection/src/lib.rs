@@ -15,19 +15,23 @@
 //! Masks are 0 (background) / 255 (foreground), and [`SHADOW`] (127, as
 //! OpenCV) where a model labels shadows (MOG2, Horprasert).
 //!
-//! Measured on CDnet (OpenCV 5.1.0 alongside; `examples/cdnet_eval.rs`,
-//! `scripts/cv2_cdnet.py`), F-measure highway / traffic: [`Mog2`] 0.445 /
-//! 0.465 (cv2 MOG2 0.444 / 0.465, per-pixel mask agreement 0.99995 /
-//! 0.99999), [`Mog`] 0.261 / 0.680 (cv2 bgsegm MOG 0.261 / 0.680),
-//! [`SampleConsensus`] 0.969 / 0.680 raw. Through `pursuit detect` with the
-//! defaults (the registry's `sample-consensus`: the model inside
-//! [`stabilise::Stabilised`], then [`postprocess::PostProcess`] with
-//! `PostParams::default()`), measured with `pursuit eval masks` on the
-//! frames of the shared copies that have ground truth: highway F 0.9858
-//! (P 0.9995, R 0.9724, PWC 0.010), traffic F 0.7356 (P 0.651, R 0.845,
-//! PWC 3.91); OpenCV's best after a 5x5 median is about 0.97 / 0.70. Per-pixel models run over rows in
-//! parallel with rayon; each row is owned by one task, so the output is the
-//! same at any thread count.
+//! Measured on the CDnet videos of `../shared/datasets` (frames with ground
+//! truth only: highway 470-600, traffic 950-1050), F-measure highway /
+//! traffic, by `cargo xtask eval --only detection` (ours) and
+//! `cargo xtask compare --detection-only` (OpenCV 5.1.0 beside ours, same
+//! frames):
+//! - [`Mog2`] raw 0.443 / 0.465; cv2 MOG2 (500, 16, shadows) 0.444 / 0.465,
+//!   per-pixel mask agreement 0.99995 / 0.99999.
+//! - [`Mog`] raw 0.260 / 0.680; cv2 bgsegm MOG 0.261 / 0.680.
+//! - The default of `pursuit detect` (the registry's `sample-consensus`:
+//!   [`SampleConsensus`] inside [`stabilise::Stabilised`], then
+//!   [`postprocess::PostProcess`] with `PostParams::default()`): 0.986 /
+//!   0.736. OpenCV's best on each, after a 5x5 median: GSOC 0.971 on
+//!   highway, bgsegm MOG 0.720 on traffic. The post-processing defaults
+//!   (5x5 closing, hole filling) were chosen on these two videos.
+//!
+//! Per-pixel models run over rows in parallel with rayon; each row is owned
+//! by one task, so the output is the same at any thread count.
 #![deny(missing_docs)]
 
 pub mod differencing;

@@ -198,6 +198,26 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
             }),
         });
     }
+    {
+        // The scene generator (no OpenCV counterpart): one frame with its
+        // ground truth, and the flow to the next frame.
+        let (w, h) = input.gray.dims();
+        let scene = imaging::synth::Preset::Battery6
+            .scene(&imaging::synth::PresetOptions::new().size(w, h))?;
+        let mut frame = scene.new_frame();
+        let mut flow = imaging::synth::FlowTruth::new(w, h)?;
+        let mut t = 0;
+        cases.push(Case {
+            name: "synth_frame_flow",
+            run: Box::new(move || {
+                scene.render_frame_into(t % 50, &mut frame).expect("valid");
+                scene
+                    .flow_into(t % 50, flow.flow.as_mut(), flow.valid.as_mut())
+                    .expect("valid");
+                t += 1;
+            }),
+        });
+    }
     Ok(cases)
 }
 
