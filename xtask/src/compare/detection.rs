@@ -42,7 +42,7 @@ use std::time::Instant;
 /// Options of the detection part of `cargo xtask compare`.
 #[derive(Debug, Clone, Args)]
 pub struct DetectionArgs {
-    /// Benchmark data folder holding `cdnet/<category>/<video>`.
+    /// Benchmark data folder (`cdnet/<category>/<video>`, the Middlebury frame of the corner check).
     #[arg(long, default_value = "../shared/datasets")]
     pub data: PathBuf,
     /// Run only the motion-detection comparison (skip the kernel table).

@@ -34,9 +34,6 @@ pub struct CompareArgs {
     /// Write the table as JSON here too.
     #[arg(long)]
     json: Option<std::path::PathBuf>,
-    /// Benchmark data, for the checks on real frames.
-    #[arg(long, default_value = "../shared/datasets")]
-    data: std::path::PathBuf,
     /// Only cases whose name contains this.
     filter: Option<String>,
     #[command(flatten)]
@@ -150,10 +147,10 @@ fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
             "ours_all_s": tn.as_secs_f64(), "cv2_all_s": cn,
         }));
     }
-    let data = if a.data.is_absolute() {
-        a.data.clone()
+    let data = if a.detection.data.is_absolute() {
+        a.detection.data.clone()
     } else {
-        root.join(&a.data)
+        root.join(&a.detection.data)
     };
     cases::agreement(&script, &a.python, &data)?;
     if let Some(p) = a.json {
