@@ -23,7 +23,7 @@
 //! each rayon task owns the rows it updates.
 
 use crate::error::{Result, param};
-use crate::frame::{Frame, FrameBuf, SequenceGuard, rows_per_task};
+use crate::frame::{Frame, FrameBuf, SequenceGuard};
 use crate::{Detector, SHADOW};
 use imaging::ImageMut;
 use rayon::prelude::*;
@@ -307,13 +307,14 @@ impl Detector for Mog2 {
             .zip(self.gmm.par_chunks_mut(w * nm))
             .zip(self.mean.par_chunks_mut(w * nm * cn))
             .zip(self.used.par_chunks_mut(w))
-            .with_min_len(rows_per_task(w))
+            .with_min_len(band_rows(w))
             .for_each(|((((y, m), g), mu), u)| {
                 let src = frame.row(y);
-                if cn == 3 {
-                    update_row::<3>(src, m, g, mu, u, &k);
-                } else {
-                    update_row::<1>(src, m, g, mu, u, &k);
+                match (cn, nm) {
+                    (3, 5) => update_row::<3, 5>(src, m, g, mu, u, &k),
+                    (3, _) => update_row::<3, 0>(src, m, g, mu, u, &k),
+                    (_, 5) => update_row::<1, 5>(src, m, g, mu, u, &k),
+                    _ => update_row::<1, 0>(src, m, g, mu, u, &k),
                 }
             });
         Ok(())
@@ -360,9 +361,17 @@ impl Detector for Mog2 {
     }
 }
 
-/// One row of the MOG2 update, specialised on the channel count.
+/// Rows per rayon task of the MOG2 update: bands of about 4k pixels, 1 to 16
+/// rows, so a 320x240 frame makes 20 tasks (balanced on a few threads, small
+/// scheduling overhead) and each row stays owned by one task.
+fn band_rows(width: usize) -> usize {
+    (4096 / width.max(1)).clamp(1, 16)
+}
+
+/// One row of the MOG2 update, specialised on the channel count and, when
+/// `NM > 0`, on the number of components (`NM == 0`: `k.nmix` at run time).
 #[inline]
-fn update_row<const CN: usize>(
+fn update_row<const CN: usize, const NM: usize>(
     src: &[u8],
     mask: &mut [u8],
     gmm: &mut [[f32; 2]],
@@ -370,101 +379,73 @@ fn update_row<const CN: usize>(
     used: &mut [u8],
     k: &Consts,
 ) {
-    let nm = k.nmix;
-    let alpha1 = 1.0 - k.alpha;
-    for (x, ((((px, m), g), mu), u)) in src
+    let nm = if NM > 0 { NM } else { k.nmix };
+    for ((((px, m), g), mu), u) in src
         .chunks_exact(CN)
         .zip(mask.iter_mut())
         .zip(gmm.chunks_exact_mut(nm))
         .zip(mean.chunks_exact_mut(nm * CN))
         .zip(used.iter_mut())
-        .enumerate()
     {
-        let _ = x;
         let mut data = [0f32; CN];
         for c in 0..CN {
             data[c] = px[c] as f32;
         }
-        let mut background = false;
-        let mut fits = false;
-        let mut nmodes = *u as usize;
-        let n_new = nmodes;
-        let mut total = 0f32;
-        let mut mode = 0;
-        while mode < nmodes {
-            let mut weight = alpha1 * g[mode][0] + k.prune;
-            let mut swaps = 0;
-            if !fits {
-                let var = g[mode][1];
-                let mut d = [0f32; CN];
-                let mut dist2 = 0f32;
-                for c in 0..CN {
-                    d[c] = mu[mode * CN + c] - data[c];
-                    dist2 += d[c] * d[c];
-                }
-                if total < k.big_tb && dist2 < k.tb * var {
-                    background = true;
-                }
-                if dist2 < k.tg * var {
-                    fits = true;
-                    weight += k.alpha;
-                    let kk = k.alpha / weight;
-                    for c in 0..CN {
-                        mu[mode * CN + c] -= kk * d[c];
-                    }
-                    let varnew = (var + kk * (dist2 - var)).max(k.var_min).min(k.var_max);
-                    g[mode][1] = varnew;
-                    let mut i = mode;
-                    while i > 0 {
-                        if weight < g[i - 1][0] {
-                            break;
-                        }
-                        swaps += 1;
-                        g.swap(i, i - 1);
-                        for c in 0..CN {
-                            mu.swap(i * CN + c, (i - 1) * CN + c);
-                        }
-                        i -= 1;
-                    }
-                }
-            }
-            if weight < -k.prune {
-                weight = 0.0;
-                nmodes -= 1;
-            }
-            g[mode - swaps][0] = weight;
-            total += weight;
-            mode += 1;
+        *m = update_pixel::<CN>(&data, nm, g, mu, u, k);
+    }
+}
+
+/// The MOG2 update of one pixel (OpenCV's `MOG2Invoker` loop body, same
+/// operations in the same order as [`reference::update_pixel`]); returns the
+/// mask value. `g` holds `nm` components, `mu` `nm * CN` means.
+#[inline(always)]
+fn update_pixel<const CN: usize>(
+    data: &[f32; CN],
+    nm: usize,
+    g: &mut [[f32; 2]],
+    mu: &mut [f32],
+    u: &mut u8,
+    k: &Consts,
+) -> u8 {
+    // Lengths the compiler can see, so the indexing below is check-free.
+    let g = &mut g[..nm];
+    let mu = &mut mu[..nm * CN];
+    let alpha1 = 1.0 - k.alpha;
+    let n_new = (*u as usize).min(nm);
+    let mut nmodes = n_new;
+    let mut background = false;
+    let mut fits = false;
+    let mut total = 0f32;
+    let mut mode = 0;
+    // Search: decay each component until one matches the sample.
+    while mode < nmodes {
+        let mut weight = alpha1 * g[mode][0] + k.prune;
+        let mut swaps = 0;
+        let var = g[mode][1];
+        let mut d = [0f32; CN];
+        let mut dist2 = 0f32;
+        for c in 0..CN {
+            d[c] = mu[mode * CN + c] - data[c];
+            dist2 += d[c] * d[c];
         }
-        let inv = 1.0 / total;
-        for gm in g.iter_mut().take(nmodes) {
-            gm[0] *= inv;
+        if total < k.big_tb && dist2 < k.tb * var {
+            background = true;
         }
-        nmodes = n_new;
-        if !fits && k.alpha > 0.0 {
-            let mode = if nmodes == nm {
-                nm - 1
-            } else {
-                nmodes += 1;
-                nmodes - 1
-            };
-            if nmodes == 1 {
-                g[mode][0] = 1.0;
-            } else {
-                g[mode][0] = k.alpha;
-                for gm in g.iter_mut().take(nmodes - 1) {
-                    gm[0] *= alpha1;
-                }
-            }
+        if dist2 < k.tg * var {
+            fits = true;
+            weight += k.alpha;
+            let kk = k.alpha / weight;
             for c in 0..CN {
-                mu[mode * CN + c] = data[c];
+                mu[mode * CN + c] -= kk * d[c];
             }
-            g[mode][1] = k.var_init;
-            let mut i = nmodes - 1;
+            let varnew = (var + kk * (dist2 - var)).max(k.var_min).min(k.var_max);
+            g[mode][1] = varnew;
+            let mut i = mode;
             while i > 0 {
-                if k.alpha < g[i - 1][0] {
+                if weight < g[i - 1][0] {
                     break;
                 }
+                swaps += 1;
                 g.swap(i, i - 1);
                 for c in 0..CN {
                     mu.swap(i * CN + c, (i - 1) * CN + c);
@@ -472,14 +453,72 @@ fn update_row<const CN: usize>(
                 i -= 1;
             }
         }
-        *u = nmodes as u8;
-        *m = if background {
-            0
-        } else if k.shadows && shadow::<CN>(&data, nmodes, g, mu, k) {
-            k.shadow_value
+        if weight < -k.prune {
+            weight = 0.0;
+            nmodes -= 1;
+        }
+        g[mode - swaps][0] = weight;
+        total += weight;
+        mode += 1;
+        if fits {
+            break;
+        }
+    }
+    // The rest only decay (and may be pruned, which also ends the loop
+    // early, as OpenCV's `mode < nmodes`).
+    while mode < nmodes {
+        let mut weight = alpha1 * g[mode][0] + k.prune;
+        if weight < -k.prune {
+            weight = 0.0;
+            nmodes -= 1;
+        }
+        g[mode][0] = weight;
+        total += weight;
+        mode += 1;
+    }
+    let inv = 1.0 / total;
+    for gm in g.iter_mut().take(nmodes) {
+        gm[0] *= inv;
+    }
+    nmodes = n_new;
+    if !fits && k.alpha > 0.0 {
+        let mode = if nmodes == nm {
+            nm - 1
         } else {
-            255
+            nmodes += 1;
+            nmodes - 1
         };
+        if nmodes == 1 {
+            g[mode][0] = 1.0;
+        } else {
+            g[mode][0] = k.alpha;
+            for gm in g.iter_mut().take(nmodes - 1) {
+                gm[0] *= alpha1;
+            }
+        }
+        for c in 0..CN {
+            mu[mode * CN + c] = data[c];
+        }
+        g[mode][1] = k.var_init;
+        let mut i = nmodes - 1;
+        while i > 0 {
+            if k.alpha < g[i - 1][0] {
+                break;
+            }
+            g.swap(i, i - 1);
+            for c in 0..CN {
+                mu.swap(i * CN + c, (i - 1) * CN + c);
+            }
+            i -= 1;
+        }
+    }
+    *u = nmodes as u8;
+    if background {
+        0
+    } else if k.shadows && shadow::<CN>(data, nmodes, g, mu, k) {
+        k.shadow_value
+    } else {
+        255
     }
 }
 
@@ -648,5 +687,76 @@ pub mod reference {
             }
         }
         255
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use imaging::{Image, Rect};
+
+    fn hash(x: usize, y: usize, t: usize) -> u32 {
+        let mut z = (x as u32).wrapping_mul(0x9E37_79B9)
+            ^ (y as u32).wrapping_mul(0x85EB_CA6B)
+            ^ (t as u32).wrapping_mul(0xC2B2_AE35);
+        z ^= z >> 15;
+        z = z.wrapping_mul(0x2C1B_3C6D);
+        z ^ (z >> 13)
+    }
+
+    /// The specialised kernels (default 5 components, and a run-time count)
+    /// leave the same state and masks as the reference, bit for bit, on
+    /// strided views of odd sizes, gray and colour, automatic and fixed
+    /// learning rates, with and without shadows.
+    #[test]
+    fn optimised_state_equals_reference_state() {
+        // The frames exercise every outcome: foreground and shadow somewhere.
+        let (mut fg_seen, mut shadow_seen) = (false, false);
+        for &(w, h) in &[(1, 7), (7, 1), (13, 5), (40, 3)] {
+            for colour in [false, true] {
+                for (nm, lr, shadows) in [
+                    (5, None, true),
+                    (4, Some(0.1), true),
+                    (5, Some(0.02), false),
+                ] {
+                    let mut p = Mog2Params::new(50, 16.0, shadows);
+                    p.n_mixtures = nm;
+                    p.learning_rate = lr;
+                    let mut fast = Mog2::new(p.clone()).unwrap();
+                    let mut slow = Mog2::new(p).unwrap();
+                    let mut seen = [false; 256];
+                    for t in 0..80 {
+                        let big = Image::from_fn(w + 2, h, |x, y| {
+                            let r = hash(x, y, t);
+                            match r % 8 {
+                                0 => (r >> 8) as u8,
+                                1 => (60 + 2 * x) as u8 / 2, // a darker copy: shadow candidates
+                                _ => (60 + 2 * x + 3 * y + (r >> 16) as usize % 4) as u8,
+                            }
+                        })
+                        .unwrap();
+                        let col = big.map(|v| [v, v / 2 + 10, 255 - v]);
+                        let gv = big.view(Rect::new(2, 0, w, h)).unwrap();
+                        let cv = col.view(Rect::new(1, 0, w, h)).unwrap();
+                        let frame: Frame = if colour { cv.into() } else { gv.into() };
+                        let mut m1 = Image::new(w, h).unwrap();
+                        let mut m2 = Image::new(w, h).unwrap();
+                        fast.apply(frame, m1.as_mut()).unwrap();
+                        slow.apply_reference(frame, m2.as_mut()).unwrap();
+                        assert_eq!(m1, m2, "{w}x{h} colour={colour} nm={nm} frame {t}");
+                        m1.as_slice().iter().for_each(|&v| seen[v as usize] = true);
+                    }
+                    assert!(seen[0], "{w}x{h} colour={colour} nm={nm}: no background");
+                    fg_seen |= seen[255];
+                    shadow_seen |= seen[SHADOW as usize];
+                    let bits = |v: &[f32]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+                    let gbits = |v: &[[f32; 2]]| bits(v.as_flattened());
+                    assert_eq!(gbits(&fast.gmm), gbits(&slow.gmm));
+                    assert_eq!(bits(&fast.mean), bits(&slow.mean));
+                    assert_eq!(fast.used, slow.used);
+                }
+            }
+        }
+        assert!(fg_seen && shadow_seen);
     }
 }
