@@ -89,38 +89,126 @@ impl Detector for FrameDifference {
     fn apply(&mut self, frame: Frame<'_>, mut mask: ImageMut<'_, u8>) -> Result<()> {
         let first = self.guard.check(frame, &mask)?;
         let n = self.guard.frames();
-        let (w, cn) = (frame.width(), frame.channels());
+        let (w, h) = frame.dims();
+        let rw = w * frame.channels();
         let t = self.params.threshold;
         let three = self.params.three_frame;
-        if first || (three && n < 3) {
-            mask.fill(0);
-        } else {
-            let (p1, p2) = (&self.prev1, &self.prev2);
-            mask.par_rows_mut()
-                .with_min_len(rows_per_task(w))
-                .for_each(|(y, m)| {
-                    let cur = frame.row(y);
-                    let a = &p1[y * w * cn..(y + 1) * w * cn];
-                    for (x, mv) in m.iter_mut().enumerate() {
-                        let px = &cur[x * cn..(x + 1) * cn];
-                        let pa = &a[x * cn..(x + 1) * cn];
-                        let mut on = linf(px, pa) >= t;
-                        if three {
-                            let b = &p2[y * w * cn + x * cn..y * w * cn + (x + 1) * cn];
-                            on &= linf(pa, b) >= t;
-                        }
-                        *mv = if on { 255 } else { 0 };
-                    }
-                });
+        if first {
+            self.prev1.clear();
+            self.prev1.resize(rw * h, 0);
+            self.prev2.clear();
+            self.prev2.resize(rw * h, 0);
         }
+        // prev1 = I_{n-1}, prev2 = I_{n-2}. After the swap `last` is I_{n-1}
+        // and `dst` holds I_{n-2}; each row of `dst` is read (three-frame)
+        // and then overwritten with the current frame's row in the same
+        // pass, so that afterwards prev1 = I_n and prev2 = I_{n-1}.
         std::mem::swap(&mut self.prev1, &mut self.prev2);
-        copy_frame(frame, &mut self.prev1);
+        let (dst, last) = (&mut self.prev1, &self.prev2);
+        let empty = first || (three && n < 3);
+        let cn = frame.channels();
+        let row = |y: usize, m: &mut [u8], d: &mut [u8]| {
+            let cur = frame.row(y);
+            let a = &last[y * rw..(y + 1) * rw];
+            if empty {
+                m.fill(0);
+            } else if three {
+                diff3_row(cur, a, d, m, cn, t);
+            } else {
+                diff_row(cur, a, m, cn, t);
+            }
+            d.copy_from_slice(cur);
+        };
+        if w * h >= PAR_MIN_PIXELS {
+            let band = (DIFF_BAND_PIXELS / w.max(1)).max(1);
+            mask.par_rows_mut()
+                .zip(dst.par_chunks_mut(rw))
+                .with_min_len(band)
+                .for_each(|((y, m), d)| row(y, m, d));
+        } else {
+            for (y, d) in dst.chunks_exact_mut(rw).enumerate() {
+                row(y, mask.row_mut(y), d);
+            }
+        }
         Ok(())
     }
 
     fn reset(&mut self) {
         self.guard.reset();
     }
+}
+
+/// Frames with fewer pixels are differenced on one thread: the pass is a
+/// few microseconds, less than waking a pool.
+const PAR_MIN_PIXELS: usize = 1 << 18;
+/// Pixels per rayon task of a differencing pass on a large frame.
+const DIFF_BAND_PIXELS: usize = 1 << 16;
+
+/// `m = 255` where max over channels |a - b| >= t, else 0, for one row of
+/// `cn` (1 or 3) interleaved channels: branch-free u8 arithmetic the compiler
+/// vectorises (blocks of 16 pixels for colour).
+#[inline]
+fn diff_row(a: &[u8], b: &[u8], m: &mut [u8], cn: usize, t: u8) {
+    if cn == 1 {
+        for ((m, &a), &b) in m.iter_mut().zip(a).zip(b) {
+            *m = ((a.abs_diff(b) >= t) as u8).wrapping_neg();
+        }
+    } else {
+        linf3_row(a, b, m, |d, m| *m = ((d >= t) as u8).wrapping_neg());
+    }
+}
+
+/// Three-frame rule for one row: (L_inf(cur - a) >= t) AND (L_inf(a - b) >= t),
+/// written into `m`.
+#[inline]
+fn diff3_row(cur: &[u8], a: &[u8], b: &[u8], m: &mut [u8], cn: usize, t: u8) {
+    diff_row(cur, a, m, cn, t);
+    if cn == 1 {
+        for ((m, &a), &b) in m.iter_mut().zip(a).zip(b) {
+            *m &= ((a.abs_diff(b) >= t) as u8).wrapping_neg();
+        }
+    } else {
+        linf3_row(a, b, m, |d, m| *m &= ((d >= t) as u8).wrapping_neg());
+    }
+}
+
+/// Calls `f(max_c |a - b|, &mut m[x])` for each pixel of an RGB row, 16
+/// pixels per block so the differences of a block are one vector operation.
+#[inline(always)]
+fn linf3_row(a: &[u8], b: &[u8], m: &mut [u8], f: impl Fn(u8, &mut u8)) {
+    const N: usize = 16;
+    let mut ac = a.chunks_exact(3 * N);
+    let mut bc = b.chunks_exact(3 * N);
+    let mut mc = m.chunks_exact_mut(N);
+    for ((a, b), m) in (&mut ac).zip(&mut bc).zip(&mut mc) {
+        let mut d = [0u8; 3 * N];
+        for i in 0..3 * N {
+            d[i] = a[i].abs_diff(b[i]);
+        }
+        for (i, mv) in m.iter_mut().enumerate() {
+            f(d[3 * i].max(d[3 * i + 1]).max(d[3 * i + 2]), mv);
+        }
+    }
+    let (a, b) = (ac.remainder(), bc.remainder());
+    for (x, mv) in mc.into_remainder().iter_mut().enumerate() {
+        f(linf(&a[3 * x..3 * x + 3], &b[3 * x..3 * x + 3]), mv);
+    }
+}
+
+/// Plain per-pixel frame differencing for tests: the mask of `cur` against
+/// `p1` (and `p2`, three-frame), all `w * h * cn` contiguous.
+#[doc(hidden)]
+pub fn difference_reference(cur: &[u8], p1: &[u8], p2: Option<&[u8]>, cn: usize, t: u8) -> Vec<u8> {
+    (0..cur.len() / cn)
+        .map(|i| {
+            let px = |f: &[u8]| f[i * cn..(i + 1) * cn].to_vec();
+            let mut on = linf(&px(cur), &px(p1)) >= t;
+            if let Some(p2) = p2 {
+                on &= linf(&px(p1), &px(p2)) >= t;
+            }
+            if on { 255 } else { 0 }
+        })
+        .collect()
 }
 
 /// Parameters of [`CumulativeDifference`].
@@ -339,5 +427,87 @@ impl Detector for MovingEdges {
 
     fn reset(&mut self) {
         self.guard.reset();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Frame;
+    use imaging::{Image, Rect};
+
+    fn noise(w: usize, h: usize, seed: u64) -> Image<u8> {
+        let mut z = seed | 1;
+        Image::from_fn(w, h, |_, _| {
+            z ^= z << 13;
+            z ^= z >> 7;
+            z ^= z << 17;
+            // Many values near each other so differences straddle T.
+            if z % 3 == 0 {
+                (z >> 8) as u8
+            } else {
+                100 + (z >> 20) as u8 % 40
+            }
+        })
+        .unwrap()
+    }
+
+    /// The row kernels equal the per-pixel reference on strided views of
+    /// odd sizes, gray and colour, two- and three-frame, including a frame
+    /// large enough for the parallel path.
+    #[test]
+    fn optimised_equals_reference() {
+        for &(w, h) in &[(1, 5), (5, 1), (17, 3), (37, 9), (1030, 260)] {
+            for colour in [false, true] {
+                if colour && w > 100 {
+                    continue;
+                }
+                for three in [false, true] {
+                    let t = 20;
+                    let mut det =
+                        FrameDifference::new(FrameDifferenceParams::new(t, three)).unwrap();
+                    let mut hist: Vec<Vec<u8>> = Vec::new();
+                    for s in 0..6u64 {
+                        let big = noise(w + 3, h, s * 7 + w as u64);
+                        let col = big.map(|v| [v, v.wrapping_mul(3), 255 - v / 2]);
+                        let gv = big.view(Rect::new(3, 0, w, h)).unwrap();
+                        let cv = col.view(Rect::new(1, 0, w, h)).unwrap();
+                        let frame: Frame = if colour { cv.into() } else { gv.into() };
+                        let cur: Vec<u8> = (0..h).flat_map(|y| frame.row(y).to_vec()).collect();
+                        let mask = det.apply_new(frame).unwrap();
+                        let cn = frame.channels();
+                        let want = match (hist.len(), three) {
+                            (0, _) | (1, true) => vec![0; w * h],
+                            (n, false) => difference_reference(&cur, &hist[n - 1], None, cn, t),
+                            (n, true) => {
+                                difference_reference(&cur, &hist[n - 1], Some(&hist[n - 2]), cn, t)
+                            }
+                        };
+                        assert_eq!(
+                            mask.as_slice(),
+                            &want[..],
+                            "{w}x{h} colour={colour} three={three} frame {s}"
+                        );
+                        hist.push(cur);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn hand_made_gray_and_colour() {
+        // Gray: |30 - 5| = 25 >= 25 moves, |29 - 5| = 24 does not.
+        let mut d = FrameDifference::new(Default::default()).unwrap();
+        let a = Image::from_vec(3, 1, vec![5u8, 5, 200]).unwrap();
+        let b = Image::from_vec(3, 1, vec![30u8, 29, 175]).unwrap();
+        d.apply_new((&a).into()).unwrap();
+        assert_eq!(d.apply_new((&b).into()).unwrap().as_slice(), &[255, 0, 255]);
+        // Colour: only the largest channel difference counts.
+        let mut d = FrameDifference::new(Default::default()).unwrap();
+        let a = Image::from_vec(2, 1, vec![[0u8, 0, 0], [0, 0, 0]]).unwrap();
+        let b = Image::from_vec(2, 1, vec![[24u8, 24, 24], [0, 0, 25]]).unwrap();
+        d.apply_new((&a).into()).unwrap();
+        assert_eq!(d.apply_new((&b).into()).unwrap().as_slice(), &[0, 255]);
     }
 }
