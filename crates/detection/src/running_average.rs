@@ -113,22 +113,10 @@ impl Detector for RunningAverage {
             .with_min_len(rows_per_task(w))
             .for_each(|((y, m), b)| {
                 let src = frame.row(y);
-                for ((mv, px), bp) in m
-                    .iter_mut()
-                    .zip(src.chunks_exact(cn))
-                    .zip(b.chunks_exact_mut(cn))
-                {
-                    let d = px
-                        .iter()
-                        .zip(bp.iter())
-                        .fold(0f32, |d, (&f, &b)| d.max((f as f32 - b).abs()));
-                    let fg = d >= t;
-                    *mv = if fg { 255 } else { 0 };
-                    if !(selective && fg) {
-                        for (bv, &f) in bp.iter_mut().zip(px) {
-                            *bv = (1.0 - a) * *bv + a * f as f32;
-                        }
-                    }
+                if cn == 3 {
+                    update_row::<3>(src, b, m, a, t, selective);
+                } else {
+                    update_row::<1>(src, b, m, a, t, selective);
                 }
             });
         Ok(())
@@ -148,5 +136,111 @@ impl Detector for RunningAverage {
 
     fn reset(&mut self) {
         self.guard.reset();
+    }
+}
+
+/// One row: `m = 255` where max_c |f - b| >= t, then `b = (1 - a) b + a f`
+/// (where `m == 0` only, if `selective`). Blocks of 16 pixels with
+/// branch-free selects so the compiler vectorises; the same f32 operations
+/// as [`reference_row`].
+#[inline]
+fn update_row<const CN: usize>(
+    f: &[u8],
+    b: &mut [f32],
+    m: &mut [u8],
+    a: f32,
+    t: f32,
+    selective: bool,
+) {
+    const N: usize = 16;
+    let mut fc = f.chunks_exact(CN * N);
+    let mut bc = b.chunks_exact_mut(CN * N);
+    let mut mc = m.chunks_exact_mut(N);
+    for ((f, b), m) in (&mut fc).zip(&mut bc).zip(&mut mc) {
+        let mut fg = [false; N];
+        for (j, (fg, m)) in fg.iter_mut().zip(m.iter_mut()).enumerate() {
+            let mut d = 0f32;
+            for c in 0..CN {
+                d = d.max((f[j * CN + c] as f32 - b[j * CN + c]).abs());
+            }
+            *fg = d >= t;
+            *m = (*fg as u8).wrapping_neg();
+        }
+        for i in 0..CN * N {
+            let new = (1.0 - a) * b[i] + a * f[i] as f32;
+            b[i] = if selective && fg[i / CN] { b[i] } else { new };
+        }
+    }
+    reference_row::<CN>(
+        fc.remainder(),
+        bc.into_remainder(),
+        mc.into_remainder(),
+        a,
+        t,
+        selective,
+    );
+}
+
+/// Plain per-pixel form of [`update_row`] (also its tail of < 16 pixels).
+#[doc(hidden)]
+pub fn reference_row<const CN: usize>(
+    f: &[u8],
+    b: &mut [f32],
+    m: &mut [u8],
+    a: f32,
+    t: f32,
+    selective: bool,
+) {
+    for ((mv, px), bp) in m
+        .iter_mut()
+        .zip(f.chunks_exact(CN))
+        .zip(b.chunks_exact_mut(CN))
+    {
+        let d = px
+            .iter()
+            .zip(bp.iter())
+            .fold(0f32, |d, (&f, &b)| d.max((f as f32 - b).abs()));
+        let fg = d >= t;
+        *mv = if fg { 255 } else { 0 };
+        if !(selective && fg) {
+            for (bv, &f) in bp.iter_mut().zip(px) {
+                *bv = (1.0 - a) * *bv + a * f as f32;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// The blocked row kernel leaves the same mask and background (bit
+        /// for bit) as the per-pixel reference, gray and colour, any length.
+        #[test]
+        fn blocked_equals_reference(
+            px in proptest::collection::vec(any::<u8>(), 1..120),
+            seed in proptest::collection::vec(0f32..255.0, 120 * 3),
+            a in 0f32..=1.0, t in 1f32..60.0, selective: bool, colour: bool,
+        ) {
+            let cn = if colour { 3 } else { 1 };
+            let n = px.len();
+            let f: Vec<u8> = (0..n * cn).map(|i| px[i / cn].wrapping_add((i % cn) as u8 * 40)).collect();
+            let mut b1 = seed[..n * cn].to_vec();
+            let mut b2 = b1.clone();
+            let (mut m1, mut m2) = (vec![7u8; n], vec![7u8; n]);
+            if colour {
+                update_row::<3>(&f, &mut b1, &mut m1, a, t, selective);
+                reference_row::<3>(&f, &mut b2, &mut m2, a, t, selective);
+            } else {
+                update_row::<1>(&f, &mut b1, &mut m1, a, t, selective);
+                reference_row::<1>(&f, &mut b2, &mut m2, a, t, selective);
+            }
+            prop_assert_eq!(m1, m2);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&b1), bits(&b2));
+        }
     }
 }
