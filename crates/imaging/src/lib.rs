@@ -42,6 +42,8 @@ pub mod resize;
 pub mod sample;
 pub mod segmentation;
 pub mod synth;
+#[cfg(test)]
+mod test_util;
 pub mod threshold;
 pub mod warp;
 

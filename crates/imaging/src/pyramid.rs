@@ -419,14 +419,7 @@ mod tests {
     use proptest::prelude::*;
 
     fn noise(w: usize, h: usize, seed: u32) -> Image<u8> {
-        let mut s = seed.wrapping_mul(2654435761).wrapping_add(1);
-        Image::from_fn(w, h, |_, _| {
-            s ^= s << 13;
-            s ^= s >> 17;
-            s ^= s << 5;
-            (s >> 24) as u8
-        })
-        .unwrap()
+        crate::test_util::noise_u8(w, h, seed)
     }
 
     #[test]

@@ -163,14 +163,7 @@ mod tests {
     use proptest::prelude::*;
 
     fn noise(w: usize, h: usize, seed: u32) -> Image<u8> {
-        let mut s = seed.wrapping_mul(2654435761).wrapping_add(3);
-        Image::from_fn(w, h, |_, _| {
-            s ^= s << 13;
-            s ^= s >> 17;
-            s ^= s << 5;
-            (s >> 24) as u8
-        })
-        .unwrap()
+        crate::test_util::noise_u8(w, h, seed)
     }
 
     /// Straight-from-the-definition bilinear remap of u8 (f64).
