@@ -53,9 +53,61 @@ fn abs_u8(img: &Image<i16>) -> Image<u8> {
     img.map(|v| v.unsigned_abs().min(255) as u8)
 }
 
+/// Runs a `detection::registry` method (with the default post-processing
+/// unless `raw = true`) over frames `0..=frame` of the case's scene; returns
+/// the last mask and the pixel F-measure, precision and recall against the
+/// scene's object masks over frames `warmup..=frame`.
+fn detect(case: &Case) -> Result<(Image<u8>, String)> {
+    use detection::Detector;
+    use detection::postprocess::{PostParams, PostProcess};
+    let (scene, _) = input_frame(case)?;
+    let method = case.str("method")?;
+    let det = detection::registry::by_name(method, &[])?;
+    let mut det: Box<dyn Detector> = if case.get("raw", false)? {
+        det
+    } else {
+        Box::new(detection::Pipeline::new(
+            det,
+            PostProcess::new(PostParams::default())?,
+        ))
+    };
+    let last = case.get("frame", 0usize)?;
+    let warmup = case.get("warmup", 0usize)?;
+    let mut frame = scene.new_frame();
+    let mut mask = Image::<u8>::new(scene.width(), scene.height())?;
+    let (mut tp, mut fp, mut fneg) = (0u64, 0u64, 0u64);
+    for t in 0..=last {
+        scene.render_frame_into(t, &mut frame)?;
+        det.apply((&frame.image).into(), mask.as_mut())?;
+        if t >= warmup {
+            for (&m, &id) in mask.as_slice().iter().zip(frame.ids.as_slice()) {
+                match (m == 255, id != 0) {
+                    (true, true) => tp += 1,
+                    (true, false) => fp += 1,
+                    (false, true) => fneg += 1,
+                    _ => {}
+                }
+            }
+        }
+    }
+    let ratio = |a: u64, b: u64| if b == 0 { 0.0 } else { a as f64 / b as f64 };
+    let text = format!(
+        "{method} over frames {warmup}..={last}: F {:.4} precision {:.4} recall {:.4}\n",
+        ratio(2 * tp, 2 * tp + fp + fneg),
+        ratio(tp, tp + fp),
+        ratio(tp, tp + fneg)
+    );
+    Ok((mask, text))
+}
+
 /// Runs a case's operation on its input.
 pub fn run(case: &Case) -> Result<Output> {
     let op = case.str("op")?;
+    match op {
+        "detect_mask" => return Ok(Output::Gray(detect(case)?.0)),
+        "detect_score" => return Ok(Output::Text(detect(case)?.1)),
+        _ => {}
+    }
     let (scene, frame) = input_frame(case)?;
     Ok(match op {
         "render" => Output::Rgb(frame.image.clone()),
