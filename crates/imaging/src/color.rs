@@ -98,7 +98,89 @@ fn gray_row_body(src: &[Rgb8], dst: &mut [u8]) {
         *d = gray_px(s);
     }
 }
-multiversion_row!(gray_row, gray_row_body, Rgb8, u8);
+
+/// AVX2 RGB to gray, 16 pixels per step: `pshufb` spreads each pixel into
+/// the `i16` pairs `(R, G)` and `(B, 1)`, two `pmaddwd` against
+/// `(9798, 19235)` and `(3735, 2^14)` give the rounded 32-bit sums, which are
+/// shifted by 15 and packed to bytes. Bit-exact with [`gray_px`].
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gray_row_avx2(src: &[Rgb8], dst: &mut [u8]) {
+    use std::arch::x86_64::*;
+    let n = src.len().min(dst.len());
+    let bytes = crate::pixel::channels(&src[..n]);
+    // Masks: 4 pixels per 128-bit lane starting at byte `o` of the lane.
+    const fn masks(o: usize) -> ([i8; 16], [i8; 16]) {
+        let mut rg = [-1i8; 16];
+        let mut b = [-1i8; 16];
+        let mut k = 0;
+        while k < 4 {
+            rg[4 * k] = (o + 3 * k) as i8;
+            rg[4 * k + 2] = (o + 3 * k + 1) as i8;
+            b[4 * k] = (o + 3 * k + 2) as i8;
+            k += 1;
+        }
+        (rg, b)
+    }
+    const M0: ([i8; 16], [i8; 16]) = masks(0);
+    const M4: ([i8; 16], [i8; 16]) = masks(4);
+    // SAFETY (whole block): every load/store below stays inside `bytes` /
+    // `dst` (16 pixels = 48 bytes read from `3 i .. 3 i + 48`, 16 written at
+    // `i`, with `i + 16 <= n`); AVX2 is enabled for this function.
+    unsafe {
+        let ld = |m: [i8; 16]| _mm_loadu_si128(m.as_ptr() as *const __m128i);
+        let rg0 = _mm256_set_m128i(ld(M0.0), ld(M0.0));
+        let b0 = _mm256_set_m128i(ld(M0.1), ld(M0.1));
+        let rg1 = _mm256_set_m128i(ld(M4.0), ld(M0.0));
+        let b1 = _mm256_set_m128i(ld(M4.1), ld(M0.1));
+        let w_rg = _mm256_set1_epi32(R2Y as i32 | (G2Y as i32) << 16);
+        let w_b = _mm256_set1_epi32(B2Y as i32 | 1 << (YUV_SHIFT - 1 + 16));
+        let one_hi = _mm256_set1_epi32(1 << 16);
+        let sp = bytes.as_ptr();
+        let dp = dst.as_mut_ptr();
+        let mut i = 0;
+        while i + 16 <= n {
+            let p = sp.add(3 * i);
+            // lanes: pixels 0-3 | 8-11 and pixels 4-7 | 12-15 (12-15 at
+            // byte 4 of the load at 32, so nothing is read past 48).
+            let a = _mm256_loadu2_m128i(p.add(24) as *const __m128i, p as *const __m128i);
+            let c = _mm256_loadu2_m128i(p.add(32) as *const __m128i, p.add(12) as *const __m128i);
+            let ya = _mm256_add_epi32(
+                _mm256_madd_epi16(_mm256_shuffle_epi8(a, rg0), w_rg),
+                _mm256_madd_epi16(_mm256_or_si256(_mm256_shuffle_epi8(a, b0), one_hi), w_b),
+            );
+            let yc = _mm256_add_epi32(
+                _mm256_madd_epi16(_mm256_shuffle_epi8(c, rg1), w_rg),
+                _mm256_madd_epi16(_mm256_or_si256(_mm256_shuffle_epi8(c, b1), one_hi), w_b),
+            );
+            let ya = _mm256_srli_epi32::<{ YUV_SHIFT as i32 }>(ya);
+            let yc = _mm256_srli_epi32::<{ YUV_SHIFT as i32 }>(yc);
+            // [0-3, 4-7 | 8-11, 12-15] as i16, then bytes in the low 8 of each lane.
+            let w16 = _mm256_packs_epi32(ya, yc);
+            let b8 = _mm256_packus_epi16(w16, w16);
+            let out = _mm256_permute4x64_epi64::<0b1000>(b8);
+            _mm_storeu_si128(dp.add(i) as *mut __m128i, _mm256_castsi256_si128(out));
+            i += 16;
+        }
+        for (d, &s) in dst[i..n].iter_mut().zip(&src[i..n]) {
+            *d = gray_px(s);
+        }
+    }
+}
+
+fn gray_row(src: &[Rgb8], dst: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: AVX2 support was detected just above.
+            return unsafe { gray_row_avx2(src, dst) };
+        }
+    }
+    gray_row_body(src, dst)
+}
 
 /// RGB to gray (ITU-R BT.601 luma `Y = 0.299 R + 0.587 G + 0.114 B`) in
 /// OpenCV's fixed point: `Y = (9798 R + 19235 G + 3735 B + 16384) >> 15`,
@@ -554,7 +636,7 @@ mod tests {
 
     #[test]
     fn gray_matches_reference_on_odd_sizes_and_views() {
-        for (w, h) in [(1, 7), (9, 1), (13, 11), (300, 120)] {
+        for (w, h) in [(1, 7), (9, 1), (13, 11), (16, 3), (17, 2), (300, 120)] {
             let img = lcg_image(w, h, (w * 31 + h) as u32);
             assert_eq!(
                 rgb_to_gray(img.as_ref()),
@@ -564,6 +646,27 @@ mod tests {
         let img = lcg_image(20, 10, 5);
         let v = img.view(crate::Rect::new(3, 2, 11, 7)).unwrap();
         assert_eq!(rgb_to_gray(v), reference::rgb_to_gray(v));
+    }
+
+    #[test]
+    fn gray_simd_row_matches_scalar_formula_on_all_rg_pairs() {
+        // Every (R, G) pair with a B varying with both, in rows of odd
+        // lengths so both the 16-pixel steps and the tails are covered.
+        let px: Vec<Rgb8> = (0..1 << 16)
+            .map(|i: u32| {
+                let (r, g) = ((i >> 8) as u8, i as u8);
+                [r, g, (r as u32 * 7 + g as u32 * 13) as u8]
+            })
+            .chain([[255, 255, 255], [0, 0, 0]])
+            .collect();
+        for len in [15, 16, 17, 33, 4099] {
+            for chunk in px.chunks(len) {
+                let mut d = vec![0u8; chunk.len()];
+                gray_row(chunk, &mut d);
+                let want: Vec<u8> = chunk.iter().map(|&p| gray_px(p)).collect();
+                assert_eq!(d, want, "len {len}");
+            }
+        }
     }
 
     #[test]
