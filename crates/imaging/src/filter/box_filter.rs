@@ -1,10 +1,13 @@
 //! Normalised box (mean) filter, OpenCV `blur` / `boxFilter(normalize=true)`.
 
-use super::separable::{dispatch_avx2, fill_padding, for_each_row, mac_row, sep_filter_into};
+use super::separable::{
+    PAR_MIN_PIXELS, dispatch_avx2, fill_padding, for_each_row, mac_row, sep_filter_into,
+};
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
+use rayon::prelude::*;
 
 fn check(kw: usize, kh: usize) -> Result<()> {
     if kw == 0 || kh == 0 || kw > 4097 || kh > 4097 {
@@ -119,6 +122,14 @@ fn fixed_divisor(area: u32) -> Option<(u32, u32)> {
     if area % 2 == 0 || 255 * area + area / 2 > u16::MAX as u32 {
         return None;
     }
+    // The exhaustive check costs more than a small filter: do it once per area.
+    static CACHE: [std::sync::OnceLock<Option<(u32, u32)>>; 257] =
+        [const { std::sync::OnceLock::new() }; 257];
+    *CACHE[area as usize].get_or_init(|| search_fixed_divisor(area))
+}
+
+/// The exhaustive search of [`fixed_divisor`] (odd `area <= 256`).
+fn search_fixed_divisor(area: u32) -> Option<(u32, u32)> {
     (0..16).find_map(|k| {
         let m = (1u64 << (16 + k)).div_ceil(area as u64);
         if m > u16::MAX as u64 {
@@ -170,17 +181,83 @@ fn sum_slices<'s, S: Copy + 's>(
     }
 }
 
-/// One output row of the 16-bit path: vertical sums of the `kh` rows into
-/// the padded `buf`, horizontal sums of `kw` taps into `acc`, then
-/// `(((acc + area/2) m) >> 16) >> k`.
+/// `col[i] += enter[i] - leave[i]` (wrapping `u16`; the true sums fit):
+/// slides the vertical window sum down by one row. `None` rows are zero.
+#[inline(always)]
+fn vslide_impl(col: &mut [u16], enter: Option<&[u8]>, leave: Option<&[u8]>) {
+    let n = col.len();
+    match (enter, leave) {
+        (Some(e), Some(l)) => {
+            let (e, l) = (&e[..n], &l[..n]);
+            for i in 0..n {
+                col[i] = col[i].wrapping_add(e[i] as u16).wrapping_sub(l[i] as u16);
+            }
+        }
+        (Some(e), None) => {
+            let e = &e[..n];
+            for i in 0..n {
+                col[i] = col[i].wrapping_add(e[i] as u16);
+            }
+        }
+        (None, Some(l)) => {
+            let l = &l[..n];
+            for i in 0..n {
+                col[i] = col[i].wrapping_sub(l[i] as u16);
+            }
+        }
+        (None, None) => {}
+    }
+}
+dispatch_avx2!(fn vslide(col: &mut [u16], enter: Option<&[u8]>, leave: Option<&[u8]>) => vslide_impl);
+
+/// Sum of the `rows` (`None` rows are zero) into `col`.
+#[inline(always)]
+fn vinit_impl(col: &mut [u16], rows: &[Option<&[u8]>]) {
+    sum_slices(col, rows.iter().flatten().copied(), |v| v as u16);
+}
+dispatch_avx2!(fn vinit(col: &mut [u16], rows: &[Option<&[u8]>]) => vinit_impl);
+
+/// `((a + half) m >> 16) >> k`, the rounded `a / area` of [`fixed_divisor`].
+#[inline(always)]
+fn fixed_div(a: u16, half: u16, m: u16, k: u32) -> u8 {
+    // Both factors zero-extended from u16: a 16-bit high multiply (pmulhuw).
+    (((((a + half) as u32 * m as u32) >> 16) as u16) >> k) as u8
+}
+
+/// Horizontal `K`-tap sums of the padded column sums `buf` and the fixed
+/// point division, fused in one pass (`K` known at compile time).
+#[inline(always)]
+fn hsum_div_fixed<const K: usize>(
+    buf: &[u16],
+    cn: usize,
+    out: &mut [u8],
+    half: u16,
+    mk: (u32, u32),
+) {
+    let n = out.len();
+    let (m, k) = (mk.0 as u16, mk.1);
+    let taps: [&[u16]; K] = std::array::from_fn(|t| &buf[t * cn..t * cn + n]);
+    for (i, o) in out.iter_mut().enumerate() {
+        // SAFETY: every tap slice has length n and i < n = out.len().
+        let mut a = unsafe { *taps[0].get_unchecked(i) };
+        for t in taps.iter().skip(1) {
+            a = a.wrapping_add(unsafe { *t.get_unchecked(i) });
+        }
+        *o = fixed_div(a, half, m, k);
+    }
+}
+
+/// One output row of the 16-bit path from the vertical window sums in the
+/// interior of the padded `buf`: padding by the border rule, horizontal sums
+/// of `kw` taps, then `(((acc + area/2) m) >> 16) >> k`.
 #[inline(always)]
 fn box_row_u16_impl(
-    rows: &[Option<&[u8]>],
     buf: &mut [u16],
     acc: &mut [u16],
     out: &mut [u8],
     g: BoxGeom,
     mk: (u32, u32),
+    pad: Option<&[(u32, Option<u32>)]>,
 ) {
     let BoxGeom {
         w,
@@ -192,24 +269,107 @@ fn box_row_u16_impl(
         ..
     } = g;
     let n = w * cn;
-    sum_slices(
-        &mut buf[rx * cn..rx * cn + n],
-        rows.iter().flatten().copied(),
-        |v| v as u16,
-    );
-    fill_padding(buf, w, cn, rx, border);
+    if let Some(pad) = pad {
+        for &(d, s) in pad {
+            buf[d as usize] = s.map_or(0, |s| buf[s as usize]);
+        }
+    } else {
+        fill_padding(buf, w, cn, rx, border);
+    }
     let start = (rx - ax) * cn;
-    let acc = &mut acc[..n];
-    let buf = &buf[..];
-    sum_slices(acc, (0..kw).map(|t| &buf[start + t * cn..]), |v| v);
-    let (m, k) = mk;
+    let buf = &buf[start..];
     let half = (g.area / 2) as u16;
-    for (o, &a) in out.iter_mut().zip(acc.iter()) {
-        let hi = (((a + half) as u32 * m) >> 16) as u16;
-        *o = (hi >> k) as u8;
+    let out = &mut out[..n];
+    match kw {
+        1 => hsum_div_fixed::<1>(buf, cn, out, half, mk),
+        3 => hsum_div_fixed::<3>(buf, cn, out, half, mk),
+        5 => hsum_div_fixed::<5>(buf, cn, out, half, mk),
+        7 => hsum_div_fixed::<7>(buf, cn, out, half, mk),
+        _ => {
+            let acc = &mut acc[..n];
+            sum_slices(acc, (0..kw).map(|t| &buf[t * cn..]), |v| v);
+            let (m, k) = (mk.0 as u16, mk.1);
+            for (o, &a) in out.iter_mut().zip(acc.iter()) {
+                *o = fixed_div(a, half, m, k);
+            }
+        }
     }
 }
-dispatch_avx2!(fn box_row_u16(rows: &[Option<&[u8]>], buf: &mut [u16], acc: &mut [u16], out: &mut [u8], g: BoxGeom, mk: (u32, u32)) => box_row_u16_impl);
+dispatch_avx2!(fn box_row_u16(buf: &mut [u16], acc: &mut [u16], out: &mut [u8], g: BoxGeom, mk: (u32, u32), pad: Option<&[(u32, Option<u32>)]>) => box_row_u16_impl);
+
+/// The padding of a row buffer as `(destination, source)` channel indices
+/// (`None`: zero), resolved once per call instead of once per row; `None`
+/// if the buffer is too long for `u32` indices.
+fn padding_table(
+    w: usize,
+    cn: usize,
+    rx: usize,
+    border: Border,
+) -> Option<Vec<(u32, Option<u32>)>> {
+    if (w + 2 * rx) * cn > u32::MAX as usize {
+        return None;
+    }
+    let mut t = Vec::with_capacity(2 * rx * cn);
+    for p in 0..rx {
+        let left = p as isize - rx as isize;
+        let right = (w + p) as isize;
+        for (x, dpos) in [(left, p), (right, rx + w + p)] {
+            let s = border.index(x, w);
+            for c in 0..cn {
+                t.push((
+                    (dpos * cn + c) as u32,
+                    s.map(|s| ((rx + s) * cn + c) as u32),
+                ));
+            }
+        }
+    }
+    Some(t)
+}
+
+/// The 16-bit path over the output rows `band` (consecutive, from `y0`):
+/// vertical window sums initialised once at `y0`, then slid down row by row
+/// (add the entering row, subtract the leaving one), so the result of a row
+/// does not depend on how the image is cut into bands.
+fn box_band_u16<'a, P: Pixel<Channel = u8>>(
+    src: ImageRef<'a, P>,
+    band: &mut [(usize, &mut [P])],
+    kh: usize,
+    g: BoxGeom,
+    mk: (u32, u32),
+) {
+    let Some(y0) = band.first().map(|r| r.0) else {
+        return;
+    };
+    let n = g.w * g.cn;
+    // Source rows y0 - kh/2 .. y0 + len - 1 + kh - kh/2.
+    let rows: Vec<Option<&'a [u8]>> = (0..band.len() + kh - 1)
+        .map(|j| {
+            let yy = y0 as isize + j as isize - (kh / 2) as isize;
+            g.border
+                .index(yy, src.height())
+                .map(|i| crate::pixel::channels(src.row(i)))
+        })
+        .collect();
+    let pad = padding_table(g.w, g.cn, g.rx, g.border);
+    let mut buf = vec![0u16; (g.w + 2 * g.rx) * g.cn];
+    let mut acc = vec![0u16; n];
+    let lo = g.rx * g.cn;
+    vinit(&mut buf[lo..lo + n], &rows[..kh]);
+    let last = band.len() - 1;
+    for (j, (_, out)) in band.iter_mut().enumerate() {
+        box_row_u16(
+            &mut buf,
+            &mut acc,
+            crate::pixel::channels_mut(out),
+            g,
+            mk,
+            pad.as_deref(),
+        );
+        if j < last {
+            vslide(&mut buf[lo..lo + n], rows[j + kh], rows[j]);
+        }
+    }
+}
 
 /// Mean over a `kw x kh` window (any size, even sizes anchored as OpenCV:
 /// `kw/2` pixels to the left), 8-bit: the integer window sum `S` gives
@@ -246,20 +406,19 @@ pub fn box_filter_into<'a, P: Pixel<Channel = u8>>(
     let gather =
         |rows: &mut Vec<Option<&'a [u8]>>, y: usize| gather_box_rows(src, y, kh, border, rows);
     if let Some(mk) = fixed_divisor(geom.area).filter(|_| kw <= 32) {
-        for_each_row(
-            dst,
-            || {
-                (
-                    Vec::with_capacity(kh),
-                    vec![0u16; (w + 2 * rx) * cn],
-                    vec![0u16; w * cn],
-                )
-            },
-            |(rows, buf, acc), y, out| {
-                gather(rows, y);
-                box_row_u16(rows, buf, acc, out, geom, mk);
-            },
-        );
+        let mut dst = dst;
+        let h = src.height();
+        let threads = rayon::current_num_threads();
+        if w * h >= PAR_MIN_PIXELS && threads > 1 {
+            // Bands of at least 16 rows, about 4 per thread.
+            let band = h.div_ceil(4 * threads).max(16);
+            dst.par_rows_mut()
+                .chunks(band)
+                .for_each(|mut rows| box_band_u16(src, &mut rows, kh, geom, mk));
+        } else {
+            let mut rows: Vec<_> = dst.rows_mut().enumerate().collect();
+            box_band_u16(src, &mut rows, kh, geom, mk);
+        }
         return Ok(());
     }
     for_each_row(
@@ -348,6 +507,38 @@ mod tests {
         assert!(fixed_divisor(16).is_none());
         assert!(fixed_divisor(257).is_none()); // 255 * 257 + 128 overflows u16
     }
+    #[test]
+    fn banded_sliding_sums_match_reference_in_any_pool() {
+        // Large enough for the parallel row bands; compared with the plain
+        // separable sum, in the global pool and a one-thread pool.
+        let mut seed = 5u64;
+        let big = Image::<u8>::from_fn(263, 141, |_, _| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 56) as u8
+        })
+        .unwrap();
+        let view = big.view(Rect::new(2, 1, 259, 139)).unwrap();
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        for (kw, kh) in [(5, 5), (3, 7), (9, 3)] {
+            for b in [Border::Reflect101, Border::Zero, Border::Replicate] {
+                let s = sep_sum(view, &vec![1.0; kw], &vec![1.0; kh], b, |v| v as f64);
+                let want: Vec<u8> = s
+                    .iter()
+                    .map(|&s| (s / (kw * kh) as f64).round_ties_even() as u8)
+                    .collect();
+                let par = box_filter(view, kw, kh, b).unwrap();
+                let seq = one.install(|| box_filter(view, kw, kh, b).unwrap());
+                assert_eq!(par.as_slice(), &want[..], "{kw}x{kh} {b:?}");
+                assert_eq!(seq.as_slice(), &want[..], "{kw}x{kh} {b:?}");
+            }
+        }
+    }
+
     use crate::filter::separable::reference::sep_sum;
     use crate::geometry::Rect;
 
