@@ -3,7 +3,7 @@
 
 Reads the same input files the Rust side wrote, runs each named case with
 cv2 (OpenCV version printed), and prints one JSON object:
-{"opencv": version, "threads": n, "cases": {name: median_seconds}}.
+{"opencv": version, "threads": n, "cases": {name: fastest_seconds}}.
 Cases mirror xtask/src/compare/cases.rs; keep the two lists in step.
 
 Usage: opencv_compare.py --dir DIR --threads N --runs R case [case ...]
@@ -54,7 +54,7 @@ def cases(d):
     }
 
 
-def median_time(f, runs):
+def fastest_time(f, runs):
     for _ in range(3):
         f()
     ts = []
@@ -62,8 +62,7 @@ def median_time(f, runs):
         t = time.perf_counter()
         f()
         ts.append(time.perf_counter() - t)
-    ts.sort()
-    return ts[len(ts) // 2]
+    return min(ts)
 
 
 def main():
@@ -86,7 +85,7 @@ def main():
     out = {}
     for n in names:
         if n in table:
-            out[n] = median_time(table[n], a.runs)
+            out[n] = fastest_time(table[n], a.runs)
     print(json.dumps({"opencv": cv2.__version__, "threads": cv2.getNumThreads(), "cases": out}))
 
 

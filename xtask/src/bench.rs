@@ -3,7 +3,7 @@
 //! Uses the same cases and inputs as `compare`, so the two tables line up.
 
 use crate::compare::{cases, inputs};
-use crate::timing::{median_time, ms, with_threads};
+use crate::timing::{fastest_time, ms, with_threads};
 use anyhow::Result;
 use clap::Args;
 
@@ -13,7 +13,7 @@ pub struct BenchArgs {
     /// Frame size as WIDTHxHEIGHT.
     #[arg(long, default_value = "640x480")]
     size: String,
-    /// Timed runs per case (the median is reported).
+    /// Timed runs per case (the fastest is reported).
     #[arg(long, default_value_t = 30)]
     runs: usize,
     /// Only cases whose name contains this.
@@ -32,8 +32,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
         if a.filter.as_deref().is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
-        let t1 = with_threads(1, || median_time(3, a.runs, &mut case.run));
-        let tn = with_threads(0, || median_time(3, a.runs, &mut case.run));
+        let t1 = with_threads(1, || fastest_time(3, a.runs, &mut case.run));
+        let tn = with_threads(0, || fastest_time(3, a.runs, &mut case.run));
         println!(
             "{:<18} {:>10} {:>10} {:>7.2}x",
             case.name,
@@ -42,6 +42,6 @@ pub fn run(a: BenchArgs) -> Result<()> {
             t1.as_secs_f64() / tn.as_secs_f64()
         );
     }
-    println!("(times in ms, median of {} runs; {}x{})", a.runs, w, h);
+    println!("(times in ms, fastest of {} runs; {}x{})", a.runs, w, h);
     Ok(())
 }

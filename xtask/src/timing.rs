@@ -1,13 +1,15 @@
 //! Timing helpers shared by `bench` and `compare`.
 //!
-//! Times are medians over repeated runs after a warm-up, measured once with a
-//! one-thread rayon pool and once with the global pool. On a shared machine
+//! Times are the fastest of repeated runs after a warm-up (on a shared
+//! machine the noise only ever adds time, so the minimum is the steadiest
+//! estimate), measured once with a one-thread rayon pool and once with the
+//! global pool. The OpenCV side (`xtask/scripts/opencv_compare.py`) does the same. On a shared machine
 //! absolute times are noise; report ratios measured in one run.
 
 use std::time::{Duration, Instant};
 
-/// Median wall time of `f` over `runs` runs after `warmup` runs.
-pub fn median_time(warmup: usize, runs: usize, mut f: impl FnMut()) -> Duration {
+/// Fastest wall time of `f` over `runs` runs after `warmup` runs.
+pub fn fastest_time(warmup: usize, runs: usize, mut f: impl FnMut()) -> Duration {
     for _ in 0..warmup {
         f();
     }
@@ -19,7 +21,7 @@ pub fn median_time(warmup: usize, runs: usize, mut f: impl FnMut()) -> Duration 
         })
         .collect();
     times.sort();
-    times[times.len() / 2]
+    times[0]
 }
 
 /// Runs `f` inside a rayon pool of `threads` threads (0 = all cores).

@@ -13,7 +13,7 @@ pub mod cases;
 pub mod detection;
 pub mod inputs;
 
-use crate::timing::{median_time, ms, with_threads};
+use crate::timing::{fastest_time, ms, with_threads};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::Path;
@@ -25,7 +25,7 @@ pub struct CompareArgs {
     /// Frame size as WIDTHxHEIGHT.
     #[arg(long, default_value = "640x480")]
     size: String,
-    /// Timed runs per case (the median is reported).
+    /// Timed runs per case (the fastest is reported).
     #[arg(long, default_value_t = 30)]
     runs: usize,
     /// Python interpreter with cv2.
@@ -103,17 +103,28 @@ fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
     let script = root.join("xtask").join("scripts").join("opencv_compare.py");
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
 
+    // Interleaved per case (ours, then OpenCV's, one thread then all), so
+    // both sides of a ratio see the same load on a shared machine.
     let mut ours = Vec::new();
-    for case in &mut cases {
-        let t1 = with_threads(1, || median_time(3, a.runs, &mut case.run));
-        let tn = with_threads(0, || median_time(3, a.runs, &mut case.run));
+    let (mut version, mut cv1, mut cvn) = (
+        String::new(),
+        serde_json::Map::new(),
+        serde_json::Map::new(),
+    );
+    for (case, name) in cases.iter_mut().zip(&names) {
+        let one = std::slice::from_ref(name);
+        let t1 = with_threads(1, || fastest_time(3, a.runs, &mut case.run));
+        let (v, c1) = opencv_times(&a.python, &script, dir.path(), 1, a.runs, one)?;
+        let tn = with_threads(0, || fastest_time(3, a.runs, &mut case.run));
+        let (_, cn) = opencv_times(&a.python, &script, dir.path(), 0, a.runs, one)?;
         ours.push((t1, tn));
+        version = v;
+        cv1.extend(c1);
+        cvn.extend(cn);
     }
-    let (version, cv1) = opencv_times(&a.python, &script, dir.path(), 1, a.runs, &names)?;
-    let (_, cvn) = opencv_times(&a.python, &script, dir.path(), 0, a.runs, &names)?;
 
     println!(
-        "Pursuit vs OpenCV {version}, {w}x{h}, median of {} runs, {cores} cores (ms; ratio = ours / OpenCV)",
+        "Pursuit vs OpenCV {version}, {w}x{h}, fastest of {} runs, {cores} cores (ms; ratio = ours / OpenCV)",
         a.runs
     );
     println!(
