@@ -2,7 +2,7 @@
 //! "Efficient Graph-Based Image Segmentation").
 
 use super::graph::{UnionFind, edge_ends, edge_key, edge_weight, radix_sort_high32};
-use super::regions::{Segmentation, compact_labels};
+use super::regions::Segmentation;
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
 use crate::filter::{GaussianParams, gaussian_blur_f32_into};
@@ -188,14 +188,7 @@ impl Segmenter {
         self.build_edges(w, h);
         radix_sort_high32(&mut self.edges, &mut self.tmp);
         self.merge(n, w, params.k, params.min_size);
-        out.labels.ensure_size(w, h)?;
-        let raw = out.labels.as_mut_slice();
-        for (i, r) in raw.iter_mut().enumerate() {
-            *r = self.uf.find(i as u32);
-        }
-        let count = compact_labels(raw, &mut self.map);
-        out.fill_regions(count, src);
-        Ok(())
+        out.set_from_union_find(&mut self.uf, &mut self.map, src)
     }
 
     /// Allocating form of [`Segmenter::felzenszwalb_into`].

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::felzenszwalb::Segmenter;
 use super::graph::{edge_ends, edge_weight, radix_sort_high32};
-use super::regions::{Segmentation, compact_labels};
+use super::regions::Segmentation;
 use crate::color::rgb8_to_luv8_into;
 use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
@@ -339,14 +339,7 @@ impl Segmenter {
                 }
             }
         }
-        out.labels.ensure_size(w, h)?;
-        let raw = out.labels.as_mut_slice();
-        for (i, r) in raw.iter_mut().enumerate() {
-            *r = uf.find(i as u32);
-        }
-        let count = compact_labels(raw, &mut self.map);
-        out.fill_regions(count, src);
-        Ok(())
+        out.set_from_union_find(uf, &mut self.map, src)
     }
 }
 

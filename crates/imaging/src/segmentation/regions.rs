@@ -167,6 +167,27 @@ impl Segmentation {
         Ok(())
     }
 
+    /// Sets this segmentation from the components of `uf` over a
+    /// `src`-sized pixel grid: labels are the components, compacted to
+    /// `0..n` in raster order of first pixel (`map` is scratch), then the
+    /// regions are recomputed with colours from `src`.
+    pub(crate) fn set_from_union_find(
+        &mut self,
+        uf: &mut super::graph::UnionFind,
+        map: &mut Vec<u32>,
+        src: ImageRef<'_, Rgb8>,
+    ) -> Result<()> {
+        let (w, h) = src.dims();
+        self.labels.ensure_size(w, h)?;
+        let raw = self.labels.as_mut_slice();
+        for (i, r) in raw.iter_mut().enumerate() {
+            *r = uf.find(i as u32);
+        }
+        let count = compact_labels(raw, map);
+        self.fill_regions(count, src);
+        Ok(())
+    }
+
     /// Recomputes `regions` and `pixels` from `labels`, which must already
     /// hold compact labels `0..n` in raster order of first pixel.
     pub(crate) fn fill_regions(&mut self, n: usize, image: ImageRef<'_, Rgb8>) {
