@@ -5,12 +5,13 @@
 //! picture), `demo.gif`, `summary.json` and `summary.txt` to the output
 //! folder, saying in one line per step what it did and how long it took.
 
+use super::args::{parse_size, preset_by_name};
 use super::progress;
 use anyhow::{Context, Result, anyhow};
 use clap::Args;
 use detection::postprocess::{Blob, PostParams, PostProcess};
 use detection::{Detector, Pipeline, registry};
-use imaging::synth::{Frame, Preset, PresetOptions};
+use imaging::synth::{Frame, PresetOptions};
 use imaging::{Image, Rgb8, draw};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -33,30 +34,6 @@ pub struct DemoArgs {
     /// Scene seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-}
-
-/// Parses `WIDTHxHEIGHT`.
-pub fn parse_size(s: &str) -> Result<(usize, usize)> {
-    let (w, h) = s
-        .split_once('x')
-        .ok_or_else(|| anyhow!("size `{s}`: expected WIDTHxHEIGHT, e.g. 320x240"))?;
-    let w: usize = w.parse().map_err(|_| anyhow!("size `{s}`: bad width"))?;
-    let h: usize = h.parse().map_err(|_| anyhow!("size `{s}`: bad height"))?;
-    if w == 0 || h == 0 {
-        return Err(anyhow!("size `{s}`: width and height must be positive"));
-    }
-    Ok((w, h))
-}
-
-/// Looks a preset up by name, listing the valid names when it is unknown.
-pub fn preset_by_name(name: &str) -> Result<Preset> {
-    Preset::from_name(name).ok_or_else(|| {
-        let names: Vec<&str> = Preset::all().map(|p| p.name()).collect();
-        anyhow!(
-            "unknown preset `{name}`; valid presets: {}",
-            names.join(", ")
-        )
-    })
 }
 
 struct Step {

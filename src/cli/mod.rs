@@ -1,5 +1,6 @@
 //! Command-line interface: one module per subcommand.
 
+mod args;
 mod demo;
 mod detect;
 mod eval;

@@ -4,11 +4,11 @@
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use imaging::synth::{
-    DetectionNoise, FrameFormat, Layout, LayoutOptions, Preset, PresetOptions, presets,
-    write_sequence_with,
+    DetectionNoise, FrameFormat, Layout, LayoutOptions, PresetOptions, presets, write_sequence_with,
 };
 use std::path::PathBuf;
 
+use super::args::{parse_size, preset_by_name, preset_names};
 use super::progress;
 
 /// Options of `pursuit synth`.
@@ -56,30 +56,6 @@ pub struct SynthArgs {
     ideal_detector: bool,
 }
 
-/// Parses `WxH` (also `W,H` or `WXH`) into a positive size.
-fn parse_size(s: &str) -> Result<(usize, usize)> {
-    let bad = || {
-        anyhow::anyhow!(
-            "bad --size `{s}`: expected WIDTHxHEIGHT with positive integers, e.g. 320x240"
-        )
-    };
-    let (w, h) = s.split_once(['x', 'X', ',']).ok_or_else(bad)?;
-    let w: usize = w.trim().parse().map_err(|_| bad())?;
-    let h: usize = h.trim().parse().map_err(|_| bad())?;
-    if w == 0 || h == 0 {
-        return Err(bad());
-    }
-    Ok((w, h))
-}
-
-fn preset_names() -> String {
-    presets()
-        .iter()
-        .map(|p| p.name)
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
 pub fn run(a: SynthArgs) -> Result<()> {
     if a.list {
         for p in presets() {
@@ -93,9 +69,7 @@ pub fn run(a: SynthArgs) -> Result<()> {
             preset_names()
         );
     };
-    let Some(preset) = Preset::from_name(name) else {
-        bail!("unknown preset `{name}`; valid presets: {}", preset_names());
-    };
+    let preset = preset_by_name(name)?;
     let Some(out) = a.out.as_ref() else {
         bail!("--out DIR is required: the folder to write the sequence to");
     };

@@ -57,39 +57,28 @@ pub trait MorphPixel: Pixel + Copy {
     fn sub(a: Self, b: Self) -> Self;
 }
 
-impl MorphPixel for u8 {
-    const TOP: Self = u8::MAX;
-    const BOTTOM: Self = 0;
-    #[inline(always)]
-    fn min2(a: Self, b: Self) -> Self {
-        a.min(b)
-    }
-    #[inline(always)]
-    fn max2(a: Self, b: Self) -> Self {
-        a.max(b)
-    }
-    #[inline(always)]
-    fn sub(a: Self, b: Self) -> Self {
-        a.saturating_sub(b)
-    }
+/// Unsigned integers: the type's range bounds, saturating subtraction.
+macro_rules! unsigned_morph_pixel {
+    ($($t:ty),*) => {$(
+        impl MorphPixel for $t {
+            const TOP: Self = <$t>::MAX;
+            const BOTTOM: Self = 0;
+            #[inline(always)]
+            fn min2(a: Self, b: Self) -> Self {
+                a.min(b)
+            }
+            #[inline(always)]
+            fn max2(a: Self, b: Self) -> Self {
+                a.max(b)
+            }
+            #[inline(always)]
+            fn sub(a: Self, b: Self) -> Self {
+                a.saturating_sub(b)
+            }
+        }
+    )*};
 }
-
-impl MorphPixel for u16 {
-    const TOP: Self = u16::MAX;
-    const BOTTOM: Self = 0;
-    #[inline(always)]
-    fn min2(a: Self, b: Self) -> Self {
-        a.min(b)
-    }
-    #[inline(always)]
-    fn max2(a: Self, b: Self) -> Self {
-        a.max(b)
-    }
-    #[inline(always)]
-    fn sub(a: Self, b: Self) -> Self {
-        a.saturating_sub(b)
-    }
-}
+unsigned_morph_pixel!(u8, u16);
 
 impl MorphPixel for f32 {
     // OpenCV's border value DBL_MAX saturated to float: a pixel whose
