@@ -7,7 +7,7 @@
 
 use super::args::{parse_size, preset_by_name};
 use super::progress;
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Context, Result};
 use clap::Args;
 use detection::postprocess::{Blob, PostParams, PostProcess};
 use detection::{Detector, Pipeline, registry};
@@ -40,16 +40,6 @@ struct Step {
     name: &'static str,
     what: String,
     seconds: f64,
-}
-
-fn step(steps: &mut Vec<Step>, name: &'static str, what: String, start: Instant) {
-    let seconds = start.elapsed().as_secs_f64();
-    println!("{name:<10} {what} ({:.1} ms)", seconds * 1e3);
-    steps.push(Step {
-        name,
-        what,
-        seconds,
-    });
 }
 
 /// Pixel counts of a detection mask against the ground-truth ids:
@@ -136,25 +126,64 @@ fn compose(
     Ok(())
 }
 
-fn write_gif(path: &Path, frames: &[Image<Rgb8>]) -> Result<()> {
-    let first = frames
-        .first()
-        .ok_or_else(|| anyhow!("no frames to write"))?;
-    let (w, h) = (first.width() as u16, first.height() as u16);
-    let mut file = imaging::io::AtomicFile::create(path)?;
-    {
-        let mut enc = gif::Encoder::new(file.writer(), w, h, &[]).context("GIF header")?;
+/// An animated GIF written frame by frame (nothing is held in memory)
+/// to a temporary file, renamed into place by [`GifStream::finish`].
+struct GifStream {
+    enc: Option<gif::Encoder<std::io::BufWriter<std::fs::File>>>,
+    temp: PathBuf,
+    path: PathBuf,
+    dims: (u16, u16),
+    frames: usize,
+}
+
+impl GifStream {
+    fn create(path: &Path, width: usize, height: usize) -> Result<Self> {
+        let dims = (u16::try_from(width)?, u16::try_from(height)?);
+        let temp = path.with_file_name(format!(".demo.gif.tmp-{}", std::process::id()));
+        let file =
+            std::fs::File::create(&temp).with_context(|| format!("creating {}", temp.display()))?;
+        let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), dims.0, dims.1, &[])
+            .context("GIF header")?;
         enc.set_repeat(gif::Repeat::Infinite)
             .context("GIF header")?;
-        for f in frames {
-            let bytes: &[u8] = imaging::pixel::channels(f.as_slice());
-            let mut gf = gif::Frame::from_rgb_speed(w, h, bytes, 20);
-            gf.delay = 8;
-            enc.write_frame(&gf).context("writing a GIF frame")?;
-        }
+        Ok(GifStream {
+            enc: Some(enc),
+            temp,
+            path: path.to_path_buf(),
+            dims,
+            frames: 0,
+        })
     }
-    file.commit()?;
-    Ok(())
+
+    fn push(&mut self, img: &Image<Rgb8>) -> Result<()> {
+        let bytes: &[u8] = imaging::pixel::channels(img.as_slice());
+        let mut f = gif::Frame::from_rgb_speed(self.dims.0, self.dims.1, bytes, 20);
+        f.delay = 8;
+        if let Some(enc) = self.enc.as_mut() {
+            enc.write_frame(&f).context("writing a GIF frame")?;
+        }
+        self.frames += 1;
+        Ok(())
+    }
+
+    fn finish(mut self) -> Result<usize> {
+        let enc = self.enc.take().context("GIF already finished")?;
+        let writer = enc.into_inner().context("finishing the GIF")?;
+        writer
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .context("flushing the GIF")?;
+        std::fs::rename(&self.temp, &self.path)
+            .with_context(|| format!("writing {}", self.path.display()))?;
+        Ok(self.frames)
+    }
+}
+
+impl Drop for GifStream {
+    fn drop(&mut self) {
+        // Unfinished: remove the temporary file (a no-op after the rename).
+        let _ = std::fs::remove_file(&self.temp);
+    }
 }
 
 pub fn run(a: DemoArgs) -> Result<()> {
@@ -195,7 +224,9 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let mut mask = Image::<u8>::new(w, h)?;
     let mut blobs = Vec::new();
     let mut panel = Image::<Rgb8>::new(2 * w, h)?;
-    let mut gif_frames = Vec::new();
+    let gif_path = a.out.join("demo.gif");
+    let mut gif = GifStream::create(&gif_path, 2 * w, h)?;
+    let mut t_gif = 0f64;
     let (mut hits, mut gt_visible) = (0usize, 0usize);
     let (mut mask_tp, mut mask_fp, mut mask_fn) = (0usize, 0usize, 0usize);
     let corner_params = imaging::corners::GoodFeaturesParams::new(60, 0.01, 8.0);
@@ -255,10 +286,12 @@ pub fn run(a: DemoArgs) -> Result<()> {
 
         let s = Instant::now();
         imaging::io::save_png_rgb(frames_dir.join(format!("frame_{t:04}.png")), panel.as_ref())?;
-        if t % 2 == 0 {
-            gif_frames.push(panel.clone());
-        }
         t_write += s.elapsed().as_secs_f64();
+        if t % 2 == 0 {
+            let s = Instant::now();
+            gif.push(&panel)?;
+            t_gif += s.elapsed().as_secs_f64();
+        }
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -322,14 +355,15 @@ pub fn run(a: DemoArgs) -> Result<()> {
     }
 
     let s = Instant::now();
-    let gif_path = a.out.join("demo.gif");
-    write_gif(&gif_path, &gif_frames)?;
-    step(
-        &mut steps,
-        "gif",
-        format!("wrote {} ({} frames)", gif_path.display(), gif_frames.len()),
-        s,
-    );
+    let gif_frames = gif.finish()?;
+    t_gif += s.elapsed().as_secs_f64();
+    let what = format!("wrote {} ({gif_frames} frames)", gif_path.display());
+    println!("{:<10} {what} ({:.1} ms)", "gif", t_gif * 1e3);
+    steps.push(Step {
+        name: "gif",
+        what,
+        seconds: t_gif,
+    });
 
     let summary = serde_json::json!({
         "preset": preset.name(),

@@ -12,8 +12,8 @@ use imaging::synth::{Frame, Preset, PresetOptions};
 use imaging::{Border, Image, edges, filter, threshold};
 use std::fmt::Write as _;
 
-/// The synthetic frame a case starts from.
-fn input_frame(case: &Case) -> Result<(imaging::synth::Scene, Frame)> {
+/// The synthetic scene a case starts from.
+fn input_scene(case: &Case) -> Result<imaging::synth::Scene> {
     let name = case.str("input")?;
     let preset = Preset::from_name(name).ok_or_else(|| anyhow!("unknown preset `{name}`"))?;
     let mut opts = PresetOptions::new();
@@ -26,7 +26,12 @@ fn input_frame(case: &Case) -> Result<(imaging::synth::Scene, Frame)> {
     if let Some(seed) = case.fields.get("seed") {
         opts = opts.seed(seed.parse()?);
     }
-    let scene = preset.scene(&opts).context("building the scene")?;
+    preset.scene(&opts).context("building the scene")
+}
+
+/// The synthetic scene a case starts from and its frame `frame` (default 0).
+fn input_frame(case: &Case) -> Result<(imaging::synth::Scene, Frame)> {
+    let scene = input_scene(case)?;
     let t = case.get("frame", 0usize)?;
     let frame = scene.render_frame(t).context("rendering")?;
     Ok((scene, frame))
@@ -60,7 +65,7 @@ fn abs_u8(img: &Image<i16>) -> Image<u8> {
 fn detect(case: &Case) -> Result<(Image<u8>, String)> {
     use detection::Detector;
     use detection::postprocess::{PostParams, PostProcess};
-    let (scene, _) = input_frame(case)?;
+    let scene = input_scene(case)?;
     let method = case.str("method")?;
     let det = detection::registry::by_name(method, &[])?;
     let mut det: Box<dyn Detector> = if case.get("raw", false)? {
