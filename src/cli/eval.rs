@@ -59,7 +59,8 @@ fn eval_masks(result: &std::path::Path, gt: &std::path::Path, json: bool) -> Res
     let roi_range = video.temporal_roi;
     let mut c = Confusion::default();
     let mut frames = 0u64;
-    let mut full_roi: Option<imaging::Image<u8>> = None;
+    // The spatial ROI fitted to the result masks, computed once.
+    let mut roi: Option<imaging::Image<u8>> = None;
     for number in roi_range.first..=roi_range.last {
         // Frames without ground truth (a truncated copy of a video) are not scored.
         if !video.gt_path(number).exists() {
@@ -76,21 +77,11 @@ fn eval_masks(result: &std::path::Path, gt: &std::path::Path, json: bool) -> Res
         }
         let res = imaging::io::load_gray(&path)?;
         let truth = video.read_gt(number)?;
-        let roi = match &video.roi {
-            Some(r) => r,
-            None => full_roi.get_or_insert_with(|| {
-                imaging::Image::filled(truth.width(), truth.height(), 255)
-                    .expect("ground truth is not empty")
-            }),
-        };
-        // Some CDnet ROI.bmp files are wider than the frames (cameraJitter/
-        // traffic: 352x240 for 320x240 frames); the frames cover the top-left part.
         let (w, h) = res.dims();
-        let roi = if roi.width() >= w && roi.height() >= h {
-            roi.view(imaging::Rect::new(0, 0, w, h))?
-        } else {
-            roi.as_ref()
-        };
+        if roi.as_ref().is_none_or(|r| r.dims() != (w, h)) {
+            roi = Some(video.roi_for(w, h)?);
+        }
+        let roi = roi.as_ref().expect("set above").as_ref();
         c.add_frame(res.as_ref(), truth.as_ref(), roi)
             .with_context(|| format!("scoring {}", path.display()))?;
         frames += 1;

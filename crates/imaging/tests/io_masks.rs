@@ -172,3 +172,27 @@ fn per_object_folders_merge_into_ids() {
     assert_eq!(merge_binary_masks(&list).unwrap().as_slice(), &[1, 0, 2, 2]);
     assert!(merge_binary_masks(&[]).is_err());
 }
+
+#[test]
+fn roi_is_fitted_to_the_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("temporalROI.txt"), "1 3\n").unwrap();
+    let video = imaging::io::CdnetVideo::open(dir.path()).unwrap();
+    // No ROI.bmp: everything is inside.
+    assert!(
+        video
+            .roi_for(3, 2)
+            .unwrap()
+            .as_slice()
+            .iter()
+            .all(|&v| v == 255)
+    );
+    // A 4x2 ROI (inside except column 1) for 3x3 frames: cropped in x, padded with 0 in y.
+    let roi = imaging::Image::<u8>::from_fn(4, 2, |x, _| if x == 1 { 0 } else { 255 }).unwrap();
+    let video = imaging::io::CdnetVideo {
+        roi: Some(roi),
+        ..video
+    };
+    let fitted = video.roi_for(3, 3).unwrap();
+    assert_eq!(fitted.as_slice(), &[255, 0, 255, 255, 0, 255, 0, 0, 0]);
+}

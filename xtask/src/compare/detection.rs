@@ -155,17 +155,7 @@ impl Video {
                 gts.push((n, gt));
             }
         }
-        // CDnet's traffic ROI.bmp is wider than its frames: crop (pad with 0).
-        let roi = match &cd.roi {
-            Some(r) => Image::from_fn(dims.0, dims.1, |x, y| {
-                if x < r.width() && y < r.height() {
-                    r.get(x, y)
-                } else {
-                    0
-                }
-            })?,
-            None => Image::filled(dims.0, dims.1, 255u8)?,
-        };
+        let roi = cd.roi_for(dims.0, dims.1)?;
         Ok(Video {
             name: name.to_string(),
             dir: dir.to_path_buf(),

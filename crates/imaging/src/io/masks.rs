@@ -215,6 +215,26 @@ impl CdnetVideo {
     pub fn read_gt(&self, number: u64) -> Result<Image<u8>> {
         read_cdnet_gt(self.gt_path(number))
     }
+
+    /// The spatial ROI fitted to `width x height` frames (255 inside): the
+    /// top-left part of `ROI.bmp` when it is larger (CDnet's
+    /// cameraJitter/traffic ships a 352x240 ROI for 320x240 frames), padded
+    /// with 0 (outside) when smaller, all 255 when there is no `ROI.bmp`.
+    ///
+    /// # Errors
+    /// [`ImagingError::ZeroSize`] for a zero size.
+    pub fn roi_for(&self, width: usize, height: usize) -> Result<Image<u8>> {
+        match &self.roi {
+            Some(r) => Image::from_fn(width, height, |x, y| {
+                if x < r.width() && y < r.height() {
+                    r.get(x, y)
+                } else {
+                    0
+                }
+            }),
+            None => Image::filled(width, height, 255),
+        }
+    }
 }
 
 /// The DAVIS / PASCAL VOC colour palette: entry `i` (`3 i..3 i + 3`) is the
