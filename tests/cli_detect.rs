@@ -2,34 +2,10 @@
 //! layout from `pursuit synth`, detection through the binary, scoring with
 //! the CDnet rules, and one-line errors on bad input.
 
+mod common;
+use common::*;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn pursuit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pursuit"))
-        .args(args)
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("run pursuit")
-}
-
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout.clone()).unwrap()
-}
-
-fn assert_one_line_error(out: &Output, needle: &str) {
-    assert!(!out.status.success(), "expected failure");
-    let err = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "expected one line, got: {err}");
-    assert!(lines[0].starts_with("pursuit: error: "), "{err}");
-    assert!(lines[0].contains(needle), "`{needle}` not in: {err}");
-}
 
 /// Writes a small synthetic CDnet video and returns its folder.
 fn cdnet(dir: &Path) -> PathBuf {

@@ -1,30 +1,10 @@
 //! The command's promises on bad input: one readable line on stderr, a
 //! non-zero exit, and no output file left half-written.
 
+mod common;
+use common::*;
+
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn pursuit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pursuit"))
-        .args(args)
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("the pursuit binary runs")
-}
-
-/// Asserts a failure with exactly one stderr line that contains `needle`.
-fn assert_one_line_error(out: &Output, needle: &str) {
-    assert!(
-        !out.status.success(),
-        "expected failure, got {:?}",
-        out.status
-    );
-    let err = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "expected one line, got: {err}");
-    assert!(lines[0].starts_with("pursuit: error: "), "{err}");
-    assert!(lines[0].contains(needle), "`{needle}` not in: {err}");
-}
 
 fn write(path: &Path, bytes: &[u8]) {
     std::fs::write(path, bytes).expect("temp file");

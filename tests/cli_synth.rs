@@ -1,14 +1,8 @@
 //! `pursuit synth` end to end: the built binary lists presets, writes a
 //! sequence, and rejects bad input with one readable line.
 
-use std::process::Command;
-
-fn pursuit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_pursuit"))
-        .args(args)
-        .output()
-        .expect("run pursuit")
-}
+mod common;
+use common::*;
 
 #[test]
 fn list_prints_every_preset() {
