@@ -10,7 +10,7 @@ fn list_prints_every_preset() {
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    let presets = imaging::synth::presets();
+    let presets = synth::presets();
     assert_eq!(lines.len(), presets.len());
     for (line, p) in lines.iter().zip(presets) {
         assert!(line.starts_with(p.name), "{line}");
@@ -40,16 +40,15 @@ fn writes_a_small_sequence() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let stdout = String::from_utf8(r.stdout).unwrap();
     assert!(stdout.starts_with("wrote 4 frames"), "{stdout}");
-    let flo = imaging::io::read_flo(
+    let flo = formats::read_flo(
         dir.path()
             .join("middlebury/other-gt-flow/battery-2/flow10.flo"),
     )
     .unwrap();
     assert_eq!(flo.dims(), (40, 30));
-    let gt = imaging::io::read_mot(dir.path().join("mot/battery-2/gt/gt.txt")).unwrap();
+    let gt = formats::read_mot(dir.path().join("mot/battery-2/gt/gt.txt")).unwrap();
     assert!(!gt.is_empty());
-    let boxes =
-        imaging::io::read_otb(dir.path().join("otb/battery-2/groundtruth_rect.txt")).unwrap();
+    let boxes = formats::read_otb(dir.path().join("otb/battery-2/groundtruth_rect.txt")).unwrap();
     assert_eq!(boxes.len(), 4);
     assert!(
         dir.path()
@@ -104,7 +103,7 @@ fn unknown_preset_names_the_valid_ones() {
         dir.path().to_str().unwrap(),
     ]);
     assert!(err.contains("nope"), "{err}");
-    for p in imaging::synth::presets() {
+    for p in synth::presets() {
         assert!(err.contains(p.name), "{err}");
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);

@@ -1,7 +1,7 @@
 //! Argument parsing shared by several subcommands.
 
 use anyhow::{Result, anyhow};
-use imaging::synth::{Preset, presets};
+use synth::{Preset, presets};
 
 /// Parses `WxH` (also `W,H` or `WXH`) into a positive size.
 pub fn parse_size(s: &str) -> Result<(usize, usize)> {

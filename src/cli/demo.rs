@@ -11,10 +11,10 @@ use anyhow::{Context, Result};
 use clap::Args;
 use detection::postprocess::{Blob, PostParams, PostProcess};
 use detection::{Detector, Pipeline, registry};
-use imaging::synth::{Frame, PresetOptions};
 use imaging::{Image, Rgb8, draw};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use synth::{Frame, PresetOptions};
 
 /// Options of `pursuit demo`.
 #[derive(Debug, Args)]
@@ -213,7 +213,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let (mut t_render, mut t_flow, mut t_detect, mut t_draw, mut t_write) =
         (0f64, 0f64, 0f64, 0f64, 0f64);
     let mut frame = scene.new_frame();
-    let mut flow = imaging::synth::FlowTruth::new(w, h)?;
+    let mut flow = synth::FlowTruth::new(w, h)?;
     let mut flow_rgb = Image::<Rgb8>::new(w, h)?;
     let mut gray = Image::<u8>::new(w, h)?;
     let method = "sample-consensus";
@@ -285,7 +285,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
         t_draw += s.elapsed().as_secs_f64();
 
         let s = Instant::now();
-        imaging::io::save_png_rgb(frames_dir.join(format!("frame_{t:04}.png")), panel.as_ref())?;
+        formats::save_png_rgb(frames_dir.join(format!("frame_{t:04}.png")), panel.as_ref())?;
         t_write += s.elapsed().as_secs_f64();
         if t % 2 == 0 {
             let s = Instant::now();
@@ -380,7 +380,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
         "steps": steps.iter().map(|s| serde_json::json!({"step": s.name, "what": s.what, "seconds": s.seconds})).collect::<Vec<_>>(),
     });
     let json_path = a.out.join("summary.json");
-    imaging::io::write_atomic_io(&json_path, |w| {
+    formats::write_atomic_io(&json_path, |w| {
         use std::io::Write;
         writeln!(
             w,
@@ -392,7 +392,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
         .iter()
         .map(|s| format!("{:<10} {} ({:.1} ms)\n", s.name, s.what, s.seconds * 1e3))
         .collect();
-    imaging::io::write_atomic_io(a.out.join("summary.txt"), |w| {
+    formats::write_atomic_io(a.out.join("summary.txt"), |w| {
         use std::io::Write;
         w.write_all(text.as_bytes())
     })?;

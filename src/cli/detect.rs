@@ -88,12 +88,12 @@ pub fn run(a: DetectArgs) -> Result<()> {
     let detector = registry::by_name(&a.method, &settings)?;
     let stage = PostProcess::new(post)?;
     let mut pipe = Pipeline::new(detector, stage);
-    let mut src = imaging::io::open_sequence(&a.input)
+    let mut src = formats::open_sequence(&a.input)
         .with_context(|| format!("opening {}", a.input.display()))?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut csv = match &a.blobs {
         Some(p) => {
-            let mut f = imaging::io::AtomicFile::create(p)?;
+            let mut f = formats::AtomicFile::create(p)?;
             writeln!(f.writer(), "frame,blob,x,y,area,bx,by,bw,bh")
                 .with_context(|| format!("writing {}", p.display()))?;
             Some(f)
@@ -114,7 +114,7 @@ pub fn run(a: DetectArgs) -> Result<()> {
         pipe.apply((&frame).into(), mask.as_mut())
             .with_context(|| format!("frame {}", meta.name))?;
         let number = meta.number_or_index();
-        imaging::io::write_cdnet_result(&a.out, number, mask.as_ref(), a.shadows)?;
+        formats::write_cdnet_result(&a.out, number, mask.as_ref(), a.shadows)?;
         if let Some(f) = csv.as_mut() {
             pipe.stage.blobs_into(mask.as_ref(), &mut blobs)?;
             let wr = f.writer();

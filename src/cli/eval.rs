@@ -54,7 +54,7 @@ enum EvalWhat {
 
 fn eval_masks(result: &std::path::Path, gt: &std::path::Path, json: bool) -> Result<()> {
     use detection::metrics::Confusion;
-    let video = imaging::io::CdnetVideo::open(gt)
+    let video = formats::CdnetVideo::open(gt)
         .with_context(|| format!("reading the CDnet folder {}", gt.display()))?;
     let roi_range = video.temporal_roi;
     let mut c = Confusion::default();
@@ -66,7 +66,7 @@ fn eval_masks(result: &std::path::Path, gt: &std::path::Path, json: bool) -> Res
         if !video.gt_path(number).exists() {
             continue;
         }
-        let path = imaging::io::cdnet_result_path(result, number);
+        let path = formats::cdnet_result_path(result, number);
         if !path.exists() {
             anyhow::bail!(
                 "missing result frame {} (inside the temporal ROI {}..={})",
@@ -75,7 +75,7 @@ fn eval_masks(result: &std::path::Path, gt: &std::path::Path, json: bool) -> Res
                 roi_range.last
             );
         }
-        let res = imaging::io::load_gray(&path)?;
+        let res = formats::load_gray(&path)?;
         let truth = video.read_gt(number)?;
         let (w, h) = res.dims();
         if roi.as_ref().is_none_or(|r| r.dims() != (w, h)) {
@@ -123,14 +123,14 @@ pub fn run(args: EvalArgs) -> Result<()> {
     match args.what {
         EvalWhat::Masks { result, gt, json } => eval_masks(&result, &gt, json),
         EvalWhat::Flow { result, gt, json } => {
-            let est = imaging::io::flo::read_flo(&result)?;
+            let est = formats::flo::read_flo(&result)?;
             let truth = if gt
                 .extension()
                 .is_some_and(|e| e.eq_ignore_ascii_case("png"))
             {
-                imaging::io::flo::read_kitti_flow(&gt)?
+                formats::flo::read_kitti_flow(&gt)?
             } else {
-                imaging::io::flo::read_flo(&gt)?
+                formats::flo::read_flo(&gt)?
             };
             let e = flow::metrics::FlowError::compute(est.as_ref(), truth.as_ref(), None)
                 .with_context(|| format!("scoring {}", result.display()))?;

@@ -4,7 +4,7 @@
 use super::progress;
 use anyhow::Result;
 use clap::Args;
-use imaging::io::{FrameSource, open_sequence};
+use formats::{FrameSource, open_sequence};
 use imaging::{Image, Rgb8};
 use std::path::PathBuf;
 

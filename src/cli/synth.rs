@@ -3,10 +3,10 @@
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use imaging::synth::{
+use std::path::PathBuf;
+use synth::{
     DetectionNoise, FrameFormat, Layout, LayoutOptions, PresetOptions, presets, write_sequence_with,
 };
-use std::path::PathBuf;
 
 use super::args::{parse_size, preset_by_name, preset_names};
 use super::progress;

@@ -12,7 +12,7 @@
 //! ```
 
 use detection::{Detector, registry};
-use imaging::io::FrameSource;
+use formats::FrameSource;
 use imaging::{Image, Rgb8};
 use std::time::Instant;
 
@@ -68,7 +68,7 @@ fn main() {
         .unwrap_or_else(|| "/work/shared/datasets".to_string());
     let filter = args.next().unwrap_or_default();
     let dir = std::path::Path::new(&data).join("cdnet/baseline/highway/input");
-    let mut src = imaging::io::FileListSource::folder(dir).unwrap();
+    let mut src = formats::FileListSource::folder(dir).unwrap();
     let (w, h) = src.dims();
     let mut native = Vec::new();
     let mut f = Image::<Rgb8>::new(w, h).unwrap();

@@ -298,7 +298,7 @@ impl Detector for Horprasert {
             for x in 0..w {
                 let md = &self.model[(y * w + x) * st..];
                 for c in 0..cn {
-                    out[x * cn + c] = imaging::interop::saturate_u8(md[c]);
+                    out[x * cn + c] = imaging::depth::saturate_u8(md[c]);
                 }
             }
         })?;

@@ -348,7 +348,7 @@ impl Detector for Mog2 {
                     0.0
                 };
                 for c in 0..cn {
-                    out[x * cn + c] = imaging::interop::saturate_u8(acc[c] * inv);
+                    out[x * cn + c] = imaging::depth::saturate_u8(acc[c] * inv);
                 }
             }
         })?;

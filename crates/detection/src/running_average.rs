@@ -128,7 +128,7 @@ impl Detector for RunningAverage {
         };
         dst.fill_rows(w, h, cn, |y, out| {
             for (o, &b) in out.iter_mut().zip(&self.bg[y * w * cn..(y + 1) * w * cn]) {
-                *o = imaging::interop::saturate_u8(b);
+                *o = imaging::depth::saturate_u8(b);
             }
         })?;
         Ok(true)

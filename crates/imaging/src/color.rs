@@ -428,7 +428,7 @@ pub fn hsv_to_rgb_into(src: ImageRef<'_, Rgb8>, dst: ImageMut<'_, Rgb8>) -> Resu
         for (d, &p) in d.iter_mut().zip(s) {
             let h = p[0] as f32 * (6.0 / 180.0);
             let c = hsv_to_rgb_sector(h, p[1] as f32 * (1.0 / 255.0), p[2] as f32 * (1.0 / 255.0));
-            *d = c.map(|x| crate::interop::saturate_u8(x * 255.0));
+            *d = c.map(|x| crate::depth::saturate_u8(x * 255.0));
         }
     })
 }
@@ -581,7 +581,7 @@ pub fn rgb_to_luv(src: ImageRef<'_, RgbF32>) -> Image<RgbF32> {
 /// [`crate::ImagingError::SizeMismatch`] if `dst` differs in size from `src`.
 pub fn rgb8_to_luv8_into(src: ImageRef<'_, Rgb8>, dst: ImageMut<'_, Rgb8>) -> Result<()> {
     let (un, vn) = white_uv();
-    let sat = crate::interop::saturate_u8;
+    let sat = crate::depth::saturate_u8;
     for_rows(src, dst, |s, d| {
         for (d, p) in d.iter_mut().zip(s) {
             let [l, u, v] = luv_pixel(p.map(|c| c as f32 / 255.0), un, vn);
@@ -736,7 +736,7 @@ mod tests {
                 [30, 255, 255]
             ]
         );
-        let f = rgb_to_hsv_f32(crate::interop::rgb8_to_f32(img.as_ref()).as_ref());
+        let f = rgb_to_hsv_f32(crate::depth::rgb8_to_f32(img.as_ref()).as_ref());
         let b = f.get(2, 0);
         assert!((b[0] - 240.0).abs() < 1e-3 && (b[1] - 1.0).abs() < 1e-5 && b[2] == 1.0);
     }

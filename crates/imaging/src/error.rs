@@ -1,7 +1,5 @@
 //! The one error type of the imaging crate.
 
-use std::path::PathBuf;
-
 /// Everything that can go wrong in `imaging`.
 ///
 /// Each variant says what was wrong with the input in words a user can act on;
@@ -71,39 +69,6 @@ pub enum ImagingError {
         /// What the valid range is.
         reason: String,
     },
-    /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file concerned.
-        path: PathBuf,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A file could be read but not decoded (corrupt, truncated, unsupported).
-    #[error("{}: cannot decode: {reason}", path.display())]
-    Decode {
-        /// The file concerned.
-        path: PathBuf,
-        /// What the decoder said.
-        reason: String,
-    },
-    /// A file does not follow the format it claims (wrong magic, truncated body, bad header).
-    #[error("{}: {reason}", path.display())]
-    Format {
-        /// The file concerned.
-        path: PathBuf,
-        /// What is wrong with it.
-        reason: String,
-    },
-    /// Encoding an image failed.
-    #[error("{}: cannot encode: {reason}", path.display())]
-    Encode {
-        /// The file concerned.
-        path: PathBuf,
-        /// What the encoder said.
-        reason: String,
-    },
     /// A frame in a sequence differs in size from the first frame.
     #[error("frame {index} is {actual:?} but the sequence started at {expected:?}")]
     FrameSizeChanged {
@@ -113,22 +78,6 @@ pub enum ImagingError {
         expected: (usize, usize),
         /// Size of this frame.
         actual: (usize, usize),
-    },
-    /// A sequence source holds no frames.
-    #[error("{}: no frames found", path.display())]
-    EmptySequence {
-        /// The folder or pattern.
-        path: PathBuf,
-    },
-    /// An external tool the operation needs is not installed.
-    #[error(
-        "`{tool}` is needed to {purpose} but was not found on PATH; install it (e.g. `apt-get install {tool}`) or convert the input to an image folder or .y4m"
-    )]
-    ToolMissing {
-        /// The program name.
-        tool: &'static str,
-        /// What it was needed for.
-        purpose: &'static str,
     },
 }
 
@@ -141,14 +90,6 @@ impl ImagingError {
         ImagingError::InvalidParameter {
             name,
             reason: reason.into(),
-        }
-    }
-
-    /// Shorthand for [`ImagingError::Io`].
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        ImagingError::Io {
-            path: path.into(),
-            source,
         }
     }
 }

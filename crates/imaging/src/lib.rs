@@ -23,6 +23,7 @@ pub mod border;
 pub mod color;
 pub mod components;
 pub mod corners;
+pub mod depth;
 pub mod draw;
 pub mod edges;
 pub mod error;
@@ -32,8 +33,8 @@ pub mod geometry;
 pub mod histogram;
 pub mod image;
 pub mod integral;
+#[cfg(feature = "image")]
 pub mod interop;
-pub mod io;
 pub mod moments;
 pub mod morphology;
 pub mod pixel;
@@ -41,7 +42,6 @@ pub mod pyramid;
 pub mod resize;
 pub mod sample;
 pub mod segmentation;
-pub mod synth;
 #[cfg(test)]
 mod test_util;
 pub mod threshold;

@@ -93,7 +93,7 @@ fn hsv_to_rgb_u8_matches() {
 #[test]
 fn rgb_to_hsv_f32_matches() {
     let f = Fixture::load();
-    let src = imaging::interop::rgb8_to_f32(f.rgb("rgb").as_ref());
+    let src = imaging::depth::rgb8_to_f32(f.rgb("rgb").as_ref());
     let ours = rgb_to_hsv_f32(src.as_ref());
     for (i, (a, b)) in ours.as_slice().iter().zip(f.rgbf("hsv_f32")).enumerate() {
         // hue within 1e-3 degrees (mod 360), S, V within 1e-6
@@ -109,7 +109,7 @@ fn rgb_to_hsv_f32_matches() {
 #[test]
 fn rgb_to_luv_matches() {
     let f = Fixture::load();
-    let src = imaging::interop::rgb8_to_f32(f.rgb("rgb").as_ref());
+    let src = imaging::depth::rgb8_to_f32(f.rgb("rgb").as_ref());
     let ours = rgb_to_luv(src.as_ref());
     let mut worst = 0.0f32;
     for (a, b) in ours.as_slice().iter().zip(f.rgbf("luv_f32")) {
@@ -190,7 +190,7 @@ proptest! {
         let back = hsv_to_rgb(rgb_to_hsv(img.as_ref()).as_ref());
         // 8-bit HSV quantises hue to 2 degrees, so the error is larger for
         // saturated, bright colours; float HSV must round-trip within 1 level.
-        let f = imaging::interop::rgb8_to_f32(img.as_ref());
+        let f = imaging::depth::rgb8_to_f32(img.as_ref());
         let backf = hsv_f32_to_rgb(rgb_to_hsv_f32(f.as_ref()).as_ref());
         for ((a, b), c) in img.as_slice().iter().zip(backf.as_slice()).zip(back.as_slice()) {
             for k in 0..3 {

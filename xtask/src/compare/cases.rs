@@ -18,8 +18,7 @@ pub struct Case {
 /// A natural-looking colour frame: frame 10 of the scene generator's
 /// `battery-6` preset (textured background, several textured objects).
 pub fn natural_frame(w: usize, h: usize) -> Result<Image<Rgb8>> {
-    let scene =
-        imaging::synth::Preset::Battery6.scene(&imaging::synth::PresetOptions::new().size(w, h))?;
+    let scene = synth::Preset::Battery6.scene(&synth::PresetOptions::new().size(w, h))?;
     Ok(scene.render_frame(10)?.image)
 }
 
@@ -202,10 +201,9 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
         // The scene generator (no OpenCV counterpart): one frame with its
         // ground truth, and the flow to the next frame.
         let (w, h) = input.gray.dims();
-        let scene = imaging::synth::Preset::Battery6
-            .scene(&imaging::synth::PresetOptions::new().size(w, h))?;
+        let scene = synth::Preset::Battery6.scene(&synth::PresetOptions::new().size(w, h))?;
         let mut frame = scene.new_frame();
-        let mut flow = imaging::synth::FlowTruth::new(w, h)?;
+        let mut flow = synth::FlowTruth::new(w, h)?;
         let mut t = 0;
         cases.push(Case {
             name: "synth_frame_flow",
@@ -233,14 +231,14 @@ pub fn agreement(script: &Path, python: &str, data: &Path) -> Result<()> {
         );
         return Ok(());
     }
-    let gray = imaging::io::load_gray(&frame)?;
+    let gray = formats::load_gray(&frame)?;
     let params = imaging::corners::GoodFeaturesParams::new(500, 0.01, 10.0);
     let ours = imaging::corners::good_features_to_track(gray.as_ref(), &params, None)?;
     // Both sides see the same gray pixels: ours (bit-exact with
     // cv2.cvtColor), written as a gray PNG for cv2 to read.
     let dir = tempfile::tempdir()?;
     let gray_path = dir.path().join("gray.png");
-    imaging::io::save_png_gray(&gray_path, gray.as_ref())?;
+    formats::save_png_gray(&gray_path, gray.as_ref())?;
     let out = std::process::Command::new(python)
         .arg(script)
         .arg("--gftt")

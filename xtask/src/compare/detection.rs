@@ -9,7 +9,7 @@
 //! GMG) come from `xtask/scripts/opencv_detection.py accuracy`, run with one
 //! thread because GSOC's output depends on the thread count.
 //!
-//! Decoding: our rows read the JPEGs with `imaging::io` (the `image` crate),
+//! Decoding: our rows read the JPEGs with `formats` (the `image` crate),
 //! as `cargo xtask eval` and any user does. cv2 decodes with libjpeg(-turbo),
 //! whose IDCT and chroma upsampling differ by a grey level here and there. So
 //! that the comparison is also made on identical pixels, the script dumps its
@@ -33,7 +33,7 @@ use clap::Args;
 use detection::metrics::Confusion;
 use detection::postprocess::{PostParams, PostProcess};
 use detection::{Detector, Pipeline, registry};
-use imaging::io::{CdnetVideo, FrameSource};
+use formats::{CdnetVideo, FrameSource};
 use imaging::{Border, Image, Rgb8};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -129,7 +129,7 @@ impl Video {
     /// Unreadable files, or ground truth of another size than the frames.
     pub fn open(name: &str, dir: &Path) -> Result<Video> {
         let cd = CdnetVideo::open(dir)?;
-        let src = imaging::io::FileListSource::folder(cd.input_dir())?;
+        let src = formats::FileListSource::folder(cd.input_dir())?;
         let dims = src.dims();
         let numbers: Vec<u64> = src
             .files()
@@ -138,7 +138,7 @@ impl Video {
             .map(|(i, p)| {
                 p.file_stem()
                     .and_then(|s| s.to_str())
-                    .and_then(imaging::io::sequence::trailing_number)
+                    .and_then(formats::sequence::trailing_number)
                     .unwrap_or(i as u64)
             })
             .collect();
@@ -249,12 +249,12 @@ fn score_stream(
     Ok(out)
 }
 
-/// Scores detectors on a video decoded with `imaging::io`.
+/// Scores detectors on a video decoded with `formats`.
 fn score_decoded(
     video: &Video,
     dets: &mut [Box<dyn Detector>],
 ) -> Result<Vec<(Confusion, Confusion)>> {
-    let mut src = imaging::io::FileListSource::folder(video.dir.join("input"))?;
+    let mut src = formats::FileListSource::folder(video.dir.join("input"))?;
     score_stream(video, dets, |f| Ok(src.next_into(f)?.map(|_| ())))
 }
 
@@ -404,7 +404,7 @@ pub fn run(root: &Path, python: &str, a: &DetectionArgs) -> Result<()> {
         Err(e) => cv_error = Some(format!("{e:#}")),
     }
 
-    // Ours, on imaging::io's pixels and (when available) on cv2's.
+    // Ours, on formats's pixels and (when available) on cv2's.
     let methods = our_methods();
     for (name, dir) in &found {
         let video = Video::open(name, dir)?;
@@ -545,7 +545,7 @@ type Timings = Vec<(&'static str, String, f64, f64)>;
 
 fn time_ours(video: &(String, PathBuf), a: &DetectionArgs) -> Result<Timings> {
     let n = a.detection_warmup + a.detection_frames.max(1);
-    let mut src = imaging::io::FileListSource::folder(video.1.join("input"))?;
+    let mut src = formats::FileListSource::folder(video.1.join("input"))?;
     let (w, h) = src.dims();
     let mut native = Vec::new();
     let mut f = Image::<Rgb8>::new(w, h)?;
@@ -673,7 +673,7 @@ fn print_speed(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use imaging::io::image_file::{save_bmp_gray, save_png_gray, save_png_rgb};
+    use formats::image_file::{save_bmp_gray, save_png_gray, save_png_rgb};
 
     /// A 4x2 CDnet video: frames 1..=3, temporal ROI 2..3, a ROI wider than
     /// the frames with one pixel outside, one moving pixel appearing in frame 2.

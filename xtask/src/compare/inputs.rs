@@ -60,9 +60,9 @@ impl Inputs {
 
     /// Writes the inputs for the OpenCV side: PNGs and raw little-endian f32 maps.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        imaging::io::image_file::save_png_rgb(dir.join("rgb.png"), self.rgb.as_ref())?;
-        imaging::io::image_file::save_png_gray(dir.join("gray.png"), self.gray.as_ref())?;
-        imaging::io::image_file::save_png_gray(dir.join("mask.png"), self.mask.as_ref())?;
+        formats::image_file::save_png_rgb(dir.join("rgb.png"), self.rgb.as_ref())?;
+        formats::image_file::save_png_gray(dir.join("gray.png"), self.gray.as_ref())?;
+        formats::image_file::save_png_gray(dir.join("mask.png"), self.mask.as_ref())?;
         for (name, m) in [("map_x.f32", &self.map_x), ("map_y.f32", &self.map_y)] {
             let bytes: Vec<u8> = m.as_slice().iter().flat_map(|v| v.to_le_bytes()).collect();
             std::fs::write(dir.join(name), bytes).with_context(|| format!("writing {name}"))?;

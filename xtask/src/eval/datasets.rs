@@ -5,7 +5,7 @@
 
 use super::Row;
 use anyhow::{Context, Result};
-use imaging::io::{self, FrameSource};
+use formats::{self as io, FrameSource};
 use imaging::{Image, Rgb8};
 use std::path::Path;
 

@@ -31,8 +31,8 @@ impl Output {
             Output::Text(t) => {
                 std::fs::write(path, t).with_context(|| format!("writing {}", path.display()))
             }
-            Output::Gray(img) => Ok(imaging::io::image_file::save_png_gray(path, img.as_ref())?),
-            Output::Rgb(img) => Ok(imaging::io::image_file::save_png_rgb(path, img.as_ref())?),
+            Output::Gray(img) => Ok(formats::image_file::save_png_gray(path, img.as_ref())?),
+            Output::Rgb(img) => Ok(formats::image_file::save_png_rgb(path, img.as_ref())?),
         }
     }
 }
@@ -47,7 +47,7 @@ pub fn compare(output: &Output, truth: &Path, tolerance: u8) -> Result<Option<St
             Ok((want != *got).then(|| text_diff(&want, got)))
         }
         Output::Gray(img) => {
-            let want = imaging::io::image_file::load_gray(truth)?;
+            let want = formats::image_file::load_gray(truth)?;
             Ok(image_diff(
                 want.dims(),
                 img.dims(),
@@ -58,7 +58,7 @@ pub fn compare(output: &Output, truth: &Path, tolerance: u8) -> Result<Option<St
             ))
         }
         Output::Rgb(img) => {
-            let want = imaging::io::image_file::load_rgb(truth)?;
+            let want = formats::image_file::load_rgb(truth)?;
             Ok(image_diff(
                 want.dims(),
                 img.dims(),
@@ -151,8 +151,8 @@ pub fn describe(pending: &Path, truth: &Path) -> Result<String> {
             &std::fs::read_to_string(pending)?,
         ))
     } else {
-        let a = imaging::io::image_file::load_rgb(truth)?;
-        let b = imaging::io::image_file::load_rgb(pending)?;
+        let a = formats::image_file::load_rgb(truth)?;
+        let b = formats::image_file::load_rgb(pending)?;
         Ok(image_diff(
             a.dims(),
             b.dims(),

@@ -8,12 +8,12 @@
 use super::case::Case;
 use super::compare::Output;
 use anyhow::{Context, Result, anyhow, bail};
-use imaging::synth::{Frame, Preset, PresetOptions};
 use imaging::{Border, Image, edges, filter, threshold};
 use std::fmt::Write as _;
+use synth::{Frame, Preset, PresetOptions};
 
 /// The synthetic scene a case starts from.
-fn input_scene(case: &Case) -> Result<imaging::synth::Scene> {
+fn input_scene(case: &Case) -> Result<synth::Scene> {
     let name = case.str("input")?;
     let preset = Preset::from_name(name).ok_or_else(|| anyhow!("unknown preset `{name}`"))?;
     let mut opts = PresetOptions::new();
@@ -30,7 +30,7 @@ fn input_scene(case: &Case) -> Result<imaging::synth::Scene> {
 }
 
 /// The synthetic scene a case starts from and its frame `frame` (default 0).
-fn input_frame(case: &Case) -> Result<(imaging::synth::Scene, Frame)> {
+fn input_frame(case: &Case) -> Result<(synth::Scene, Frame)> {
     let scene = input_scene(case)?;
     let t = case.get("frame", 0usize)?;
     let frame = scene.render_frame(t).context("rendering")?;
@@ -353,7 +353,7 @@ fn truth_text(frame: &Frame) -> String {
     s
 }
 
-fn flow_stats(t: &imaging::synth::FlowTruth) -> String {
+fn flow_stats(t: &synth::FlowTruth) -> String {
     let n = t.flow.as_slice().len() as f64;
     let (mut su, mut sv, mut smax) = (0f64, 0f64, 0f64);
     for v in t.flow.as_slice() {
@@ -379,7 +379,7 @@ fn annotate(frame: &Frame) -> Result<Image<imaging::Rgb8>> {
         let Some(b) = o.bbox_visible else { continue };
         let c = imaging::draw::palette_color(o.id as u32);
         imaging::draw::draw_box(img.as_mut(), b, c, 1);
-        let label = format!("{} {}", o.id, imaging::synth::class_name(o.class));
+        let label = format!("{} {}", o.id, synth::class_name(o.class));
         imaging::draw::draw_text(
             img.as_mut(),
             (b.x as i64, b.y as i64 - 9),

@@ -85,7 +85,7 @@ pub fn back_project_u8_into<P: Pixel<Channel = u8>>(
     let table: Vec<u8> = hist
         .values()
         .iter()
-        .map(|&v| crate::interop::saturate_u8(v * scale))
+        .map(|&v| crate::depth::saturate_u8(v * scale))
         .collect();
     let mut bins = vec![0u32; src.width()];
     for (y, d) in dst.rows_mut().enumerate() {
