@@ -197,8 +197,8 @@ fn linf3_row(a: &[u8], b: &[u8], m: &mut [u8], f: impl Fn(u8, &mut u8)) {
 
 /// Plain per-pixel frame differencing for tests: the mask of `cur` against
 /// `p1` (and `p2`, three-frame), all `w * h * cn` contiguous.
-#[doc(hidden)]
-pub fn difference_reference(cur: &[u8], p1: &[u8], p2: Option<&[u8]>, cn: usize, t: u8) -> Vec<u8> {
+#[cfg(test)]
+fn difference_reference(cur: &[u8], p1: &[u8], p2: Option<&[u8]>, cn: usize, t: u8) -> Vec<u8> {
     (0..cur.len() / cn)
         .map(|i| {
             let px = |f: &[u8]| f[i * cn..(i + 1) * cn].to_vec();

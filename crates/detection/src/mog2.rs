@@ -142,20 +142,19 @@ impl Mog2Params {
 
 /// The per-frame constants of the update (OpenCV's `MOG2Invoker` fields).
 #[derive(Debug, Clone, Copy)]
-#[doc(hidden)]
-pub struct Consts {
-    pub nmix: usize,
-    pub alpha: f32,
-    pub tb: f32,
-    pub big_tb: f32,
-    pub tg: f32,
-    pub var_init: f32,
-    pub var_min: f32,
-    pub var_max: f32,
-    pub prune: f32,
-    pub tau: f32,
-    pub shadows: bool,
-    pub shadow_value: u8,
+pub(crate) struct Consts {
+    pub(crate) nmix: usize,
+    pub(crate) alpha: f32,
+    pub(crate) tb: f32,
+    pub(crate) big_tb: f32,
+    pub(crate) tg: f32,
+    pub(crate) var_init: f32,
+    pub(crate) var_min: f32,
+    pub(crate) var_max: f32,
+    pub(crate) prune: f32,
+    pub(crate) tau: f32,
+    pub(crate) shadows: bool,
+    pub(crate) shadow_value: u8,
 }
 
 /// MOG2 background subtractor (see the module docs).
@@ -263,7 +262,7 @@ impl Mog2 {
     ///
     /// # Errors
     /// As [`Detector::apply`].
-    #[doc(hidden)]
+    #[cfg(any(test, feature = "reference"))]
     pub fn apply_reference(&mut self, frame: Frame<'_>, mut mask: ImageMut<'_, u8>) -> Result<()> {
         self.check_frame(frame, &mask)?;
         let k = self.next_consts();
@@ -566,8 +565,8 @@ fn shadow<const CN: usize>(
 /// Plain per-pixel MOG2 update over a runtime channel count, written for
 /// reading rather than speed; the optimised row kernel must agree with it bit
 /// for bit.
-#[doc(hidden)]
-pub mod reference {
+#[cfg(any(test, feature = "reference"))]
+pub(crate) mod reference {
     use super::Consts;
 
     /// Swaps components `i` and `j` (weight, variance and mean).

@@ -182,8 +182,7 @@ fn update_row<const CN: usize>(
 }
 
 /// Plain per-pixel form of [`update_row`] (also its tail of < 16 pixels).
-#[doc(hidden)]
-pub fn reference_row<const CN: usize>(
+pub(crate) fn reference_row<const CN: usize>(
     f: &[u8],
     b: &mut [f32],
     m: &mut [u8],

@@ -602,7 +602,7 @@ pub fn rgb8_to_luv8(src: ImageRef<'_, Rgb8>) -> Image<Rgb8> {
 }
 
 /// Plain references for the optimised kernels (tests and benches).
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub mod reference {
     use crate::image::{Image, ImageRef};
     use crate::pixel::Rgb8;

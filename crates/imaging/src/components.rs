@@ -537,7 +537,7 @@ pub fn remove_small_blobs(
 /// Plain flood-fill labelling (breadth-first from each unlabelled pixel in
 /// raster order, then 8-connected blobs renumbered by first 2x2 block) with
 /// per-pixel statistics: the referee for [`connected_components`].
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub fn connected_components_reference(src: ImageRef<'_, u8>, conn: Connectivity) -> Components {
     let (w, h) = src.dims();
     let mut lab = vec![0u32; w * h];

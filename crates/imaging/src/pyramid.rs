@@ -28,30 +28,35 @@ pub fn pyr_down_size(width: usize, height: usize) -> (usize, usize) {
 /// A pixel type the pyramid kernels support (`u8` and `f32`).
 ///
 /// `u8` accumulates in `u16` (exact, then rounded like OpenCV), `f32` in `f32`.
-pub trait PyramidPixel: Pixel + Copy {
-    /// Accumulator of the separable passes.
-    #[doc(hidden)]
-    type Acc: Copy + Default + Send + Sync;
-    #[doc(hidden)]
-    fn acc(self) -> Self::Acc;
-    /// `a + b + 6c + 4(d + e)` style taps: `k0 * (a + e) + 4 (b + d) + 6 c`.
-    #[doc(hidden)]
-    fn taps5(a: Self::Acc, b: Self::Acc, c: Self::Acc, d: Self::Acc, e: Self::Acc) -> Self::Acc;
-    /// `a + 6 b + c`.
-    #[doc(hidden)]
-    fn taps3(a: Self::Acc, b: Self::Acc, c: Self::Acc) -> Self::Acc;
-    /// `4 (a + b)`.
-    #[doc(hidden)]
-    fn taps2(a: Self::Acc, b: Self::Acc) -> Self::Acc;
-    /// Normalises a pyrDown sum (weight 256).
-    #[doc(hidden)]
-    fn down_out(s: Self::Acc) -> Self;
-    /// Normalises a pyrUp sum (weight 64).
-    #[doc(hidden)]
-    fn up_out(s: Self::Acc) -> Self;
+/// Sealed: the tap arithmetic lives in a crate-private supertrait, so it is
+/// not part of the public API.
+pub trait PyramidPixel: Pixel + Copy + sealed::PyramidTaps {}
+
+impl PyramidPixel for u8 {}
+impl PyramidPixel for f32 {}
+
+mod sealed {
+    /// The arithmetic of the 5-tap binomial kernel `[1 4 6 4 1]` per pixel type.
+    pub trait PyramidTaps: Sized {
+        /// Accumulator of the separable passes.
+        type Acc: Copy + Default + Send + Sync;
+        /// Widens a pixel to the accumulator.
+        fn acc(self) -> Self::Acc;
+        /// `a + b + 6c + 4(d + e)` style taps: `k0 * (a + e) + 4 (b + d) + 6 c`.
+        fn taps5(a: Self::Acc, b: Self::Acc, c: Self::Acc, d: Self::Acc, e: Self::Acc)
+        -> Self::Acc;
+        /// `a + 6 b + c`.
+        fn taps3(a: Self::Acc, b: Self::Acc, c: Self::Acc) -> Self::Acc;
+        /// `4 (a + b)`.
+        fn taps2(a: Self::Acc, b: Self::Acc) -> Self::Acc;
+        /// Normalises a pyrDown sum (weight 256).
+        fn down_out(s: Self::Acc) -> Self;
+        /// Normalises a pyrUp sum (weight 64).
+        fn up_out(s: Self::Acc) -> Self;
+    }
 }
 
-impl PyramidPixel for u8 {
+impl sealed::PyramidTaps for u8 {
     type Acc = u16;
     #[inline(always)]
     fn acc(self) -> u16 {
@@ -82,7 +87,7 @@ impl PyramidPixel for u8 {
     }
 }
 
-impl PyramidPixel for f32 {
+impl sealed::PyramidTaps for f32 {
     type Acc = f32;
     #[inline(always)]
     fn acc(self) -> f32 {
@@ -351,7 +356,7 @@ impl<P: PyramidPixel> GaussianPyramid<P> {
 }
 
 /// Plain per-pixel implementations, the referees of the fast kernels.
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub mod reference {
     use super::*;
 

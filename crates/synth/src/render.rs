@@ -535,7 +535,7 @@ impl Scene {
     ///
     /// # Errors
     /// As [`Scene::render_frame_into`].
-    #[doc(hidden)]
+    #[cfg(any(test, feature = "reference"))]
     pub fn render_frame_reference(&self, t: usize) -> Result<Frame> {
         let mut f = self.new_frame();
         self.render_impl(t, &mut f, true)?;

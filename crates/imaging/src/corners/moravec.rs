@@ -170,7 +170,7 @@ pub fn moravec(src: ImageRef<'_, u8>, params: &MoravecParams) -> Result<Image<f3
 }
 
 /// Plain per-pixel reference of [`moravec_into`].
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub fn moravec_reference(src: ImageRef<'_, u8>, params: &MoravecParams) -> Image<f32> {
     let (w, h) = src.dims();
     let b = params.border;

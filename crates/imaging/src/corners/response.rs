@@ -272,7 +272,7 @@ pub fn corner_harris(src: ImageRef<'_, u8>, params: &TensorParams, k: f32) -> Re
 
 /// Plain per-pixel `f64` reference maps (every tap through
 /// [`Border::index`]) for tests and benchmarks.
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub mod reference {
     use super::*;
     use crate::filter::deriv_kernel;

@@ -415,7 +415,7 @@ where
 }
 
 /// Plain reference: sort every window.
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub mod reference {
     use super::*;
 

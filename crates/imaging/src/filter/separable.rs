@@ -476,7 +476,7 @@ pub fn sep_filter_i16_into<P: Pixel<Channel = u8>, Q: Pixel<Channel = i16>>(
 
 /// Plain per-pixel reference implementations (double sums over the 2-D
 /// kernel with [`Border::index`] per tap) for tests and benchmarks.
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub mod reference {
     use super::*;
 

@@ -701,7 +701,7 @@ unsafe fn mask_row_avx2<T: MorphPixel, O: Reduce<T>>(
 
 /// Plain per-pixel erosion (`erode = true`) or dilation, iterated literally:
 /// the referee for the optimised kernels.
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub fn morph_reference<T: MorphPixel>(
     src: ImageRef<'_, T>,
     element: &StructuringElement,

@@ -10,9 +10,11 @@ mod erode_dilate;
 mod fill_holes;
 
 pub use element::{ElementShape, StructuringElement};
+#[cfg(any(test, feature = "reference"))]
+pub use erode_dilate::morph_reference;
 pub use erode_dilate::{
     DIRECT_MAX, DOUBLING_MAX, MorphPixel, VERTICAL_DIRECT_MAX, dilate, dilate_into, erode,
-    erode_into, morph_reference,
+    erode_into,
 };
 pub use fill_holes::{fill_holes, fill_holes_into};
 

@@ -344,7 +344,7 @@ pub fn felzenszwalb(src: ImageRef<'_, Rgb8>, params: &FelzenszwalbParams) -> Res
 /// Plain reference: the reference program's structure (edge list of
 /// structs, full sort, recursive-compression union-find with rank), same
 /// smoothing. Labels equal [`felzenszwalb`]'s exactly.
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub mod reference {
     use super::*;
 

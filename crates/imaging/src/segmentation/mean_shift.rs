@@ -367,7 +367,7 @@ pub fn mean_shift_segment(
 
 /// Plain reference of the filter: the same per-pixel procedure written
 /// with `f64` means and explicit window loops, sequential.
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub mod reference {
     use super::*;
 

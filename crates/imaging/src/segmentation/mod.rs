@@ -20,7 +20,7 @@ pub use mean_shift::{
 pub use regions::{ColorStats, Region, Segmentation};
 
 /// Plain reference implementations, for tests and benches.
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub mod reference {
     pub use super::felzenszwalb::reference::felzenszwalb_ref;
     pub use super::mean_shift::reference::mean_shift_filter_ref;

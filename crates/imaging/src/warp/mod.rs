@@ -341,7 +341,7 @@ where
 }
 
 /// Plain per-pixel reference of the warps (referee of the row kernels).
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub mod reference {
     use super::*;
 
