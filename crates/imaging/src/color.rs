@@ -26,7 +26,7 @@ macro_rules! multiversion_row {
         fn $name(src: &[$s], dst: &mut [$d]) {
             #[cfg(target_arch = "x86_64")]
             {
-                if std::arch::is_x86_feature_detected!("avx2") {
+                if crate::simd::avx2() {
                     #[target_feature(enable = "avx2")]
                     fn avx2(src: &[$s], dst: &mut [$d]) {
                         $body(src, dst)
@@ -174,7 +174,7 @@ unsafe fn gray_row_avx2(src: &[Rgb8], dst: &mut [u8]) {
 fn gray_row(src: &[Rgb8], dst: &mut [u8]) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::simd::avx2() {
             // SAFETY: AVX2 support was detected just above.
             return unsafe { gray_row_avx2(src, dst) };
         }
@@ -635,17 +635,21 @@ mod tests {
     }
 
     #[test]
-    fn gray_matches_reference_on_odd_sizes_and_views() {
-        for (w, h) in [(1, 7), (9, 1), (13, 11), (16, 3), (17, 2), (300, 120)] {
-            let img = lcg_image(w, h, (w * 31 + h) as u32);
-            assert_eq!(
-                rgb_to_gray(img.as_ref()),
-                reference::rgb_to_gray(img.as_ref())
-            );
+    fn gray_matches_reference_on_odd_sizes_and_views_on_every_path() {
+        for path in crate::simd::paths() {
+            let _pinned = crate::simd::force(path);
+            for (w, h) in [(1, 7), (9, 1), (13, 11), (16, 3), (17, 2), (300, 120)] {
+                let img = lcg_image(w, h, (w * 31 + h) as u32);
+                assert_eq!(
+                    rgb_to_gray(img.as_ref()),
+                    reference::rgb_to_gray(img.as_ref()),
+                    "{path:?} {w}x{h}"
+                );
+            }
+            let img = lcg_image(20, 10, 5);
+            let v = img.view(crate::Rect::new(3, 2, 11, 7)).unwrap();
+            assert_eq!(rgb_to_gray(v), reference::rgb_to_gray(v), "{path:?}");
         }
-        let img = lcg_image(20, 10, 5);
-        let v = img.view(crate::Rect::new(3, 2, 11, 7)).unwrap();
-        assert_eq!(rgb_to_gray(v), reference::rgb_to_gray(v));
     }
 
     #[test]
@@ -659,25 +663,33 @@ mod tests {
             })
             .chain([[255, 255, 255], [0, 0, 0]])
             .collect();
-        for len in [15, 16, 17, 33, 4099] {
-            for chunk in px.chunks(len) {
-                let mut d = vec![0u8; chunk.len()];
-                gray_row(chunk, &mut d);
-                let want: Vec<u8> = chunk.iter().map(|&p| gray_px(p)).collect();
-                assert_eq!(d, want, "len {len}");
+        // Both builds: the AVX2 kernel and the portable `gray_row_body`,
+        // which an AVX2 machine runs only when the portable path is pinned.
+        for path in crate::simd::paths() {
+            let _pinned = crate::simd::force(path);
+            for len in [15, 16, 17, 33, 4099] {
+                for chunk in px.chunks(len) {
+                    let mut d = vec![0u8; chunk.len()];
+                    gray_row(chunk, &mut d);
+                    let want: Vec<u8> = chunk.iter().map(|&p| gray_px(p)).collect();
+                    assert_eq!(d, want, "{path:?} len {len}");
+                }
             }
         }
     }
 
     #[test]
-    fn hsv_blocks_match_the_scalar_pixel_formula() {
-        for (w, h) in [(1, 5), (17, 1), (33, 7), (300, 120)] {
-            let img = lcg_image(w, h, (w * 7 + h) as u32);
-            assert_eq!(rgb_to_hsv(img.as_ref()), img.map(hsv8_pixel));
+    fn hsv_blocks_match_the_scalar_pixel_formula_on_every_path() {
+        for path in crate::simd::paths() {
+            let _pinned = crate::simd::force(path);
+            for (w, h) in [(1, 5), (17, 1), (33, 7), (300, 120)] {
+                let img = lcg_image(w, h, (w * 7 + h) as u32);
+                assert_eq!(rgb_to_hsv(img.as_ref()), img.map(hsv8_pixel), "{path:?}");
+            }
+            let img = lcg_image(40, 9, 11);
+            let v = img.view(crate::Rect::new(5, 1, 33, 7)).unwrap();
+            assert_eq!(rgb_to_hsv(v), v.map(hsv8_pixel), "{path:?}");
         }
-        let img = lcg_image(40, 9, 11);
-        let v = img.view(crate::Rect::new(5, 1, 33, 7)).unwrap();
-        assert_eq!(rgb_to_hsv(v), v.map(hsv8_pixel));
     }
 
     #[test]

@@ -42,6 +42,7 @@ pub mod pyramid;
 pub mod resize;
 pub mod sample;
 pub mod segmentation;
+pub mod simd;
 #[cfg(test)]
 mod test_util;
 pub mod threshold;

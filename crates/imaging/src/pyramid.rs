@@ -143,7 +143,7 @@ pub fn pyr_down_into<P: PyramidPixel>(
             let rows: [&[P]; 5] =
                 std::array::from_fn(|k| src.row(reflect101(2 * y as isize + k as isize - 2, h)));
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if crate::simd::avx2() {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 unsafe { down_row_avx2(&rows, tmp, &mut out[..dw]) };
                 return;
@@ -428,18 +428,29 @@ mod tests {
     }
 
     #[test]
-    fn down_and_up_match_reference_on_odd_sizes_and_views() {
-        for &(w, h) in &[(1, 1), (1, 7), (7, 1), (2, 2), (5, 3), (13, 9), (64, 31)] {
-            let big = noise(w + 3, h + 2, (w * 31 + h) as u32);
-            let v = big.view(Rect::new(2, 1, w, h)).unwrap();
-            assert_eq!(pyr_down(v).unwrap(), reference::pyr_down_u8(v), "{w}x{h}");
-            assert_eq!(pyr_up(v).unwrap(), reference::pyr_up_u8(v), "{w}x{h}");
-            let vf = v.map(|p| p as f32);
-            let df = pyr_down(vf.as_ref()).unwrap();
-            let du = reference::pyr_down_u8(v);
-            // Float sums are exact integers times 1/256: rounding agrees with u8 up to ties.
-            for (a, b) in df.as_slice().iter().zip(du.as_slice()) {
-                assert!((a - *b as f32).abs() <= 0.5 + 1e-4);
+    fn down_and_up_match_reference_on_odd_sizes_and_views_on_every_path() {
+        for path in crate::simd::paths() {
+            let _pinned = crate::simd::force(path);
+            for &(w, h) in &[(1, 1), (1, 7), (7, 1), (2, 2), (5, 3), (13, 9), (64, 31)] {
+                let big = noise(w + 3, h + 2, (w * 31 + h) as u32);
+                let v = big.view(Rect::new(2, 1, w, h)).unwrap();
+                assert_eq!(
+                    pyr_down(v).unwrap(),
+                    reference::pyr_down_u8(v),
+                    "{path:?} {w}x{h}"
+                );
+                assert_eq!(
+                    pyr_up(v).unwrap(),
+                    reference::pyr_up_u8(v),
+                    "{path:?} {w}x{h}"
+                );
+                let vf = v.map(|p| p as f32);
+                let df = pyr_down(vf.as_ref()).unwrap();
+                let du = reference::pyr_down_u8(v);
+                // Float sums are exact integers times 1/256: rounding agrees with u8 up to ties.
+                for (a, b) in df.as_slice().iter().zip(du.as_slice()) {
+                    assert!((a - *b as f32).abs() <= 0.5 + 1e-4);
+                }
             }
         }
     }

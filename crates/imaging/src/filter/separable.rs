@@ -31,7 +31,7 @@ macro_rules! dispatch_avx2 {
                 unsafe fn avx2($($a: $t),*) {
                     $imp($($a),*)
                 }
-                if std::arch::is_x86_feature_detected!("avx2") {
+                if crate::simd::avx2() {
                     // SAFETY: the CPU supports AVX2, checked just above.
                     unsafe { avx2($($a),*) };
                     return;
@@ -536,57 +536,64 @@ mod tests {
     ];
 
     #[test]
-    fn optimised_matches_reference_on_odd_sizes_and_views() {
-        let mut seed = 7;
-        for &(w, h) in &[(1, 9), (9, 1), (1, 1), (23, 17), (40, 3), (2, 31)] {
-            let big = Image::<u8>::from_fn(w + 5, h + 3, |_, _| lcg(&mut seed) as u8).unwrap();
-            let view = big.view(Rect::new(3, 2, w, h)).unwrap();
-            assert!(view.stride() != view.width());
-            for &b in &BORDERS {
-                // fixed point
-                let kx = [16u16, 64, 96, 64, 16];
-                let ky = [2u16, 9, 27, 54, 72, 54, 27, 9, 2];
-                let mut out = Image::<u8>::new(w, h).unwrap();
-                sep_filter_u8_fixed_into(view, out.as_mut(), &kx, &ky, b).unwrap();
-                let r = reference::sep_sum(
-                    view,
-                    &kx.map(|v| v as f64),
-                    &ky.map(|v| v as f64),
-                    b,
-                    |v| v as f64,
-                );
-                for (o, s) in out.as_slice().iter().zip(&r) {
-                    assert_eq!(*o as u32, ((*s as u32) + (1 << 15)) >> 16, "{w}x{h} {b:?}");
-                }
-                // integer, both accumulators
-                for (kx, ky) in [
-                    (vec![-1, 0, 1], vec![1, 2, 1]),
-                    (vec![1, 4, 6, 4, 1], vec![-1, -4, -5, 0, 5, 4, 1]),
-                ] {
-                    let mut out = Image::<i16>::new(w, h).unwrap();
-                    sep_filter_i16_into(view, out.as_mut(), &kx, &ky, b).unwrap();
-                    let kxf: Vec<f64> = kx.iter().map(|&v| v as f64).collect();
-                    let kyf: Vec<f64> = ky.iter().map(|&v| v as f64).collect();
-                    let r = reference::sep_sum(view, &kxf, &kyf, b, |v| v as f64);
+    fn optimised_matches_reference_on_odd_sizes_and_views_on_every_path() {
+        for path in crate::simd::paths() {
+            let _pinned = crate::simd::force(path);
+            let mut seed = 7;
+            for &(w, h) in &[(1, 9), (9, 1), (1, 1), (23, 17), (40, 3), (2, 31)] {
+                let big = Image::<u8>::from_fn(w + 5, h + 3, |_, _| lcg(&mut seed) as u8).unwrap();
+                let view = big.view(Rect::new(3, 2, w, h)).unwrap();
+                assert!(view.stride() != view.width());
+                for &b in &BORDERS {
+                    // fixed point
+                    let kx = [16u16, 64, 96, 64, 16];
+                    let ky = [2u16, 9, 27, 54, 72, 54, 27, 9, 2];
+                    let mut out = Image::<u8>::new(w, h).unwrap();
+                    sep_filter_u8_fixed_into(view, out.as_mut(), &kx, &ky, b).unwrap();
+                    let r = reference::sep_sum(
+                        view,
+                        &kx.map(|v| v as f64),
+                        &ky.map(|v| v as f64),
+                        b,
+                        |v| v as f64,
+                    );
                     for (o, s) in out.as_slice().iter().zip(&r) {
-                        assert_eq!(*o as f64, s.clamp(-32768.0, 32767.0));
+                        assert_eq!(
+                            *o as u32,
+                            ((*s as u32) + (1 << 15)) >> 16,
+                            "{path:?} {w}x{h} {b:?}"
+                        );
                     }
-                }
-                // float
-                let fv = big.map(|v| v as f32 / 7.0);
-                let fview = fv.view(Rect::new(3, 2, w, h)).unwrap();
-                let kx = [0.1f32, 0.2, 0.4, 0.2, 0.1];
-                let ky = [0.3f32, 0.4, 0.3];
-                let out = sep_filter(fview, &kx, &ky, b).unwrap();
-                let r = reference::sep_sum(
-                    fview,
-                    &kx.map(|v| v as f64),
-                    &ky.map(|v| v as f64),
-                    b,
-                    |v| v as f64,
-                );
-                for (o, s) in out.as_slice().iter().zip(&r) {
-                    assert!((*o as f64 - s).abs() < 1e-4);
+                    // integer, both accumulators
+                    for (kx, ky) in [
+                        (vec![-1, 0, 1], vec![1, 2, 1]),
+                        (vec![1, 4, 6, 4, 1], vec![-1, -4, -5, 0, 5, 4, 1]),
+                    ] {
+                        let mut out = Image::<i16>::new(w, h).unwrap();
+                        sep_filter_i16_into(view, out.as_mut(), &kx, &ky, b).unwrap();
+                        let kxf: Vec<f64> = kx.iter().map(|&v| v as f64).collect();
+                        let kyf: Vec<f64> = ky.iter().map(|&v| v as f64).collect();
+                        let r = reference::sep_sum(view, &kxf, &kyf, b, |v| v as f64);
+                        for (o, s) in out.as_slice().iter().zip(&r) {
+                            assert_eq!(*o as f64, s.clamp(-32768.0, 32767.0));
+                        }
+                    }
+                    // float
+                    let fv = big.map(|v| v as f32 / 7.0);
+                    let fview = fv.view(Rect::new(3, 2, w, h)).unwrap();
+                    let kx = [0.1f32, 0.2, 0.4, 0.2, 0.1];
+                    let ky = [0.3f32, 0.4, 0.3];
+                    let out = sep_filter(fview, &kx, &ky, b).unwrap();
+                    let r = reference::sep_sum(
+                        fview,
+                        &kx.map(|v| v as f64),
+                        &ky.map(|v| v as f64),
+                        b,
+                        |v| v as f64,
+                    );
+                    for (o, s) in out.as_slice().iter().zip(&r) {
+                        assert!((*o as f64 - s).abs() < 1e-4);
+                    }
                 }
             }
         }
