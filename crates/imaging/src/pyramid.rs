@@ -184,7 +184,7 @@ fn down_row<P: PyramidPixel>(rows: &[&[P]; 5], tmp: &mut [P::Acc], out: &mut [P]
 /// results too, as no fused multiply-add is enabled).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn down_row_avx2<P: PyramidPixel>(rows: &[&[P]; 5], tmp: &mut [P::Acc], out: &mut [P]) {
+fn down_row_avx2<P: PyramidPixel>(rows: &[&[P]; 5], tmp: &mut [P::Acc], out: &mut [P]) {
     down_row(rows, tmp, out)
 }
 

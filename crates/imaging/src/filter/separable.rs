@@ -28,7 +28,7 @@ macro_rules! dispatch_avx2 {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx2")]
-                unsafe fn avx2($($a: $t),*) {
+                fn avx2($($a: $t),*) {
                     $imp($($a),*)
                 }
                 if crate::simd::avx2() {
