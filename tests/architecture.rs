@@ -19,7 +19,13 @@ struct Dep {
 fn workspace() -> BTreeMap<String, Vec<Dep>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("cargo metadata runs");
@@ -135,7 +141,10 @@ fn estimation_knows_no_images() {
 fn imaging_without_default_features_pulls_in_no_codec() {
     let ws = workspace();
     for d in normal(&ws["imaging"]) {
-        assert_ne!(d.name, "png", "imaging must not depend on png (frame I/O is in formats)");
+        assert_ne!(
+            d.name, "png",
+            "imaging must not depend on png (frame I/O is in formats)"
+        );
         if d.name == "image" {
             assert!(d.optional, "the image crate must be optional in imaging");
             assert!(
@@ -150,7 +159,13 @@ fn imaging_without_default_features_pulls_in_no_codec() {
 #[test]
 fn layers_one_and_two_take_formats_and_synth_as_dev_dependencies_only() {
     let ws = workspace();
-    for lib in ["detection", "flow", "appearance", "estimation", "recognize-track"] {
+    for lib in [
+        "detection",
+        "flow",
+        "appearance",
+        "estimation",
+        "recognize-track",
+    ] {
         for d in normal(&ws[lib]) {
             assert!(
                 !["formats", "synth", "image", "png"].contains(&d.name.as_str()),

@@ -112,7 +112,7 @@ pub fn read_flo(path: impl AsRef<Path>) -> Result<FlowField> {
 /// bit, so unknown markers (e.g. [`FLOW_UNKNOWN`]) survive.
 ///
 /// # Errors
-/// [`FormatsError::Io`]; [`ImagingError::TooLarge`](imaging::imaging::ImagingError::TooLarge) for sides over `i32::MAX`.
+/// [`FormatsError::Io`]; [`ImagingError::TooLarge`](imaging::ImagingError::TooLarge) for sides over `i32::MAX`.
 pub fn write_flo(path: impl AsRef<Path>, flow: ImageRef<'_, FlowVec>) -> Result<()> {
     let path = path.as_ref();
     let too_large = imaging::ImagingError::TooLarge {

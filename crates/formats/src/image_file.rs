@@ -38,7 +38,7 @@ pub(crate) fn decode_rgb8(path: &Path) -> Result<image::RgbImage> {
 ///
 /// # Errors
 /// [`FormatsError::Io`] if the file cannot be opened, [`FormatsError::Decode`]
-/// if its header is not understood, [`ImagingError::ZeroSize`](imaging::imaging::ImagingError::ZeroSize).
+/// if its header is not understood, [`ImagingError::ZeroSize`](imaging::ImagingError::ZeroSize).
 pub fn image_dims(path: impl AsRef<Path>) -> Result<(usize, usize)> {
     let path = path.as_ref();
     let reader = image::ImageReader::open(path)
@@ -65,7 +65,7 @@ pub fn image_dims(path: impl AsRef<Path>) -> Result<(usize, usize)> {
 ///
 /// # Errors
 /// [`FormatsError::Io`] (missing or unreadable file), [`FormatsError::Decode`]
-/// (corrupt, truncated or unsupported content), [`ImagingError::ZeroSize`](imaging::imaging::ImagingError::ZeroSize).
+/// (corrupt, truncated or unsupported content), [`ImagingError::ZeroSize`](imaging::ImagingError::ZeroSize).
 pub fn load_rgb_into(path: impl AsRef<Path>, dst: &mut Image<Rgb8>) -> Result<()> {
     let img = decode(path.as_ref())?.into_rgb8();
     dst.ensure_size(img.width() as usize, img.height() as usize)?;
@@ -166,7 +166,7 @@ pub(crate) fn write_png_rows(
 ///
 /// # Errors
 /// [`FormatsError::Io`] if the folder is missing or not writable,
-/// [`ImagingError::TooLarge`](imaging::imaging::ImagingError::TooLarge) for sides over `u32::MAX`.
+/// [`ImagingError::TooLarge`](imaging::ImagingError::TooLarge) for sides over `u32::MAX`.
 pub fn save_png_gray(path: impl AsRef<Path>, img: ImageRef<'_, u8>) -> Result<()> {
     write_png_rows(
         path.as_ref(),
@@ -212,7 +212,7 @@ pub fn save_png_rgb(path: impl AsRef<Path>, img: ImageRef<'_, Rgb8>) -> Result<(
 ///
 /// # Errors
 /// [`FormatsError::InvalidParameter`] for a quality outside 1..=100,
-/// [`ImagingError::TooLarge`](imaging::imaging::ImagingError::TooLarge) for sides over 65535 (the JPEG limit),
+/// [`ImagingError::TooLarge`](imaging::ImagingError::TooLarge) for sides over 65535 (the JPEG limit),
 /// [`FormatsError::Encode`] if the encoder fails.
 pub fn encode_jpeg_rgb(img: ImageRef<'_, Rgb8>, quality: u8) -> Result<Vec<u8>> {
     if !(1..=100).contains(&quality) {

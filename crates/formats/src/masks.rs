@@ -222,7 +222,7 @@ impl CdnetVideo {
     /// with 0 (outside) when smaller, all 255 when there is no `ROI.bmp`.
     ///
     /// # Errors
-    /// [`ImagingError::ZeroSize`](imaging::imaging::ImagingError::ZeroSize) for a zero size.
+    /// [`ImagingError::ZeroSize`](imaging::ImagingError::ZeroSize) for a zero size.
     pub fn roi_for(&self, width: usize, height: usize) -> Result<Image<u8>> {
         Ok(match &self.roi {
             Some(r) => Image::from_fn(width, height, |x, y| {

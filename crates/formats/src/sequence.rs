@@ -66,7 +66,7 @@ pub trait FrameSource {
     /// needed, reusing its allocation), or returns `None` at the end.
     ///
     /// # Errors
-    /// [`ImagingError::FrameSizeChanged`](imaging::imaging::ImagingError::FrameSizeChanged) if a frame differs in size from the
+    /// [`ImagingError::FrameSizeChanged`](imaging::ImagingError::FrameSizeChanged) if a frame differs in size from the
     /// first; I/O and decoding errors of the underlying files.
     fn next_into(&mut self, frame: &mut Image<Rgb8>) -> Result<Option<FrameMeta>>;
 

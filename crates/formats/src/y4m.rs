@@ -544,7 +544,7 @@ impl<W: Write> Y4mWriter<W> {
     /// Writes the stream header for `width x height` frames.
     ///
     /// # Errors
-    /// [`ImagingError::ZeroSize`](imaging::imaging::ImagingError::ZeroSize), [`FormatsError::InvalidParameter`] for an
+    /// [`ImagingError::ZeroSize`](imaging::ImagingError::ZeroSize), [`FormatsError::InvalidParameter`] for an
     /// unsupported chroma layout or a zero frame rate, I/O errors (reported
     /// against the path `<stream>`).
     pub fn new(mut sink: W, width: usize, height: usize, opts: Y4mWriteOptions) -> Result<Self> {

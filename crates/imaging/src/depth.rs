@@ -8,7 +8,7 @@ use crate::pixel::{Rgb8, RgbF32};
 /// `u8` to `f32`, same 0..255 scale, into a caller-provided image.
 ///
 /// # Errors
-/// [`ImagingError::SizeMismatch`].
+/// [`ImagingError::SizeMismatch`](crate::ImagingError::SizeMismatch).
 pub fn u8_to_f32_into(src: ImageRef<'_, u8>, dst: &mut Image<f32>) -> Result<()> {
     dst.as_ref().expect_dims(src.dims(), "dst")?;
     let w = src.width();

@@ -1,7 +1,14 @@
 //! # imaging: layer 0 of Pursuit
 //!
 //! Images and views, and the image operations every other Pursuit crate
-//! builds on. Nothing here knows about detection, flow or tracking.
+//! builds on. Nothing here knows about detection, flow or tracking, nor
+//! about files: frame I/O and benchmark formats are the `formats` crate,
+//! synthetic scenes the `synth` crate.
+//!
+//! Features: `image` (default) adds [`interop`] with the `image` crate's
+//! buffers (no codec); `reference` exposes the plain reference
+//! implementations the fast kernels are tested against, and `simd::force`
+//! to pin a code path, for tests and benchmarks (not part of semver).
 //!
 //! Design:
 //! - [`Image`] owns pixels; [`ImageRef`] / [`ImageMut`] borrow them with a row

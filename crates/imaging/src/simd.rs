@@ -1,10 +1,10 @@
 //! Run-time CPU dispatch: one switch for every fast kernel of the crate.
 //!
-//! Kernels with an AVX2 build ask [`avx2`] at each call (not per pixel) and
+//! Kernels with an AVX2 build ask `avx2()` at each call (not per pixel) and
 //! otherwise run the portable build of the same code. Tests must exercise
 //! both paths on every machine, including an AVX2 CI machine where the
 //! portable path would otherwise never run: with the `reference` feature (or
-//! in the crate's own tests) [`force`] pins one path for the life of a guard.
+//! in the crate's own tests) `force` pins one path for the life of a guard.
 //!
 //! # Example
 //! ```ignore

@@ -34,19 +34,19 @@
 //!   spatial ROI, and everywhere in warm-up frames (as CDnet's own frames
 //!   before the temporal ROI).
 //! - **OTB** (single object): `<Seq>/img/%04d.jpg` from `0001` and
-//!   `groundtruth_rect.txt` (`x,y,w,h`, 1-based, via [`crate::io::write_otb`])
+//!   `groundtruth_rect.txt` (`x,y,w,h`, 1-based, via [`formats::write_otb`])
 //!   for the target object [`LayoutOptions::target`]: its visible box (pixels
 //!   of the id mask) when any pixel shows it, else its full box clipped to the
 //!   image (hidden behind an occluder), else `0,0,0,0` (out of view). The OTB
 //!   toolkit (`calcSeqErr.m`: `idx = sum(rect_anno > 0, 2) == 4`) leaves such
-//!   rows out of the scores; [`crate::io::read_otb`] reads them as
+//!   rows out of the scores; [`formats::read_otb`] reads them as
 //!   `(-1, -1, 0, 0)`.
 //! - **MOTChallenge** (multi-object): `<Seq>/img1/%06d.jpg` from `000001`,
 //!   `seqinfo.ini`, `gt/gt.txt` (`frame,id,x,y,w,h,flag,class,visibility`,
 //!   1-based, sorted by id then frame, as MOT17), one row per object and
 //!   frame while any part of it is inside the image: the full box (beyond the
 //!   image edge and behind occluders too, as MOT annotates) and
-//!   [`crate::synth::ObjectTruth::visibility`]. Classes: every synthetic class
+//!   [`crate::ObjectTruth::visibility`]. Classes: every synthetic class
 //!   maps to 1 (pedestrian, the class the MOT devkit scores) with flag 1,
 //!   except [`class::PILLAR`], which maps to
 //!   9 (occluder) with flag 0 (ignored). `det/det.txt`

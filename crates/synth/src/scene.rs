@@ -357,7 +357,7 @@ impl SceneBuilder {
     /// The scene.
     ///
     /// # Errors
-    /// [`ImagingError::ZeroSize`](imaging::ImagingError::ZeroSize) for a zero width or height;
+    /// [`ImagingError::ZeroSize`] (as [`SynthError::Imaging`]) for a zero width or height;
     /// [`SynthError::InvalidParameter`] for zero frames, more than 255
     /// objects, a bad shape, texture, motion (non-finite, or a scale or zoom
     /// that reaches 0 within the sequence), deformation or shadow, negative or
