@@ -42,6 +42,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
             t1.as_secs_f64() / tn.as_secs_f64()
         );
     }
-    println!("(times in ms, fastest of {} runs; {}x{})", a.runs, w, h);
+    println!(
+        "(times in ms, fastest of {} runs; {}x{}; CPU: {})",
+        a.runs,
+        w,
+        h,
+        crate::timing::cpu_model()
+    );
     Ok(())
 }

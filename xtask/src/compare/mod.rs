@@ -13,7 +13,7 @@ pub mod cases;
 pub mod detection;
 pub mod inputs;
 
-use crate::timing::{fastest_time, ms, with_threads};
+use crate::timing::{cpu_model, fastest_time, median, with_threads};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::Path;
@@ -28,6 +28,11 @@ pub struct CompareArgs {
     /// Timed runs per case (the fastest is reported).
     #[arg(long, default_value_t = 30)]
     runs: usize,
+    /// Repeats of the whole interleaved sequence; the table shows the median
+    /// over repeats of each time and of each ratio (3 gives the "median of
+    /// three runs" the README reports).
+    #[arg(long, default_value_t = 1)]
+    repeat: usize,
     /// Python interpreter with cv2.
     #[arg(long, default_value = "python3")]
     python: String,
@@ -104,58 +109,70 @@ fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
 
     // Interleaved per case (ours, then OpenCV's, one thread then all), so
-    // both sides of a ratio see the same load on a shared machine.
-    let mut ours = Vec::new();
-    let (mut version, mut cv1, mut cvn) = (
-        String::new(),
-        serde_json::Map::new(),
-        serde_json::Map::new(),
-    );
-    for (case, name) in cases.iter_mut().zip(&names) {
-        let one = std::slice::from_ref(name);
-        let t1 = with_threads(1, || fastest_time(3, a.runs, &mut case.run));
-        let (v, c1) = opencv_times(&a.python, &script, dir.path(), 1, a.runs, one)?;
-        let tn = with_threads(0, || fastest_time(3, a.runs, &mut case.run));
-        let (_, cn) = opencv_times(&a.python, &script, dir.path(), 0, a.runs, one)?;
-        ours.push((t1, tn));
-        version = v;
-        cv1.extend(c1);
-        cvn.extend(cn);
+    // both sides of a ratio see the same load on a shared machine; the whole
+    // sequence is repeated `--repeat` times.
+    let repeat = a.repeat.max(1);
+    let mut samples: Vec<Vec<[Option<f64>; 4]>> = vec![Vec::new(); cases.len()];
+    let mut version = String::new();
+    for _ in 0..repeat {
+        for (k, (case, name)) in cases.iter_mut().zip(&names).enumerate() {
+            let one = std::slice::from_ref(name);
+            let t1 = with_threads(1, || fastest_time(3, a.runs, &mut case.run));
+            let (v, c1) = opencv_times(&a.python, &script, dir.path(), 1, a.runs, one)?;
+            let tn = with_threads(0, || fastest_time(3, a.runs, &mut case.run));
+            let (_, cn) = opencv_times(&a.python, &script, dir.path(), 0, a.runs, one)?;
+            version = v;
+            samples[k].push([
+                Some(t1.as_secs_f64()),
+                c1.get(case.name).and_then(|v| v.as_f64()),
+                Some(tn.as_secs_f64()),
+                cn.get(case.name).and_then(|v| v.as_f64()),
+            ]);
+        }
     }
 
     println!(
-        "Pursuit vs OpenCV {version}, {w}x{h}, fastest of {} runs, {cores} cores (ms; ratio = ours / OpenCV)",
-        a.runs
+        "Pursuit vs OpenCV {version}, {w}x{h}, fastest of {} runs, median of {repeat} repeat(s), \
+         {cores} cores, CPU: {} (ms; ratio = ours / OpenCV)",
+        a.runs,
+        cpu_model()
     );
     println!(
-        "| {:<16} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
+        "| {:<26} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
         "case", "ours 1T", "cv2 1T", "ratio", "ours all", "cv2 all", "ratio"
     );
     println!(
-        "|{:-<18}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<11}|{:-<8}|",
+        "|{:-<28}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<11}|{:-<8}|",
         "", "", "", "", "", "", ""
     );
     let mut rows = Vec::new();
-    for (case, (t1, tn)) in cases.iter().zip(&ours) {
-        let c1 = cv1.get(case.name).and_then(|v| v.as_f64());
-        let cn = cvn.get(case.name).and_then(|v| v.as_f64());
-        let fmt = |c: Option<f64>| c.map_or("-".to_string(), |s| format!("{:.3}", s * 1e3));
-        let ratio = |t: std::time::Duration, c: Option<f64>| {
-            c.map_or("-".to_string(), |s| format!("{:.2}", t.as_secs_f64() / s))
+    for (case, s) in cases.iter().zip(&samples) {
+        let col = |i: usize| median(s.iter().filter_map(|r| r[i]).collect());
+        let ratio = |i: usize, j: usize| {
+            median(
+                s.iter()
+                    .filter_map(|r| Some(r[i]? / r[j]?))
+                    .collect::<Vec<f64>>(),
+            )
         };
+        let (t1, c1, tn, cn) = (col(0), col(1), col(2), col(3));
+        let (r1, rn) = (ratio(0, 1), ratio(2, 3));
+        let fmt = |v: Option<f64>| v.map_or("-".to_string(), |s| format!("{:.3}", s * 1e3));
+        let fr = |v: Option<f64>| v.map_or("-".to_string(), |r| format!("{r:.2}"));
         println!(
-            "| {:<16} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
+            "| {:<26} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
             case.name,
-            ms(*t1),
+            fmt(t1),
             fmt(c1),
-            ratio(*t1, c1),
-            ms(*tn),
+            fr(r1),
+            fmt(tn),
             fmt(cn),
-            ratio(*tn, cn)
+            fr(rn)
         );
         rows.push(serde_json::json!({
-            "case": case.name, "ours_1t_s": t1.as_secs_f64(), "cv2_1t_s": c1,
-            "ours_all_s": tn.as_secs_f64(), "cv2_all_s": cn,
+            "case": case.name, "ours_1t_s": t1, "cv2_1t_s": c1,
+            "ours_all_s": tn, "cv2_all_s": cn, "ratio_1t": r1, "ratio_all": rn,
+            "samples": s.iter().map(|r| r.to_vec()).collect::<Vec<_>>(),
         }));
     }
     let data = if a.detection.data.is_absolute() {
@@ -167,7 +184,9 @@ fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
     if let Some(p) = a.json {
         std::fs::write(
             &p,
-            serde_json::to_string_pretty(&serde_json::json!({"opencv": version, "rows": rows}))?,
+            serde_json::to_string_pretty(
+                &serde_json::json!({"opencv": version, "cpu": cpu_model(), "rows": rows}),
+            )?,
         )?;
     }
     Ok(())
