@@ -11,59 +11,83 @@
 //!   G. Y. Tang, "A fast two-dimensional median filtering algorithm", 1979),
 //!   O(k) per pixel; larger floats sort each window (O(k^2 log k)).
 
-use super::separable::{dispatch_avx2, for_each_row, pad_row};
+use super::isa::{Isa, isa_fn};
+use super::separable::{fill_padding, for_each_row, pad_row};
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::{Pixel, channels};
+use sealed::Sealed as _;
 
 const LANES: usize = 32;
 
-/// A channel type the median filter supports (`u8` and `f32`).
-pub trait MedianChannel: Copy + Default + PartialOrd + Send + Sync + 'static {
+/// A channel type the median filter supports (`u8` and `f32`). Sealed: the
+/// row kernels behind it are crate-private.
+pub trait MedianChannel:
+    sealed::Sealed + Copy + Default + PartialOrd + Send + Sync + 'static
+{
     /// Smaller of two values.
     fn mn(a: Self, b: Self) -> Self;
     /// Larger of two values.
     fn mx(a: Self, b: Self) -> Self;
-    /// Median of each `k x k` window of the padded rows `rows` (each padded
-    /// by `k/2` pixels), written to `out` (one row of channels). Used for the
-    /// sizes without a network.
-    #[doc(hidden)]
-    fn large_median_row(
-        rows: &[Vec<Self>],
-        k: usize,
-        cn: usize,
-        out: &mut [Self],
-        scratch: &mut Vec<Self>,
-    );
-    /// Largest size run by the sorting network rather than `large_median_row`.
-    #[doc(hidden)]
-    const MAX_NETWORK: usize;
-    /// 3x3 median of one row from three padded rows.
-    #[doc(hidden)]
-    fn median3_row(p: [&[Self]; 3], cn: usize, tmp: &mut [Vec<Self>; 3], out: &mut [Self]);
-    /// Network median of one row from `k` padded rows.
-    #[doc(hidden)]
-    fn network_row(
-        rows: &[Vec<Self>],
-        k: usize,
-        cn: usize,
-        net: &[(usize, usize)],
-        v: &mut [[Self; LANES]],
-        out: &mut [Self],
-    );
-    /// 5x5 median of one row from five padded rows through the sorted-column
-    /// kernel, with `cols` five scratch rows of the padded length; returns
-    /// `false` (doing nothing) for types without that kernel.
-    #[doc(hidden)]
-    fn median5_row(
-        rows: &[Vec<Self>],
-        cn: usize,
-        cols: &mut [Vec<Self>; 5],
-        out: &mut [Self],
-    ) -> bool {
-        let _ = (rows, cn, cols, out);
-        false
+}
+
+mod sealed {
+    use super::{Border, Isa, LANES};
+
+    /// The row kernels of the median filter, per channel type. Not
+    /// reachable from outside the crate, so [`MedianChannel`](super::MedianChannel)
+    /// cannot be implemented elsewhere and these are not public API.
+    pub trait Sealed: Sized {
+        /// Largest size run by the sorting network rather than
+        /// `large_median_row`.
+        const MAX_NETWORK: usize;
+        /// Whether `median5_row` has a kernel for this type.
+        const HAS_MEDIAN5: bool = false;
+        /// 3x3 median of one row from the three source rows `rows` (channel
+        /// rows of `out.len()` values); `tmp` are three scratch rows of
+        /// `out.len() + 2 cn` values.
+        fn median3_row(
+            isa: Isa,
+            rows: [&[Self]; 3],
+            cn: usize,
+            border: Border,
+            tmp: &mut [Vec<Self>; 3],
+            out: &mut [Self],
+        );
+        /// 5x5 median of one row from the five source rows through the
+        /// sorted-column kernel, `cols` five scratch rows of `out.len() + 4
+        /// cn` values; called only if `HAS_MEDIAN5` (does nothing otherwise).
+        fn median5_row(
+            isa: Isa,
+            rows: [&[Self]; 5],
+            cn: usize,
+            border: Border,
+            cols: &mut [Vec<Self>; 5],
+            out: &mut [Self],
+        ) {
+            let _ = (isa, rows, cn, border, cols, out);
+        }
+        /// Network median of one row from `k` padded rows.
+        fn network_row(
+            isa: Isa,
+            rows: &[Vec<Self>],
+            k: usize,
+            cn: usize,
+            net: &[(usize, usize)],
+            v: &mut [[Self; LANES]],
+            out: &mut [Self],
+        );
+        /// Median of each `k x k` window of the padded rows `rows` (each
+        /// padded by `k/2` pixels), written to `out` (one row of channels).
+        /// Used for the sizes without a network.
+        fn large_median_row(
+            rows: &[Vec<Self>],
+            k: usize,
+            cn: usize,
+            out: &mut [Self],
+            scratch: &mut Vec<Self>,
+        );
     }
 }
 
@@ -76,14 +100,33 @@ impl MedianChannel for u8 {
     fn mx(a: Self, b: Self) -> Self {
         a.max(b)
     }
-    fn large_median_row(rows: &[Vec<u8>], k: usize, cn: usize, out: &mut [u8], _: &mut Vec<u8>) {
-        huang_row(rows, k, cn, out);
-    }
+}
+
+impl sealed::Sealed for u8 {
     const MAX_NETWORK: usize = 5;
-    fn median3_row(p: [&[u8]; 3], cn: usize, tmp: &mut [Vec<u8>; 3], out: &mut [u8]) {
-        median3_u8(p, cn, tmp, out)
+    const HAS_MEDIAN5: bool = true;
+    fn median3_row(
+        isa: Isa,
+        rows: [&[u8]; 3],
+        cn: usize,
+        border: Border,
+        tmp: &mut [Vec<u8>; 3],
+        out: &mut [u8],
+    ) {
+        median3_u8(isa, rows, cn, border, tmp, out)
+    }
+    fn median5_row(
+        isa: Isa,
+        rows: [&[u8]; 5],
+        cn: usize,
+        border: Border,
+        cols: &mut [Vec<u8>; 5],
+        out: &mut [u8],
+    ) {
+        super::median5::median5_row(isa, rows, cn, border, cols, out);
     }
     fn network_row(
+        isa: Isa,
         rows: &[Vec<u8>],
         k: usize,
         cn: usize,
@@ -91,11 +134,10 @@ impl MedianChannel for u8 {
         v: &mut [[u8; LANES]],
         out: &mut [u8],
     ) {
-        network_row_u8(rows, k, cn, net, v, out)
+        network_row_u8(isa, rows, k, cn, net, v, out)
     }
-    fn median5_row(rows: &[Vec<u8>], cn: usize, cols: &mut [Vec<u8>; 5], out: &mut [u8]) -> bool {
-        super::median5::median5_row(rows, cn, cols, out);
-        true
+    fn large_median_row(rows: &[Vec<u8>], k: usize, cn: usize, out: &mut [u8], _: &mut Vec<u8>) {
+        huang_row(rows, k, cn, out);
     }
 }
 
@@ -107,6 +149,31 @@ impl MedianChannel for f32 {
     #[inline(always)]
     fn mx(a: Self, b: Self) -> Self {
         if b > a { b } else { a }
+    }
+}
+
+impl sealed::Sealed for f32 {
+    const MAX_NETWORK: usize = 7;
+    fn median3_row(
+        isa: Isa,
+        rows: [&[f32]; 3],
+        cn: usize,
+        border: Border,
+        tmp: &mut [Vec<f32>; 3],
+        out: &mut [f32],
+    ) {
+        median3_f32(isa, rows, cn, border, tmp, out)
+    }
+    fn network_row(
+        isa: Isa,
+        rows: &[Vec<f32>],
+        k: usize,
+        cn: usize,
+        net: &[(usize, usize)],
+        v: &mut [[f32; LANES]],
+        out: &mut [f32],
+    ) {
+        network_row_f32(isa, rows, k, cn, net, v, out)
     }
     fn large_median_row(
         rows: &[Vec<f32>],
@@ -123,20 +190,6 @@ impl MedianChannel for f32 {
             let mid = scratch.len() / 2;
             *o = *scratch.select_nth_unstable_by(mid, f32::total_cmp).1;
         }
-    }
-    const MAX_NETWORK: usize = 7;
-    fn median3_row(p: [&[f32]; 3], cn: usize, tmp: &mut [Vec<f32>; 3], out: &mut [f32]) {
-        median3_f32(p, cn, tmp, out)
-    }
-    fn network_row(
-        rows: &[Vec<f32>],
-        k: usize,
-        cn: usize,
-        net: &[(usize, usize)],
-        v: &mut [[f32; LANES]],
-        out: &mut [f32],
-    ) {
-        network_row_f32(rows, k, cn, net, v, out)
     }
 }
 
@@ -180,27 +233,47 @@ fn med3<T: MedianChannel>(a: T, b: T, c: T) -> T {
     T::mx(T::mn(a, b), T::mn(T::mx(a, b), c))
 }
 
+/// 3x3 median of one row: each source column of three is sorted (min,
+/// median, max into `tmp` at offset `cn`, the 1-pixel padding then filled by
+/// the border rule, which commutes with the column-wise sort), and the
+/// median of the 9 values is `med3(max of the mins, med3 of the medians,
+/// min of the maxes)` (exact for 9 values), all as min/max over whole rows.
 #[inline(always)]
-fn median3_impl<T: MedianChannel>(p: [&[T]; 3], cn: usize, tmp: &mut [Vec<T>; 3], out: &mut [T]) {
-    let n = p[0].len();
+fn median3_impl<T: MedianChannel>(
+    rows: [&[T]; 3],
+    cn: usize,
+    border: Border,
+    tmp: &mut [Vec<T>; 3],
+    out: &mut [T],
+) {
+    let n = out.len();
+    let w = n / cn;
     let [lo, mi, hi] = tmp;
-    for ((((l, m), h), &a), (&b, &c)) in lo[..n]
+    let (lo, mi, hi) = (
+        &mut lo[..n + 2 * cn],
+        &mut mi[..n + 2 * cn],
+        &mut hi[..n + 2 * cn],
+    );
+    let [r0, r1, r2] = rows.map(|r| &r[..n]);
+    for ((((l, m), h), &a), (&b, &c)) in lo[cn..cn + n]
         .iter_mut()
-        .zip(mi[..n].iter_mut())
-        .zip(hi[..n].iter_mut())
-        .zip(p[0])
-        .zip(p[1].iter().zip(p[2]))
+        .zip(mi[cn..cn + n].iter_mut())
+        .zip(hi[cn..cn + n].iter_mut())
+        .zip(r0)
+        .zip(r1.iter().zip(r2))
     {
         let (mn, mx) = (T::mn(a, b), T::mx(a, b));
         *l = T::mn(mn, c);
         *h = T::mx(mx, c);
         *m = T::mx(mn, T::mn(mx, c));
     }
-    let m = out.len();
-    let (l0, l1, l2) = (&lo[..m], &lo[cn..cn + m], &lo[2 * cn..2 * cn + m]);
-    let (m0, m1, m2) = (&mi[..m], &mi[cn..cn + m], &mi[2 * cn..2 * cn + m]);
-    let (h0, h1, h2) = (&hi[..m], &hi[cn..cn + m], &hi[2 * cn..2 * cn + m]);
-    for j in 0..m {
+    for b in [&mut *lo, &mut *mi, &mut *hi] {
+        fill_padding(b, w, cn, 1, border);
+    }
+    let (l0, l1, l2) = (&lo[..n], &lo[cn..cn + n], &lo[2 * cn..2 * cn + n]);
+    let (m0, m1, m2) = (&mi[..n], &mi[cn..cn + n], &mi[2 * cn..2 * cn + n]);
+    let (h0, h1, h2) = (&hi[..n], &hi[cn..cn + n], &hi[2 * cn..2 * cn + n]);
+    for j in 0..n {
         let a = T::mx(T::mx(l0[j], l1[j]), l2[j]);
         let b = med3(m0[j], m1[j], m2[j]);
         let c = T::mn(T::mn(h0[j], h1[j]), h2[j]);
@@ -208,19 +281,27 @@ fn median3_impl<T: MedianChannel>(p: [&[T]; 3], cn: usize, tmp: &mut [Vec<T>; 3]
     }
 }
 #[inline(always)]
-fn median3_u8_generic(p: [&[u8]; 3], cn: usize, tmp: &mut [Vec<u8>; 3], out: &mut [u8]) {
+fn median3_u8_impl(
+    rows: [&[u8]; 3],
+    cn: usize,
+    border: Border,
+    tmp: &mut [Vec<u8>; 3],
+    out: &mut [u8],
+) {
     match cn {
-        1 => median3_impl(p, 1, tmp, out),
-        3 => median3_impl(p, 3, tmp, out),
-        _ => median3_impl(p, cn, tmp, out),
+        1 => median3_impl(rows, 1, border, tmp, out),
+        3 => median3_impl(rows, 3, border, tmp, out),
+        _ => median3_impl(rows, cn, border, tmp, out),
     }
 }
-dispatch_avx2!(fn median3_u8(p: [&[u8]; 3], cn: usize, tmp: &mut [Vec<u8>; 3], out: &mut [u8]) => median3_u8_generic);
-#[inline(always)]
-fn median3_f32_generic(p: [&[f32]; 3], cn: usize, tmp: &mut [Vec<f32>; 3], out: &mut [f32]) {
-    median3_impl(p, cn, tmp, out)
+isa_fn! {
+    fn median3_u8(rows: [&[u8]; 3], cn: usize, border: Border, tmp: &mut [Vec<u8>; 3], out: &mut [u8])
+        => avx2: median3_u8_impl, portable: median3_u8_impl
 }
-dispatch_avx2!(fn median3_f32(p: [&[f32]; 3], cn: usize, tmp: &mut [Vec<f32>; 3], out: &mut [f32]) => median3_f32_generic);
+isa_fn! {
+    fn median3_f32(rows: [&[f32]; 3], cn: usize, border: Border, tmp: &mut [Vec<f32>; 3], out: &mut [f32])
+        => avx2: median3_impl::<f32>, portable: median3_impl::<f32>
+}
 
 /// Batcher odd-even merge sort for `n` inputs, pruned to the comparators on
 /// which output `n / 2` depends.
@@ -294,30 +375,14 @@ fn network_row_impl<T: MedianChannel>(
         j0 += len;
     }
 }
-#[inline(always)]
-fn network_row_u8_generic(
-    rows: &[Vec<u8>],
-    k: usize,
-    cn: usize,
-    net: &[(usize, usize)],
-    v: &mut [[u8; LANES]],
-    out: &mut [u8],
-) {
-    network_row_impl(rows, k, cn, net, v, out)
+isa_fn! {
+    fn network_row_u8(rows: &[Vec<u8>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[u8; LANES]], out: &mut [u8])
+        => avx2: network_row_impl::<u8>, portable: network_row_impl::<u8>
 }
-dispatch_avx2!(fn network_row_u8(rows: &[Vec<u8>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[u8; LANES]], out: &mut [u8]) => network_row_u8_generic);
-#[inline(always)]
-fn network_row_f32_generic(
-    rows: &[Vec<f32>],
-    k: usize,
-    cn: usize,
-    net: &[(usize, usize)],
-    v: &mut [[f32; LANES]],
-    out: &mut [f32],
-) {
-    network_row_impl(rows, k, cn, net, v, out)
+isa_fn! {
+    fn network_row_f32(rows: &[Vec<f32>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[f32; LANES]], out: &mut [f32])
+        => avx2: network_row_impl::<f32>, portable: network_row_impl::<f32>
 }
-dispatch_avx2!(fn network_row_f32(rows: &[Vec<f32>], k: usize, cn: usize, net: &[(usize, usize)], v: &mut [[f32; LANES]], out: &mut [f32]) => network_row_f32_generic);
 
 /// Median of each `ksize x ksize` window (odd `ksize`), per channel, for
 /// `u8` and `f32` channels, gray or colour. Output has the size of `src`.
@@ -336,59 +401,85 @@ pub fn median_blur_into<P: Pixel>(
 where
     P::Channel: MedianChannel,
 {
+    median_blur_with(Isa::detect(), src, dst, ksize, border)
+}
+
+/// [`median_blur_into`] with the instruction set given (tests force the
+/// portable build with it).
+pub(crate) fn median_blur_with<P: Pixel>(
+    isa: Isa,
+    src: ImageRef<'_, P>,
+    dst: ImageMut<'_, P>,
+    ksize: usize,
+    border: Border,
+) -> Result<()>
+where
+    P::Channel: MedianChannel,
+{
     dst.expect_dims(src.dims(), "median_blur destination")?;
     if ksize % 2 == 0 || ksize > 255 {
         return Err(ImagingError::param("ksize", "must be odd and at most 255"));
     }
     let (w, h, cn) = (src.width(), src.height(), P::CHANNELS);
     let r = ksize / 2;
+    let n = w * cn;
     let pw = (w + 2 * r) * cn;
-    let use_net = ksize > 3 && ksize <= P::Channel::MAX_NETWORK;
-    let net = if use_net {
-        median_network(ksize * ksize)
-    } else {
-        Vec::new()
+    let zero_row = vec![P::Channel::default(); n];
+    // Source row `y + d - r` after the border rule (zeros outside for `Zero`).
+    let row = |y: usize, d: usize| -> &[P::Channel] {
+        match border.index(y as isize + d as isize - r as isize, h) {
+            Some(i) => channels(src.row(i)),
+            None => &zero_row[..],
+        }
     };
-    let zero_row = vec![P::Channel::default(); w * cn];
-    for_each_row(
-        dst,
-        || {
-            (
-                vec![vec![P::Channel::default(); pw]; ksize],
-                [
-                    vec![P::Channel::default(); pw],
-                    vec![P::Channel::default(); pw],
-                    vec![P::Channel::default(); pw],
-                ],
-                vec![[P::Channel::default(); LANES]; ksize * ksize],
-                Vec::with_capacity(ksize * ksize),
-                std::array::from_fn::<_, 5, _>(|_| {
-                    vec![P::Channel::default(); if ksize == 5 { pw } else { 0 }]
-                }),
-            )
-        },
-        |(rows, tmp, v, scratch, cols), y, out| {
-            for (j, buf) in rows.iter_mut().enumerate() {
-                let yy = y as isize + j as isize - r as isize;
-                let row = match border.index(yy, h) {
-                    Some(i) => channels(src.row(i)),
-                    None => &zero_row[..],
-                };
-                pad_row(row, buf, cn, r, border);
-            }
-            if ksize == 1 {
-                out.copy_from_slice(&rows[0]);
-            } else if ksize == 3 {
-                let p = [&rows[0][..], &rows[1][..], &rows[2][..]];
-                P::Channel::median3_row(p, cn, tmp, out);
-            } else if ksize == 5 && P::Channel::median5_row(rows, cn, cols, out) {
-            } else if use_net {
-                P::Channel::network_row(rows, ksize, cn, &net, v, out);
+    let zero = P::Channel::default();
+    match ksize {
+        1 => for_each_row(dst, || (), |_, y, out| out.copy_from_slice(row(y, 0))),
+        3 => for_each_row(
+            dst,
+            || std::array::from_fn::<_, 3, _>(|_| vec![zero; pw]),
+            |tmp, y, out| {
+                let rows = std::array::from_fn(|d| row(y, d));
+                P::Channel::median3_row(isa, rows, cn, border, tmp, out)
+            },
+        ),
+        5 if P::Channel::HAS_MEDIAN5 => for_each_row(
+            dst,
+            || std::array::from_fn::<_, 5, _>(|_| vec![zero; pw]),
+            |cols, y, out| {
+                let rows = std::array::from_fn(|d| row(y, d));
+                P::Channel::median5_row(isa, rows, cn, border, cols, out);
+            },
+        ),
+        _ => {
+            let use_net = ksize <= P::Channel::MAX_NETWORK;
+            let net = if use_net {
+                median_network(ksize * ksize)
             } else {
-                P::Channel::large_median_row(rows, ksize, cn, out, scratch);
-            }
-        },
-    );
+                Vec::new()
+            };
+            for_each_row(
+                dst,
+                || {
+                    (
+                        vec![vec![zero; pw]; ksize],
+                        vec![[zero; LANES]; if use_net { ksize * ksize } else { 0 }],
+                        Vec::with_capacity(ksize * ksize),
+                    )
+                },
+                |(bufs, v, scratch), y, out| {
+                    for (d, buf) in bufs.iter_mut().enumerate() {
+                        pad_row(row(y, d), buf, cn, r, border);
+                    }
+                    if use_net {
+                        P::Channel::network_row(isa, bufs, ksize, cn, &net, v, out);
+                    } else {
+                        P::Channel::large_median_row(bufs, ksize, cn, out, scratch);
+                    }
+                },
+            )
+        }
+    }
     Ok(())
 }
 
@@ -495,10 +586,27 @@ mod tests {
         }
     }
 
+    /// Every build (portable and, where the CPU has it, AVX2) against the
+    /// sorting reference: odd widths, widths under, at and over the 16 and
+    /// 32 lanes (so the overlapping last block runs), 1x1, 2xN, views with a
+    /// stride above the width, gray, RGB and float.
     #[test]
     fn optimised_matches_reference() {
         let mut seed = 3;
-        for &(w, h) in &[(1, 9), (9, 1), (1, 1), (23, 17), (40, 5), (3, 30)] {
+        let sizes = [
+            (1, 9),
+            (9, 1),
+            (1, 1),
+            (2, 5),
+            (5, 2),
+            (23, 17),
+            (40, 5),
+            (3, 30),
+            (16, 3),
+            (33, 4),
+            (70, 6),
+        ];
+        for &(w, h) in &sizes {
             let big =
                 Image::<u8>::from_fn(w + 4, h + 3, |_, _| (lcg(&mut seed) % 40) as u8 * 6).unwrap();
             let view = big.view(Rect::new(2, 1, w, h)).unwrap();
@@ -509,31 +617,62 @@ mod tests {
             let viewc = bigc.view(Rect::new(2, 1, w, h)).unwrap();
             let bigf = big.map(|v| v as f32 * 0.5 - 3.0);
             let viewf = bigf.view(Rect::new(2, 1, w, h)).unwrap();
-            for k in [1, 3, 5, 7, 9] {
-                for b in [
-                    Border::Replicate,
-                    Border::Reflect101,
-                    Border::Reflect,
-                    Border::Zero,
-                ] {
-                    let out = median_blur(view, k, b).unwrap();
-                    assert_eq!(
-                        out.as_slice(),
-                        &reference::median_blur_ref(view, k, b)[..],
-                        "u8 {w}x{h} k{k} {b:?}"
-                    );
-                    let out = median_blur(viewc, k, b).unwrap();
-                    assert_eq!(
-                        channels(out.as_slice()),
-                        &reference::median_blur_ref(viewc, k, b)[..],
-                        "rgb {w}x{h} k{k}"
-                    );
-                    let out = median_blur(viewf, k, b).unwrap();
-                    assert_eq!(
-                        out.as_slice(),
-                        &reference::median_blur_ref(viewf, k, b)[..],
-                        "f32 {w}x{h} k{k}"
-                    );
+            for isa in Isa::all() {
+                for k in [1, 3, 5, 7, 9] {
+                    for b in [
+                        Border::Replicate,
+                        Border::Reflect101,
+                        Border::Reflect,
+                        Border::Zero,
+                    ] {
+                        let mut out = Image::zeros_like(view);
+                        median_blur_with(isa, view, out.as_mut(), k, b).unwrap();
+                        assert_eq!(
+                            out.as_slice(),
+                            &reference::median_blur_ref(view, k, b)[..],
+                            "u8 {w}x{h} k{k} {b:?} {isa:?}"
+                        );
+                        let mut out = Image::zeros_like(viewc);
+                        median_blur_with(isa, viewc, out.as_mut(), k, b).unwrap();
+                        assert_eq!(
+                            channels(out.as_slice()),
+                            &reference::median_blur_ref(viewc, k, b)[..],
+                            "rgb {w}x{h} k{k} {isa:?}"
+                        );
+                        let mut out = Image::zeros_like(viewf);
+                        median_blur_with(isa, viewf, out.as_mut(), k, b).unwrap();
+                        assert_eq!(
+                            out.as_slice(),
+                            &reference::median_blur_ref(viewf, k, b)[..],
+                            "f32 {w}x{h} k{k} {isa:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// Large enough for rayon: the same as the reference in a 1-thread and
+    /// a 2-thread pool, with both builds.
+    #[test]
+    fn threads_match_reference() {
+        let mut seed = 11;
+        let img = Image::<u8>::from_fn(203, 170, |_, _| lcg(&mut seed) as u8).unwrap();
+        assert!(img.width() * img.height() >= crate::filter::separable::PAR_MIN_PIXELS);
+        for k in [3, 5] {
+            let want = reference::median_blur_ref(img.as_ref(), k, Border::Replicate);
+            for threads in [1, 2] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                for isa in Isa::all() {
+                    let mut out = Image::zeros_like(img.as_ref());
+                    pool.install(|| {
+                        median_blur_with(isa, img.as_ref(), out.as_mut(), k, Border::Replicate)
+                    })
+                    .unwrap();
+                    assert_eq!(out.as_slice(), &want[..], "k{k} {threads}T {isa:?}");
                 }
             }
         }

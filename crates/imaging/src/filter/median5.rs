@@ -12,6 +12,10 @@
 //! need only the min or the max), run on 32 pixels at a time as min/max over
 //! byte lanes.
 
+use super::isa::isa_fn;
+use super::separable::fill_padding;
+use crate::border::Border;
+
 #[inline(always)]
 fn vmin<const L: usize>(a: [u8; L], b: [u8; L]) -> [u8; L] {
     let mut o = [0u8; L];
@@ -44,21 +48,21 @@ pub(crate) const SORT5: [(usize, usize); 9] = [
     (1, 2),
 ];
 
-/// `cols[r][i]` = the `r`-th smallest of `rows[0][i], ..., rows[4][i]`.
+/// `cols[r][off + i]` = the `r`-th smallest of `rows[0][i], ..., rows[4][i]`
+/// for `i < n`: the 9-comparator network over whole rows.
 #[inline(always)]
-fn sort_columns_impl(rows: &[Vec<u8>], cols: &mut [Vec<u8>; 5]) {
-    let n = rows[0].len();
-    let r: [&[u8]; 5] = std::array::from_fn(|k| &rows[k][..n]);
+fn sort_columns(rows: [&[u8]; 5], cols: &mut [Vec<u8>; 5], off: usize, n: usize) {
+    let [r0, r1, r2, r3, r4] = rows.map(|r| &r[..n]);
     let [c0, c1, c2, c3, c4] = cols;
     let (c0, c1, c2, c3, c4) = (
-        &mut c0[..n],
-        &mut c1[..n],
-        &mut c2[..n],
-        &mut c3[..n],
-        &mut c4[..n],
+        &mut c0[off..off + n],
+        &mut c1[off..off + n],
+        &mut c2[off..off + n],
+        &mut c3[off..off + n],
+        &mut c4[off..off + n],
     );
     for i in 0..n {
-        let mut v = [r[0][i], r[1][i], r[2][i], r[3][i], r[4][i]];
+        let mut v = [r0[i], r1[i], r2[i], r3[i], r4[i]];
         for &(a, b) in &SORT5 {
             let (x, y) = (v[a], v[b]);
             v[a] = x.min(y);
@@ -112,65 +116,78 @@ fn merge25<const L: usize>(mut v: [[u8; L]; 25]) -> [u8; L] {
     v[12]
 }
 
+/// The 25 lane vectors of the windows starting at channel `j`:
+/// `v[5 dx + r] = cols[r][j + dx cn ..][..L]`.
 #[inline(always)]
-fn median5_row_impl<const L: usize>(
-    rows: &[Vec<u8>],
+#[rustfmt::skip]
+fn load25<const L: usize>(cols: [&[u8]; 5], j: usize, cn: usize) -> [[u8; L]; 25] {
+    let at = |r: usize, dx: usize| -> [u8; L] {
+        let o = j + dx * cn;
+        cols[r][o..o + L].try_into().expect("L lanes")
+    };
+    [
+        at(0, 0), at(1, 0), at(2, 0), at(3, 0), at(4, 0),
+        at(0, 1), at(1, 1), at(2, 1), at(3, 1), at(4, 1),
+        at(0, 2), at(1, 2), at(2, 2), at(3, 2), at(4, 2),
+        at(0, 3), at(1, 3), at(2, 3), at(3, 3), at(4, 3),
+        at(0, 4), at(1, 4), at(2, 4), at(3, 4), at(4, 4),
+    ]
+}
+
+/// One output row of the 5x5 median from the five source rows `rows`
+/// (channel rows of `n = out.len()` values, `y - 2 ..= y + 2` after the
+/// border rule), `L` pixels at a time. `cols` are five scratch rows of
+/// `n + 4 cn` values: the sorted columns with a 2-pixel padding filled by
+/// `border` (sorting is column-wise, so the padding of the sorted columns
+/// equals sorting the padded columns).
+#[inline(always)]
+pub(crate) fn median5_row_impl<const L: usize>(
+    rows: [&[u8]; 5],
     cn: usize,
+    border: Border,
     cols: &mut [Vec<u8>; 5],
     out: &mut [u8],
 ) {
-    sort_columns_impl(rows, cols);
     let n = out.len();
-    let load = |j: usize, len: usize| -> [[u8; L]; 25] {
+    let w = n / cn;
+    sort_columns(rows, cols, 2 * cn, n);
+    for c in cols.iter_mut() {
+        fill_padding(&mut c[..n + 4 * cn], w, cn, 2, border);
+    }
+    let c: [&[u8]; 5] = [&cols[0], &cols[1], &cols[2], &cols[3], &cols[4]];
+    if n < L {
+        // Fewer values than lanes: run one block on zero-extended copies.
         let mut v = [[0u8; L]; 25];
         for (k, e) in v.iter_mut().enumerate() {
-            let s = &cols[k % 5][j + (k / 5) * cn..];
-            if len == L {
-                e.copy_from_slice(&s[..L]);
-            } else {
-                e[..len].copy_from_slice(&s[..len]);
-            }
+            let o = (k / 5) * cn;
+            e[..n].copy_from_slice(&c[k % 5][o..o + n]);
         }
-        v
-    };
-    if n < L {
-        out.copy_from_slice(&merge25(load(0, n))[..n]);
+        out.copy_from_slice(&merge25(v)[..n]);
         return;
     }
     let mut j = 0;
     loop {
         // The last block overlaps the one before it (same values rewritten).
         let j0 = j.min(n - L);
-        let m = merge25(load(j0, L));
-        out[j0..j0 + L].copy_from_slice(&m);
+        out[j0..j0 + L].copy_from_slice(&merge25(load25::<L>(c, j0, cn)));
         if j0 + L == n {
             break;
         }
         j += L;
     }
 }
-/// Runs [`median5_row_impl`] with 32 lanes in an AVX2 build or 16 lanes in
-/// the baseline build, chosen at run time; same results in both. (An
-/// AVX-512 build measured slower here.)
-pub(crate) fn median5_row(rows: &[Vec<u8>], cn: usize, cols: &mut [Vec<u8>; 5], out: &mut [u8]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2")]
-        fn avx2(rows: &[Vec<u8>], cn: usize, cols: &mut [Vec<u8>; 5], out: &mut [u8]) {
-            median5_row_impl::<32>(rows, cn, cols, out)
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { avx2(rows, cn, cols, out) };
-        }
-    }
-    median5_row_impl::<16>(rows, cn, cols, out)
+
+isa_fn! {
+    /// [`median5_row_impl`] with 32 lanes in the AVX2 build and 16 lanes in
+    /// the portable one; the same results in both. (An AVX-512 build
+    /// measured slower here.)
+    pub(crate) fn median5_row(rows: [&[u8]; 5], cn: usize, border: Border, cols: &mut [Vec<u8>; 5], out: &mut [u8])
+        => avx2: median5_row_impl::<32>, portable: median5_row_impl::<16>
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    const L: usize = 32;
 
     #[test]
     fn sort5_sorts_every_binary_input() {
@@ -187,8 +204,14 @@ mod tests {
         }
     }
 
+    /// Both lane widths (16: portable build, 32: AVX2 build).
     #[test]
     fn merge_selects_the_median_of_sorted_columns() {
+        check_merge::<16>();
+        check_merge::<32>();
+    }
+
+    fn check_merge<const L: usize>() {
         // 0-1 principle over all 6^5 column-sorted binary inputs (column c
         // has z_c zeros then ones), one input per lane.
         let mut all = Vec::new();
