@@ -12,7 +12,7 @@
 //!   O(k) per pixel; larger floats sort each window (O(k^2 log k)).
 
 use super::isa::{Isa, isa_fn};
-use super::separable::{fill_padding, for_each_row, pad_row};
+use super::separable::{for_each_row, pad_row};
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
@@ -228,6 +228,34 @@ fn huang_row(rows: &[Vec<u8>], k: usize, cn: usize, out: &mut [u8]) {
     }
 }
 
+/// Fills the `rx`-pixel padding on both sides of `buf` (`(w + 2 rx) cn`
+/// values, interior at `rx cn`) by the border rule, element by element (as
+/// `separable::fill_padding`, inlined: the kernels call it three or five
+/// times per row).
+#[inline(always)]
+pub(crate) fn pad_edges<T: Copy + Default>(
+    buf: &mut [T],
+    w: usize,
+    cn: usize,
+    rx: usize,
+    border: Border,
+) {
+    for p in 0..rx {
+        let left = p as isize - rx as isize;
+        let right = (w + p) as isize;
+        for (x, d) in [(left, p), (right, rx + w + p)] {
+            match border.index(x, w) {
+                Some(s) => {
+                    for c in 0..cn {
+                        buf[d * cn + c] = buf[(rx + s) * cn + c];
+                    }
+                }
+                None => buf[d * cn..(d + 1) * cn].fill(T::default()),
+            }
+        }
+    }
+}
+
 #[inline(always)]
 fn med3<T: MedianChannel>(a: T, b: T, c: T) -> T {
     T::mx(T::mn(a, b), T::mn(T::mx(a, b), c))
@@ -268,7 +296,7 @@ fn median3_impl<T: MedianChannel>(
         *m = T::mx(mn, T::mn(mx, c));
     }
     for b in [&mut *lo, &mut *mi, &mut *hi] {
-        fill_padding(b, w, cn, 1, border);
+        pad_edges(b, w, cn, 1, border);
     }
     let (l0, l1, l2) = (&lo[..n], &lo[cn..cn + n], &lo[2 * cn..2 * cn + n]);
     let (m0, m1, m2) = (&mi[..n], &mi[cn..cn + n], &mi[2 * cn..2 * cn + n]);

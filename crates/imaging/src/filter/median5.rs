@@ -13,7 +13,7 @@
 //! byte lanes.
 
 use super::isa::isa_fn;
-use super::separable::fill_padding;
+use super::median::pad_edges;
 use crate::border::Border;
 
 #[inline(always)]
@@ -35,44 +35,61 @@ fn vmax<const L: usize>(a: [u8; L], b: [u8; L]) -> [u8; L] {
 }
 
 /// The 5-input sorting network with 9 comparators (D. E. Knuth, TAOCP vol. 3,
-/// 5.3.4), as (lower, upper) index pairs.
-pub(crate) const SORT5: [(usize, usize); 9] = [
-    (0, 1),
-    (3, 4),
-    (2, 4),
-    (2, 3),
-    (0, 3),
-    (0, 2),
-    (1, 4),
-    (1, 3),
-    (1, 2),
-];
+/// 5.3.4) on lane vectors, written out so the values stay in registers.
+#[inline(always)]
+fn sort5<const L: usize>(v: [[u8; L]; 5]) -> [[u8; L]; 5] {
+    let [mut a0, mut a1, mut a2, mut a3, mut a4] = v;
+    macro_rules! cs {
+        ($x:ident, $y:ident) => {{
+            let t = vmin($x, $y);
+            $y = vmax($x, $y);
+            $x = t;
+        }};
+    }
+    cs!(a0, a1);
+    cs!(a3, a4);
+    cs!(a2, a4);
+    cs!(a2, a3);
+    cs!(a0, a3);
+    cs!(a0, a2);
+    cs!(a1, a4);
+    cs!(a1, a3);
+    cs!(a1, a2);
+    [a0, a1, a2, a3, a4]
+}
 
 /// `cols[r][off + i]` = the `r`-th smallest of `rows[0][i], ..., rows[4][i]`
-/// for `i < n`: the 9-comparator network over whole rows.
+/// for `i < n`: the 9-comparator network, `L` columns at a time (the last
+/// block overlapping the one before it; fewer than `L` columns one by one).
 #[inline(always)]
-fn sort_columns(rows: [&[u8]; 5], cols: &mut [Vec<u8>; 5], off: usize, n: usize) {
-    let [r0, r1, r2, r3, r4] = rows.map(|r| &r[..n]);
-    let [c0, c1, c2, c3, c4] = cols;
-    let (c0, c1, c2, c3, c4) = (
-        &mut c0[off..off + n],
-        &mut c1[off..off + n],
-        &mut c2[off..off + n],
-        &mut c3[off..off + n],
-        &mut c4[off..off + n],
-    );
-    for i in 0..n {
-        let mut v = [r0[i], r1[i], r2[i], r3[i], r4[i]];
-        for &(a, b) in &SORT5 {
-            let (x, y) = (v[a], v[b]);
-            v[a] = x.min(y);
-            v[b] = x.max(y);
+fn sort_columns<const L: usize>(rows: [&[u8]; 5], cols: &mut [Vec<u8>; 5], off: usize, n: usize) {
+    if n < L {
+        for i in 0..n {
+            let mut v = [[0u8; L]; 5];
+            for (e, r) in v.iter_mut().zip(rows) {
+                e[0] = r[i];
+            }
+            for (c, e) in cols.iter_mut().zip(sort5(v)) {
+                c[off + i] = e[0];
+            }
         }
-        c0[i] = v[0];
-        c1[i] = v[1];
-        c2[i] = v[2];
-        c3[i] = v[3];
-        c4[i] = v[4];
+        return;
+    }
+    let mut i = 0;
+    loop {
+        let i0 = i.min(n - L);
+        let ld = |k: usize| -> [u8; L] { rows[k][i0..i0 + L].try_into().expect("L lanes") };
+        let [v0, v1, v2, v3, v4] = sort5([ld(0), ld(1), ld(2), ld(3), ld(4)]);
+        let [c0, c1, c2, c3, c4] = &mut *cols;
+        c0[off + i0..off + i0 + L].copy_from_slice(&v0);
+        c1[off + i0..off + i0 + L].copy_from_slice(&v1);
+        c2[off + i0..off + i0 + L].copy_from_slice(&v2);
+        c3[off + i0..off + i0 + L].copy_from_slice(&v3);
+        c4[off + i0..off + i0 + L].copy_from_slice(&v4);
+        if i0 + L == n {
+            break;
+        }
+        i += L;
     }
 }
 
@@ -150,9 +167,9 @@ pub(crate) fn median5_row_impl<const L: usize>(
 ) {
     let n = out.len();
     let w = n / cn;
-    sort_columns(rows, cols, 2 * cn, n);
+    sort_columns::<L>(rows, cols, 2 * cn, n);
     for c in cols.iter_mut() {
-        fill_padding(&mut c[..n + 4 * cn], w, cn, 2, border);
+        pad_edges(&mut c[..n + 4 * cn], w, cn, 2, border);
     }
     let c: [&[u8]; 5] = [&cols[0], &cols[1], &cols[2], &cols[3], &cols[4]];
     if n < L {
@@ -189,19 +206,26 @@ isa_fn! {
 mod tests {
     use super::*;
 
+    /// 0-1 principle: all 32 binary inputs, one per lane, both lane widths.
     #[test]
     fn sort5_sorts_every_binary_input() {
-        for bits in 0u32..32 {
-            let mut v: Vec<u8> = (0..5).map(|i| ((bits >> i) & 1) as u8).collect();
-            let mut s = v.clone();
-            s.sort();
-            for &(a, b) in &SORT5 {
-                let (x, y) = (v[a], v[b]);
-                v[a] = x.min(y);
-                v[b] = x.max(y);
+        fn check<const L: usize>() {
+            for base in (0u32..32).step_by(L) {
+                let v: [[u8; L]; 5] = std::array::from_fn(|i| {
+                    std::array::from_fn(|l| (((base + l as u32) >> i) & 1) as u8)
+                });
+                let s = sort5(v);
+                for l in 0..L.min(32) {
+                    let bits = base + l as u32;
+                    let mut want: Vec<u8> = (0..5).map(|i| ((bits >> i) & 1) as u8).collect();
+                    want.sort();
+                    let got: Vec<u8> = (0..5).map(|i| s[i][l]).collect();
+                    assert_eq!(got, want, "{bits:05b}");
+                }
             }
-            assert_eq!(v, s, "{bits:05b}");
         }
+        check::<16>();
+        check::<32>();
     }
 
     /// Both lane widths (16: portable build, 32: AVX2 build).
