@@ -4,7 +4,7 @@
 pub mod canny;
 pub mod derivative;
 
-pub use canny::{CannyParams, canny, canny_into};
+pub use canny::{Canny, CannyParams, canny, canny_into};
 pub use derivative::{
     GradientNorm, laplacian, laplacian_f32, laplacian_f32_into, laplacian_into, magnitude,
     orientation, prewitt, prewitt_f32, roberts, roberts_f32, scharr, scharr_f32, sobel, sobel_f32,
