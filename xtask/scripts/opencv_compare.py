@@ -7,6 +7,9 @@ cv2 (OpenCV version printed), and prints one JSON object:
 Cases mirror xtask/src/compare/cases.rs; keep the two lists in step.
 
 Usage: opencv_compare.py --dir DIR --threads N --runs R case [case ...]
+       opencv_compare.py --dir DIR --dump OUT case [case ...]
+With --dump, each case runs once and its outputs are written raw (C order,
+native little-endian) to OUT/<case>.<i>.bin, for the agreement checks.
 """
 import argparse
 import json
@@ -30,6 +33,10 @@ def cases(d):
     mx = np.fromfile(f"{d}/map_x.f32", dtype=np.float32).reshape(h, w)
     my = np.fromfile(f"{d}/map_y.f32", dtype=np.float32).reshape(h, w)
     k3 = cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3))
+    with open(f"{d}/warps.json") as f:
+        warps = json.load(f)
+    affine = np.array(warps["affine"], dtype=np.float64)
+    homography = np.array(warps["homography"], dtype=np.float64)
     return {
         "gaussian_5x5": lambda: cv2.GaussianBlur(gray, (5, 5), 1.1),
         "gaussian_9x9": lambda: cv2.GaussianBlur(gray, (9, 9), 2.0),
@@ -42,6 +49,16 @@ def cases(d):
         "dilate_3x3": lambda: cv2.dilate(mask, k3),
         "components_8": lambda: cv2.connectedComponentsWithStats(mask, connectivity=8),
         "remap_bilinear": lambda: cv2.remap(gray, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE),
+        "warp_affine_bilinear": lambda: cv2.warpAffine(
+            gray, affine, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0
+        ),
+        "warp_perspective_bilinear": lambda: cv2.warpPerspective(
+            gray, homography, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0
+        ),
+        "resize_bilinear_half": lambda: cv2.resize(gray, (w // 2, h // 2), interpolation=cv2.INTER_LINEAR),
+        "resize_bilinear_up": lambda: cv2.resize(gray, (w * 3 // 2, h * 3 // 2), interpolation=cv2.INTER_LINEAR),
+        "integral": lambda: cv2.integral(gray),
+        "integral_sq": lambda: cv2.integral2(gray, sdepth=cv2.CV_32S, sqdepth=cv2.CV_64F),
         "good_features": lambda: cv2.goodFeaturesToTrack(gray, 500, 0.01, 10),
         "canny": lambda: cv2.Canny(gray, 50, 150),
         "felzenszwalb": (lambda bgr, seg: (lambda: seg.processImage(bgr)))(
@@ -71,6 +88,7 @@ def main():
     ap.add_argument("--gftt", help="print cv2.goodFeaturesToTrack(gray, 500, 0.01, 10) of this image as JSON")
     ap.add_argument("--threads", type=int, default=0, help="0 = OpenCV default (all cores)")
     ap.add_argument("--runs", type=int, default=50)
+    ap.add_argument("--dump", help="write each case's outputs to this folder instead of timing")
     ap.add_argument("names", nargs="*")
     a = ap.parse_args()
     if a.gftt:
@@ -82,6 +100,12 @@ def main():
         cv2.setNumThreads(a.threads)
     table = cases(a.dir)
     names = a.names or list(table)
+    if a.dump:
+        for n in names:
+            r = table[n]()
+            for i, arr in enumerate(r if isinstance(r, tuple) else (r,)):
+                np.ascontiguousarray(arr).tofile(f"{a.dump}/{n}.{i}.bin")
+        return
     out = {}
     for n in names:
         if n in table:

@@ -25,7 +25,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let (w, h) = inputs::parse_size(&a.size)?;
     let input = inputs::Inputs::generate(w, h)?;
     println!(
-        "{:<18} {:>10} {:>10} {:>8}",
+        "{:<26} {:>10} {:>10} {:>8}",
         "case", "1 thread", "all", "speedup"
     );
     for mut case in cases::all(&input)? {
@@ -35,7 +35,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let t1 = with_threads(1, || fastest_time(3, a.runs, &mut case.run));
         let tn = with_threads(0, || fastest_time(3, a.runs, &mut case.run));
         println!(
-            "{:<18} {:>10} {:>10} {:>7.2}x",
+            "{:<26} {:>10} {:>10} {:>7.2}x",
             case.name,
             ms(t1),
             ms(tn),

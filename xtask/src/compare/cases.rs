@@ -2,7 +2,7 @@
 //! match `xtask/scripts/opencv_compare.py`.
 
 use super::inputs::Inputs;
-use anyhow::Result;
+use anyhow::{Context, Result};
 use imaging::filter::{self, GaussianParams};
 use imaging::{Border, Image, Rgb8, edges};
 use std::path::Path;
@@ -28,6 +28,25 @@ pub fn blob_mask(gray: imaging::ImageRef<'_, u8>) -> Result<Image<u8>> {
         / (gray.width() * gray.height()) as u64;
     Ok(gray.map(|v| if v as u64 > mean { 255 } else { 0 }))
 }
+
+/// The resize cases: name and destination size from the source size
+/// (`cv2.resize(gray, (w, h), interpolation=cv2.INTER_LINEAR)`).
+type SizeFn = fn(usize) -> usize;
+const RESIZES: [(&str, (SizeFn, SizeFn)); 2] = [
+    ("resize_bilinear_half", (|n| n / 2, |n| n / 2)),
+    ("resize_bilinear_up", (|n| n * 3 / 2, |n| n * 3 / 2)),
+];
+
+/// The cases whose outputs [`geometry_agreement`] checks against cv2's.
+pub const GEOMETRY: [&str; 7] = [
+    "remap_bilinear",
+    "warp_affine_bilinear",
+    "warp_perspective_bilinear",
+    "resize_bilinear_half",
+    "resize_bilinear_up",
+    "integral",
+    "integral_sq",
+];
 
 /// All timed cases.
 pub fn all(input: &Inputs) -> Result<Vec<Case>> {
@@ -126,6 +145,71 @@ pub fn all(input: &Inputs) -> Result<Vec<Case>> {
                 )
                 .expect("valid")
             }),
+        });
+    }
+    {
+        let g = g.clone();
+        let m = imaging::warp::Affine::new(input.affine);
+        let mut out = Image::<u8>::zeros_like(g.as_ref());
+        cases.push(Case {
+            name: "warp_affine_bilinear",
+            run: Box::new(move || {
+                imaging::warp::warp_into(
+                    g.as_ref(),
+                    out.as_mut(),
+                    &m,
+                    imaging::sample::Interpolation::Bilinear,
+                    imaging::warp::WarpBorder::Constant(0),
+                )
+                .expect("valid")
+            }),
+        });
+    }
+    {
+        let g = g.clone();
+        let m = imaging::warp::Homography::new(input.homography);
+        let mut out = Image::<u8>::zeros_like(g.as_ref());
+        cases.push(Case {
+            name: "warp_perspective_bilinear",
+            run: Box::new(move || {
+                imaging::warp::warp_into(
+                    g.as_ref(),
+                    out.as_mut(),
+                    &m,
+                    imaging::sample::Interpolation::Bilinear,
+                    imaging::warp::WarpBorder::Constant(0),
+                )
+                .expect("valid")
+            }),
+        });
+    }
+    for (name, (w, h)) in RESIZES {
+        let g = g.clone();
+        let (w, h) = (w(g.width()), h(g.height()));
+        let mut out = Image::<u8>::new(w, h)?;
+        cases.push(Case {
+            name,
+            run: Box::new(move || {
+                imaging::resize::resize_bilinear_into(g.as_ref(), out.as_mut()).expect("valid")
+            }),
+        });
+    }
+    {
+        let g = g.clone();
+        let mut sum = Image::<u32>::new(g.width() + 1, g.height() + 1)?;
+        cases.push(Case {
+            name: "integral",
+            run: Box::new(move || {
+                imaging::integral::integral_into(g.as_ref(), sum.as_mut()).expect("valid")
+            }),
+        });
+    }
+    {
+        let g = g.clone();
+        let mut ii = imaging::integral::IntegralImage::new();
+        cases.push(Case {
+            name: "integral_sq",
+            run: Box::new(move || ii.compute(g.as_ref()).expect("valid")),
         });
     }
     let element = imaging::morphology::StructuringElement::rect(3, 3)?;
@@ -267,5 +351,119 @@ pub fn agreement(script: &Path, python: &str, data: &Path) -> Result<()> {
         b,
         same_order
     );
+    Ok(())
+}
+
+/// Reads `len` little-endian values of `N` bytes each from a raw dump.
+fn read_raw<const N: usize, T>(path: &Path, from: fn([u8; N]) -> T) -> Result<Vec<T>> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    Ok(bytes
+        .chunks_exact(N)
+        .map(|c| from(c.try_into().expect("N bytes")))
+        .collect())
+}
+
+/// `(max |a - b|, number of differing elements, number of elements)`.
+fn differences(a: &[f64], b: &[f64]) -> (f64, usize, usize) {
+    if a.len() != b.len() {
+        return (f64::INFINITY, a.len().max(b.len()), a.len().max(b.len()));
+    }
+    let (mut m, mut n) = (0f64, 0);
+    for (p, q) in a.iter().zip(b) {
+        let d = (p - q).abs();
+        m = m.max(d);
+        n += (d != 0.0) as usize;
+    }
+    (m, n, a.len())
+}
+
+/// Agreement of the geometry cases (warps, resizes, integral images) with
+/// cv2 on the compare inputs: cv2's outputs are dumped by the script
+/// (`--dump`) and compared element by element with ours, printed one line a
+/// case (maximum difference in levels, and how many elements differ), for
+/// the cases in `only`.
+pub fn geometry_agreement(
+    input: &Inputs,
+    only: &[String],
+    script: &Path,
+    python: &str,
+    dir: &Path,
+) -> Result<()> {
+    use imaging::integral::{IntegralImage, integral};
+    use imaging::sample::Interpolation;
+    use imaging::warp::{Affine, Homography, WarpBorder, remap, warp};
+    let g = input.gray.as_ref();
+    let (w, h) = g.dims();
+    let u8s = |i: Image<u8>| i.as_slice().iter().map(|&v| v as f64).collect::<Vec<_>>();
+    let mut ours: Vec<(&str, Vec<Vec<f64>>)> = Vec::new();
+    let remapped = remap(
+        g,
+        input.map_x.as_ref(),
+        input.map_y.as_ref(),
+        Interpolation::Bilinear,
+        WarpBorder::Replicate,
+    )?;
+    ours.push(("remap_bilinear", vec![u8s(remapped)]));
+    let c0 = WarpBorder::Constant(0);
+    let aff = warp(
+        g,
+        &Affine::new(input.affine),
+        (w, h),
+        Interpolation::Bilinear,
+        c0,
+    )?;
+    ours.push(("warp_affine_bilinear", vec![u8s(aff)]));
+    let per = warp(
+        g,
+        &Homography::new(input.homography),
+        (w, h),
+        Interpolation::Bilinear,
+        c0,
+    )?;
+    ours.push(("warp_perspective_bilinear", vec![u8s(per)]));
+    for (name, (fw, fh)) in RESIZES {
+        let r = imaging::resize::resize_bilinear(g, fw(w), fh(h))?;
+        ours.push((name, vec![u8s(r)]));
+    }
+    let sum: Vec<f64> = integral(g)?.as_slice().iter().map(|&v| v as f64).collect();
+    ours.push(("integral", vec![sum.clone()]));
+    let mut ii = IntegralImage::new();
+    ii.compute(g)?;
+    ours.push(("integral_sq", vec![sum, ii.sq_table().as_slice().to_vec()]));
+
+    ours.retain(|o| only.iter().any(|n| n == o.0));
+    let out_dir = tempfile::tempdir()?;
+    let names: Vec<&str> = ours.iter().map(|o| o.0).collect();
+    let out = std::process::Command::new(python)
+        .arg(script)
+        .arg("--dir")
+        .arg(dir)
+        .arg("--dump")
+        .arg(out_dir.path())
+        .args(&names)
+        .output()?;
+    anyhow::ensure!(
+        out.status.success(),
+        "cv2 output dump failed: {}",
+        String::from_utf8_lossy(&out.stderr).trim()
+    );
+    println!("\nAgreement with cv2 on the same inputs (max |ours - cv2|, elements that differ):");
+    for (name, outputs) in &ours {
+        let mut parts = Vec::new();
+        for (i, o) in outputs.iter().enumerate() {
+            let path = out_dir.path().join(format!("{name}.{i}.bin"));
+            // Outputs 0 of u8 cases are u8; integral sums are i32; squared sums f64.
+            let theirs: Vec<f64> = if name.starts_with("integral") && i == 0 {
+                read_raw(&path, |b: [u8; 4]| i32::from_le_bytes(b) as f64)?
+            } else if name.starts_with("integral") {
+                read_raw(&path, f64::from_le_bytes)?
+            } else {
+                read_raw(&path, |b: [u8; 1]| b[0] as f64)?
+            };
+            let (m, n, len) = differences(o, &theirs);
+            parts.push(format!("max {m}, {n} of {len} differ"));
+        }
+        println!("  {name}: {}", parts.join("; "));
+    }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! The inputs shared by `bench` and `compare`: a natural-looking frame from
 //! the synthetic scene generator, its gray version, a binary mask with many
-//! blobs, and remap maps for a small rotation and zoom.
+//! blobs, remap maps for a small rotation and zoom, and the forward matrices
+//! of the affine and perspective warp cases.
 
 use anyhow::{Context, Result, anyhow};
 use imaging::{Image, Rgb8};
@@ -31,6 +32,12 @@ pub struct Inputs {
     pub map_x: Image<f32>,
     /// Remap source y coordinate per destination pixel.
     pub map_y: Image<f32>,
+    /// Forward affine warp (source -> destination, as `cv2.warpAffine`'s `M`):
+    /// rotation by 0.1 rad and scale 1.1 about the centre, then a shift.
+    pub affine: [[f64; 3]; 2],
+    /// Forward homography (as `cv2.warpPerspective`'s `M`): a mild
+    /// perspective tilt with a shift and shear.
+    pub homography: [[f64; 3]; 3],
 }
 
 impl Inputs {
@@ -49,12 +56,26 @@ impl Inputs {
             let (dx, dy) = (x as f32 - cx, y as f32 - cy);
             cy + (s * dx + c * dy) / k
         })?;
+        let (wf, hf) = (w as f64, h as f64);
+        let (ca, sa) = (0.1f64.cos() * 1.1, 0.1f64.sin() * 1.1);
+        let (cxd, cyd) = (wf / 2.0, hf / 2.0);
+        let affine = [
+            [ca, -sa, cxd - ca * cxd + sa * cyd + 7.25],
+            [sa, ca, cyd - sa * cxd - ca * cyd - 4.5],
+        ];
+        let homography = [
+            [1.02, 0.05, -0.0125 * wf],
+            [-0.03, 0.98, 0.0125 * hf],
+            [6.0e-5, -4.0e-5, 1.0],
+        ];
         Ok(Inputs {
             rgb,
             gray,
             mask,
             map_x,
             map_y,
+            affine,
+            homography,
         })
     }
 
@@ -67,6 +88,9 @@ impl Inputs {
             let bytes: Vec<u8> = m.as_slice().iter().flat_map(|v| v.to_le_bytes()).collect();
             std::fs::write(dir.join(name), bytes).with_context(|| format!("writing {name}"))?;
         }
+        // serde_json writes f64 so that it reads back to the same value.
+        let warps = serde_json::json!({"affine": self.affine, "homography": self.homography});
+        std::fs::write(dir.join("warps.json"), warps.to_string()).context("writing warps.json")?;
         Ok(())
     }
 }

@@ -128,11 +128,11 @@ fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
         a.runs
     );
     println!(
-        "| {:<16} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
+        "| {:<26} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
         "case", "ours 1T", "cv2 1T", "ratio", "ours all", "cv2 all", "ratio"
     );
     println!(
-        "|{:-<18}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<11}|{:-<8}|",
+        "|{:-<28}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<11}|{:-<8}|",
         "", "", "", "", "", "", ""
     );
     let mut rows = Vec::new();
@@ -144,7 +144,7 @@ fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
             c.map_or("-".to_string(), |s| format!("{:.2}", t.as_secs_f64() / s))
         };
         println!(
-            "| {:<16} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
+            "| {:<26} | {:>9} | {:>9} | {:>6} | {:>9} | {:>9} | {:>6} |",
             case.name,
             ms(*t1),
             fmt(c1),
@@ -163,6 +163,9 @@ fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
     } else {
         root.join(&a.detection.data)
     };
+    if names.iter().any(|n| cases::GEOMETRY.contains(&n.as_str())) {
+        cases::geometry_agreement(&input, &names, &script, &a.python, dir.path())?;
+    }
     cases::agreement(&script, &a.python, &data)?;
     if let Some(p) = a.json {
         std::fs::write(
