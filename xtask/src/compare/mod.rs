@@ -180,6 +180,9 @@ fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
     } else {
         root.join(&a.detection.data)
     };
+    if names.iter().any(|n| cases::GEOMETRY.contains(&n.as_str())) {
+        cases::geometry_agreement(&input, &names, &script, &a.python, dir.path())?;
+    }
     cases::agreement(&script, &a.python, &data)?;
     if let Some(p) = a.json {
         std::fs::write(
