@@ -265,31 +265,80 @@ pub fn hysteresis_threshold<T: crate::Pixel + PartialOrd>(
     low: T,
     high: T,
 ) -> Result<Image<u8>> {
-    if low > high {
+    let mut out = Image::<u8>::zeros_like(src);
+    hysteresis_threshold_into(
+        src,
+        out.as_mut(),
+        low,
+        high,
+        &mut HysteresisWorkspace::new(),
+    )?;
+    Ok(out)
+}
+
+/// The reusable buffer of [`hysteresis_threshold_into`]: the stack of
+/// pixels to grow from, reserved once for the image size (each pixel is
+/// pushed at most once), so calls after the first at a size allocate nothing.
+#[derive(Debug, Clone, Default)]
+pub struct HysteresisWorkspace {
+    stack: Vec<(u32, u32)>,
+}
+
+impl HysteresisWorkspace {
+    /// An empty workspace; the first call sizes it.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// [`hysteresis_threshold`] into `dst` (255 on kept pixels, 0 elsewhere),
+/// with the growth stack in `ws`.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size,
+/// [`ImagingError::InvalidParameter`] if `low > high` (or they are unordered, e.g. NaN).
+pub fn hysteresis_threshold_into<T: crate::Pixel + PartialOrd>(
+    src: ImageRef<'_, T>,
+    mut dst: ImageMut<'_, u8>,
+    low: T,
+    high: T,
+    ws: &mut HysteresisWorkspace,
+) -> Result<()> {
+    dst.expect_dims(src.dims(), "hysteresis destination")?;
+    if low
+        .partial_cmp(&high)
+        .is_none_or(|o| o == std::cmp::Ordering::Greater)
+    {
         return Err(ImagingError::param("low", "must not exceed high"));
     }
     let (w, h) = src.dims();
-    let mut out = Image::<u8>::zeros_like(src);
-    let mut stack = Vec::new();
-    for y in 0..h {
-        for (x, &v) in src.row(y).iter().enumerate() {
-            if v > high {
-                out.set(x, y, 255);
-                stack.push((x, y));
-            }
+    let stack = &mut ws.stack;
+    stack.clear();
+    stack.reserve(w * h);
+    for (y, (o, s)) in dst.rows_mut().zip(src.rows()).enumerate() {
+        for (x, (o, v)) in o.iter_mut().zip(s).enumerate() {
+            *o = if *v > high {
+                stack.push((x as u32, y as u32));
+                255
+            } else {
+                0
+            };
         }
     }
     while let Some((x, y)) = stack.pop() {
+        let (x, y) = (x as usize, y as usize);
         for ny in y.saturating_sub(1)..(y + 2).min(h) {
+            let srow = src.row(ny);
+            let drow = dst.row_mut(ny);
             for nx in x.saturating_sub(1)..(x + 2).min(w) {
-                if out.get(nx, ny) == 0 && src.row(ny)[nx] > low {
-                    out.set(nx, ny, 255);
-                    stack.push((nx, ny));
+                if drow[nx] == 0 && srow[nx] > low {
+                    drow[nx] = 255;
+                    stack.push((nx as u32, ny as u32));
                 }
             }
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 #[cfg(test)]
@@ -331,5 +380,53 @@ mod tests {
         let m = hysteresis_threshold(img.as_ref(), 1.0, 5.0).unwrap();
         assert_eq!(m.as_slice(), &[255, 0, 0, 0, 0, 255, 0, 255, 0, 0, 255, 0]);
         assert!(hysteresis_threshold(img.as_ref(), 5.0, 1.0).is_err());
+        assert!(hysteresis_threshold(img.as_ref(), f32::NAN, 1.0).is_err());
+    }
+
+    /// One workspace over several images and sizes, views with a stride,
+    /// against a plain fixed-point iteration of the definition (keep a
+    /// pixel `> low` with a kept 8-neighbour, until nothing changes).
+    #[test]
+    fn into_with_a_workspace_matches_the_definition() {
+        let mut seed = 5u64;
+        let mut ws = HysteresisWorkspace::new();
+        for &(w, h) in &[(1, 1), (2, 9), (17, 13), (6, 40), (17, 13)] {
+            let big = Image::<u8>::from_fn(w + 2, h + 1, |_, _| {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (seed >> 56) as u8
+            })
+            .unwrap();
+            let view = big.view(crate::Rect::new(1, 1, w, h)).unwrap();
+            let (low, high) = (90u8, 230u8);
+            let mut want: Vec<bool> = view.rows().flatten().map(|&v| v > high).collect();
+            loop {
+                let mut changed = false;
+                for y in 0..h {
+                    for x in 0..w {
+                        if want[y * w + x] || view.get(x, y) <= low {
+                            continue;
+                        }
+                        let near = (y.saturating_sub(1)..(y + 2).min(h)).any(|ny| {
+                            (x.saturating_sub(1)..(x + 2).min(w)).any(|nx| want[ny * w + nx])
+                        });
+                        if near {
+                            want[y * w + x] = true;
+                            changed = true;
+                        }
+                    }
+                }
+                if !changed {
+                    break;
+                }
+            }
+            let want: Vec<u8> = want.iter().map(|&k| if k { 255 } else { 0 }).collect();
+            let mut out = Image::<u8>::filled(w, h, 7).unwrap();
+            hysteresis_threshold_into(view, out.as_mut(), low, high, &mut ws).unwrap();
+            assert_eq!(out.as_slice(), &want[..], "{w}x{h}");
+            let mut small = Image::<u8>::new(w + 1, h).unwrap();
+            assert!(hysteresis_threshold_into(view, small.as_mut(), low, high, &mut ws).is_err());
+        }
     }
 }

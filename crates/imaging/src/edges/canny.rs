@@ -682,7 +682,7 @@ mod tests {
             ] {
                 let want = reference::canny_ref(view, &params).unwrap();
                 assert!(
-                    w * h < 100 || want.iter().any(|&v| v == 255),
+                    w * h < 100 || want.contains(&255),
                     "{w}x{h}: no edges to test"
                 );
                 for threads in [1, 2] {

@@ -5,10 +5,9 @@
 
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
+use crate::filter::isa::{Isa, isa_fn};
 use crate::filter::kernel::deriv_kernel;
-use crate::filter::separable::{
-    for_each_row, gather_rows, pad_row, sep_filter_i16_into, sep_filter_into,
-};
+use crate::filter::separable::{for_each_row, pad_row, sep_filter_i16_into, sep_filter_into};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
 
@@ -52,7 +51,7 @@ pub fn sobel_into(
     let (kx, ky) = sobel_kernels(dx, dy, ksize)?;
     if ksize == 3 && dx + dy == 1 {
         dst.expect_dims(src.dims(), "sobel destination")?;
-        sobel3_first(src, dst, dx == 1, border);
+        sobel3_first(Isa::detect(), src, dst, dx == 1, border);
         return Ok(());
     }
     sep_filter_i16_into(src, dst, &kx, &ky, border)
@@ -61,47 +60,65 @@ pub fn sobel_into(
 /// One row of the direct 3x3 first-order Sobel: `d/dx` is the vertical
 /// `[1 2 1]` sum into the padded `buf` then `buf[x+1] - buf[x-1]`; `d/dy` is
 /// `r2 - r0` then the horizontal `[1 2 1]` sum. All in `i16` (at most
-/// `4 * 255`, no saturation needed).
+/// `4 * 255`, no saturation needed); the one-pixel padding of `buf` is set
+/// by the border rule (the vertical pass is column-wise, so this equals
+/// padding the image).
 #[inline(always)]
 fn sobel3_row_impl(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, border: Border, out: &mut [i16]) {
     let w = out.len();
-    let (r0, r1, r2) = (&r[0][..w], &r[1][..w], &r[2][..w]);
+    let [r0, r1, r2] = r.map(|r| &r[..w]);
+    let buf = &mut buf[..w + 2];
     {
         let b = &mut buf[1..w + 1];
         if is_dx {
-            for i in 0..w {
-                b[i] = r0[i] as i16 + 2 * r1[i] as i16 + r2[i] as i16;
+            for (((b, &a), &m), &c) in b.iter_mut().zip(r0).zip(r1).zip(r2) {
+                *b = a as i16 + 2 * m as i16 + c as i16;
             }
         } else {
-            for i in 0..w {
-                b[i] = r2[i] as i16 - r0[i] as i16;
+            for ((b, &a), &c) in b.iter_mut().zip(r0).zip(r2) {
+                *b = c as i16 - a as i16;
             }
         }
     }
-    crate::filter::separable::fill_padding(buf, w, 1, 1, border);
+    crate::filter::median::pad_edges(buf, w, 1, 1, border);
     let (b0, b1, b2) = (&buf[..w], &buf[1..w + 1], &buf[2..w + 2]);
     if is_dx {
-        for i in 0..w {
-            out[i] = b2[i] - b0[i];
+        for ((o, &p), &n) in out.iter_mut().zip(b0).zip(b2) {
+            *o = n - p;
         }
     } else {
-        for i in 0..w {
-            out[i] = b0[i] + 2 * b1[i] + b2[i];
+        for (((o, &p), &m), &n) in out.iter_mut().zip(b0).zip(b1).zip(b2) {
+            *o = p + 2 * m + n;
         }
     }
 }
-crate::filter::separable::dispatch_avx2!(fn sobel3_row(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, border: Border, out: &mut [i16]) => sobel3_row_impl);
+isa_fn! {
+    fn sobel3_row(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, border: Border, out: &mut [i16])
+        => avx2: sobel3_row_impl, portable: sobel3_row_impl
+}
 
-fn sobel3_first(src: ImageRef<'_, u8>, dst: ImageMut<'_, i16>, is_dx: bool, border: Border) {
-    let w = src.width();
+/// The 3x3 first-order Sobel (`is_dx`: `d/dx`, else `d/dy`) row by row,
+/// parallel over rows for large images.
+pub(crate) fn sobel3_first(
+    isa: Isa,
+    src: ImageRef<'_, u8>,
+    dst: ImageMut<'_, i16>,
+    is_dx: bool,
+    border: Border,
+) {
+    let (w, h) = src.dims();
     let zero = vec![0u8; w];
+    let row = |y: isize| match border.index(y, h) {
+        Some(i) => src.row(i),
+        None => &zero[..],
+    };
     for_each_row(
         dst,
-        || (Vec::with_capacity(3), vec![0i16; w + 2]),
-        |(rows, buf), y, out| {
-            gather_rows(src, y, 1, border, rows);
-            let r = [0, 1, 2].map(|j: usize| rows[j].unwrap_or(&zero[..]));
-            sobel3_row(r, buf, is_dx, border, out);
+        || vec![0i16; w + 2],
+        |buf, y, out| {
+            let y = y as isize;
+            let r = [row(y - 1), row(y), row(y + 1)];
+            sobel3_row(isa, r, buf, is_dx, border, out);
         },
     );
 }
@@ -163,90 +180,238 @@ pub fn sobel_f32(
     Ok(dst)
 }
 
-fn first_order(
+/// Along the derivative for Scharr and Prewitt (`[-1 0 1]`), and the
+/// smoothing across each uses.
+const CENTRAL: [i32; 3] = [-1, 0, 1];
+const SCHARR: [i32; 3] = [3, 10, 3];
+const PREWITT: [i32; 3] = [1, 1, 1];
+
+/// The source types of the derivative operators, with the output type
+/// each gives: `u8` gives exact sums saturated to `i16` (OpenCV's
+/// `CV_16S`), `f32` gives `f32`. The one generic path behind the public
+/// `scharr*`, `prewitt*` and `roberts*` functions.
+trait DerivSource: Pixel<Channel = Self> {
+    /// Output pixel type.
+    type Out: Pixel<Channel = Self::Out> + std::ops::Sub<Output = Self::Out>;
+    /// Separable correlation with integer taps into `dst`.
+    fn sep_into(
+        src: ImageRef<'_, Self>,
+        dst: ImageMut<'_, Self::Out>,
+        kx: &[i32; 3],
+        ky: &[i32; 3],
+        border: Border,
+    ) -> Result<()>;
+    /// The value in the output type.
+    fn widen(self) -> Self::Out;
+}
+
+impl DerivSource for u8 {
+    type Out = i16;
+    fn sep_into(
+        src: ImageRef<'_, u8>,
+        dst: ImageMut<'_, i16>,
+        kx: &[i32; 3],
+        ky: &[i32; 3],
+        border: Border,
+    ) -> Result<()> {
+        sep_filter_i16_into(src, dst, kx, ky, border)
+    }
+    #[inline(always)]
+    fn widen(self) -> i16 {
+        self as i16
+    }
+}
+
+impl DerivSource for f32 {
+    type Out = f32;
+    fn sep_into(
+        src: ImageRef<'_, f32>,
+        dst: ImageMut<'_, f32>,
+        kx: &[i32; 3],
+        ky: &[i32; 3],
+        border: Border,
+    ) -> Result<()> {
+        sep_filter_into(
+            src,
+            dst,
+            &kx.map(|v| v as f32),
+            &ky.map(|v| v as f32),
+            border,
+        )
+    }
+    #[inline(always)]
+    fn widen(self) -> f32 {
+        self
+    }
+}
+
+/// First-order `[-1 0 1]` derivative along x (`(dx, dy) = (1, 0)`) or y
+/// (`(0, 1)`) with `smooth` across it, into `dst`.
+fn first_order_into<S: DerivSource>(
+    src: ImageRef<'_, S>,
+    dst: ImageMut<'_, S::Out>,
     dx: usize,
     dy: usize,
-    deriv: &[i32],
-    smooth: &[i32],
-) -> Result<(Vec<i32>, Vec<i32>)> {
+    smooth: [i32; 3],
+    border: Border,
+) -> Result<()> {
+    dst.expect_dims(src.dims(), "derivative destination")?;
     match (dx, dy) {
-        (1, 0) => Ok((deriv.to_vec(), smooth.to_vec())),
-        (0, 1) => Ok((smooth.to_vec(), deriv.to_vec())),
+        (1, 0) => S::sep_into(src, dst, &CENTRAL, &smooth, border),
+        (0, 1) => S::sep_into(src, dst, &smooth, &CENTRAL, border),
         _ => Err(ImagingError::param("dx, dy", "must be (1, 0) or (0, 1)")),
     }
 }
 
-/// Scharr derivative (`cv2.Scharr(src, CV_16S, dx, dy)`): `[-1 0 1]` along the
-/// derivative, `[3 10 3]` across; `(dx, dy)` is `(1, 0)` or `(0, 1)`.
-///
-/// # Errors
-/// [`ImagingError::InvalidParameter`] for other orders.
-pub fn scharr(src: ImageRef<'_, u8>, dx: usize, dy: usize, border: Border) -> Result<Image<i16>> {
-    let (kx, ky) = first_order(dx, dy, &[-1, 0, 1], &[3, 10, 3])?;
+/// Allocating form of [`first_order_into`].
+fn first_order<S: DerivSource>(
+    src: ImageRef<'_, S>,
+    dx: usize,
+    dy: usize,
+    smooth: [i32; 3],
+    border: Border,
+) -> Result<Image<S::Out>> {
     let mut dst = Image::zeros_like(src);
-    sep_filter_i16_into(src, dst.as_mut(), &kx, &ky, border)?;
+    first_order_into(src, dst.as_mut(), dx, dy, smooth, border)?;
     Ok(dst)
 }
 
-/// Float Scharr derivative, as [`scharr`].
+/// Scharr derivative into `dst` (`cv2.Scharr(src, CV_16S, dx, dy)`):
+/// `[-1 0 1]` along the derivative, `[3 10 3]` across; `(dx, dy)` is
+/// `(1, 0)` or `(0, 1)`.
 ///
 /// # Errors
-/// As [`scharr`].
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size,
+/// [`ImagingError::InvalidParameter`] for other orders.
+pub fn scharr_into(
+    src: ImageRef<'_, u8>,
+    dst: ImageMut<'_, i16>,
+    dx: usize,
+    dy: usize,
+    border: Border,
+) -> Result<()> {
+    first_order_into(src, dst, dx, dy, SCHARR, border)
+}
+
+/// Allocating form of [`scharr_into`].
+///
+/// # Errors
+/// As [`scharr_into`].
+pub fn scharr(src: ImageRef<'_, u8>, dx: usize, dy: usize, border: Border) -> Result<Image<i16>> {
+    first_order(src, dx, dy, SCHARR, border)
+}
+
+/// Float Scharr derivative into `dst`, as [`scharr_into`].
+///
+/// # Errors
+/// As [`scharr_into`].
+pub fn scharr_f32_into(
+    src: ImageRef<'_, f32>,
+    dst: ImageMut<'_, f32>,
+    dx: usize,
+    dy: usize,
+    border: Border,
+) -> Result<()> {
+    first_order_into(src, dst, dx, dy, SCHARR, border)
+}
+
+/// Allocating form of [`scharr_f32_into`].
+///
+/// # Errors
+/// As [`scharr_into`].
 pub fn scharr_f32(
     src: ImageRef<'_, f32>,
     dx: usize,
     dy: usize,
     border: Border,
 ) -> Result<Image<f32>> {
-    let (kx, ky) = first_order(dx, dy, &[-1, 0, 1], &[3, 10, 3])?;
-    sep_filter(src, &kx, &ky, border)
+    first_order(src, dx, dy, SCHARR, border)
 }
 
-fn sep_filter(
-    src: ImageRef<'_, f32>,
-    kx: &[i32],
-    ky: &[i32],
-    border: Border,
-) -> Result<Image<f32>> {
-    let mut dst = Image::zeros_like(src);
-    sep_filter_into(src, dst.as_mut(), &to_f32(kx), &to_f32(ky), border)?;
-    Ok(dst)
-}
-
-/// Prewitt derivative: `[-1 0 1]` along the derivative, `[1 1 1]` across;
-/// `(dx, dy)` is `(1, 0)` or `(0, 1)`.
+/// Prewitt derivative into `dst`: `[-1 0 1]` along the derivative,
+/// `[1 1 1]` across; `(dx, dy)` is `(1, 0)` or `(0, 1)`.
 ///
 /// # Errors
+/// [`ImagingError::SizeMismatch`] if `dst` differs in size,
 /// [`ImagingError::InvalidParameter`] for other orders.
-pub fn prewitt(src: ImageRef<'_, u8>, dx: usize, dy: usize, border: Border) -> Result<Image<i16>> {
-    let (kx, ky) = first_order(dx, dy, &[-1, 0, 1], &[1, 1, 1])?;
-    let mut dst = Image::zeros_like(src);
-    sep_filter_i16_into(src, dst.as_mut(), &kx, &ky, border)?;
-    Ok(dst)
+pub fn prewitt_into(
+    src: ImageRef<'_, u8>,
+    dst: ImageMut<'_, i16>,
+    dx: usize,
+    dy: usize,
+    border: Border,
+) -> Result<()> {
+    first_order_into(src, dst, dx, dy, PREWITT, border)
 }
 
-/// Float Prewitt derivative, as [`prewitt`].
+/// Allocating form of [`prewitt_into`].
 ///
 /// # Errors
-/// As [`prewitt`].
+/// As [`prewitt_into`].
+pub fn prewitt(src: ImageRef<'_, u8>, dx: usize, dy: usize, border: Border) -> Result<Image<i16>> {
+    first_order(src, dx, dy, PREWITT, border)
+}
+
+/// Float Prewitt derivative into `dst`, as [`prewitt_into`].
+///
+/// # Errors
+/// As [`prewitt_into`].
+pub fn prewitt_f32_into(
+    src: ImageRef<'_, f32>,
+    dst: ImageMut<'_, f32>,
+    dx: usize,
+    dy: usize,
+    border: Border,
+) -> Result<()> {
+    first_order_into(src, dst, dx, dy, PREWITT, border)
+}
+
+/// Allocating form of [`prewitt_f32_into`].
+///
+/// # Errors
+/// As [`prewitt_into`].
 pub fn prewitt_f32(
     src: ImageRef<'_, f32>,
     dx: usize,
     dy: usize,
     border: Border,
 ) -> Result<Image<f32>> {
-    let (kx, ky) = first_order(dx, dy, &[-1, 0, 1], &[1, 1, 1])?;
-    sep_filter(src, &kx, &ky, border)
+    first_order(src, dx, dy, PREWITT, border)
 }
 
-/// Roberts cross: `g1(x, y) = I(x, y) - I(x+1, y+1)` and
+/// Roberts cross into `g1`, `g2`: `g1(x, y) = I(x, y) - I(x+1, y+1)` and
 /// `g2(x, y) = I(x+1, y) - I(x, y+1)` (outside pixels by `border`).
-/// Returns `(g1, g2)`, each the size of `src`.
+///
+/// # Errors
+/// [`ImagingError::SizeMismatch`] if `g1` or `g2` differs in size from `src`.
+pub fn roberts_into(
+    src: ImageRef<'_, u8>,
+    g1: ImageMut<'_, i16>,
+    g2: ImageMut<'_, i16>,
+    border: Border,
+) -> Result<()> {
+    roberts_generic_into(src, g1, g2, border)
+}
+
+/// Roberts cross as [`roberts_into`], returning `(g1, g2)`.
 ///
 /// # Errors
 /// None in practice (kept fallible for uniformity).
 pub fn roberts(src: ImageRef<'_, u8>, border: Border) -> Result<(Image<i16>, Image<i16>)> {
-    roberts_generic(src, border, |v| v as i16, |a, b| a - b)
+    roberts_generic(src, border)
+}
+
+/// Float Roberts cross into `g1`, `g2`, as [`roberts_into`].
+///
+/// # Errors
+/// As [`roberts_into`].
+pub fn roberts_f32_into(
+    src: ImageRef<'_, f32>,
+    g1: ImageMut<'_, f32>,
+    g2: ImageMut<'_, f32>,
+    border: Border,
+) -> Result<()> {
+    roberts_generic_into(src, g1, g2, border)
 }
 
 /// Float Roberts cross, as [`roberts`].
@@ -254,31 +419,49 @@ pub fn roberts(src: ImageRef<'_, u8>, border: Border) -> Result<(Image<i16>, Ima
 /// # Errors
 /// As [`roberts`].
 pub fn roberts_f32(src: ImageRef<'_, f32>, border: Border) -> Result<(Image<f32>, Image<f32>)> {
-    roberts_generic(src, border, |v| v, |a, b| a - b)
+    roberts_generic(src, border)
 }
 
-fn roberts_generic<T: Pixel, U: Pixel>(
-    src: ImageRef<'_, T>,
+/// The two Roberts components.
+type Pair<T> = (Image<T>, Image<T>);
+
+fn roberts_generic<S: DerivSource>(src: ImageRef<'_, S>, border: Border) -> Result<Pair<S::Out>> {
+    let mut g1 = Image::zeros_like(src);
+    let mut g2 = Image::zeros_like(src);
+    roberts_generic_into(src, g1.as_mut(), g2.as_mut(), border)?;
+    Ok((g1, g2))
+}
+
+/// Rows `y` and `y + 1` (by the border rule), the right neighbour of the
+/// last column by the border rule too; zero outside for [`Border::Zero`].
+fn roberts_generic_into<S: DerivSource>(
+    src: ImageRef<'_, S>,
+    mut g1: ImageMut<'_, S::Out>,
+    mut g2: ImageMut<'_, S::Out>,
     border: Border,
-    conv: impl Fn(T) -> U,
-    sub: impl Fn(U, U) -> U,
-) -> Result<(Image<U>, Image<U>)> {
+) -> Result<()> {
+    g1.expect_dims(src.dims(), "roberts g1")?;
+    g2.expect_dims(src.dims(), "roberts g2")?;
     let (w, h) = src.dims();
-    let at = |x: usize, y: usize| -> U {
-        match (border.index(x as isize, w), border.index(y as isize, h)) {
-            (Some(x), Some(y)) => conv(src.row(y)[x]),
-            _ => U::default(),
+    let right = border.index(w as isize, w);
+    let at = |row: Option<&[S]>, x: usize| -> S::Out {
+        let x = if x < w { Some(x) } else { right };
+        match (row, x) {
+            (Some(r), Some(x)) => r[x].widen(),
+            _ => S::Out::default(),
         }
     };
-    let mut g1 = Image::<U>::zeros_like(src);
-    let mut g2 = Image::<U>::zeros_like(src);
     for y in 0..h {
-        for x in 0..w {
-            g1.set(x, y, sub(at(x, y), at(x + 1, y + 1)));
-            g2.set(x, y, sub(at(x + 1, y), at(x, y + 1)));
+        let r0 = Some(src.row(y));
+        let r1 = border.index(y as isize + 1, h).map(|i| src.row(i));
+        for (x, o) in g1.row_mut(y).iter_mut().enumerate() {
+            *o = at(r0, x) - at(r1, x + 1);
+        }
+        for (x, o) in g2.row_mut(y).iter_mut().enumerate() {
+            *o = at(r0, x + 1) - at(r1, x);
         }
     }
-    Ok((g1, g2))
+    Ok(())
 }
 
 const LAP1: [[i32; 3]; 3] = [[0, 1, 0], [1, -4, 1], [0, 1, 0]];
@@ -546,6 +729,89 @@ mod tests {
             8
         );
         assert!(laplacian(img.as_ref(), 5, Border::Replicate).is_err());
+    }
+
+    /// Scharr and Prewitt (`u8` and `f32`, both `_into` and allocating)
+    /// against the plain separable sum; Roberts against the definition with
+    /// `Border::index` per tap; wrong sizes are errors.
+    #[test]
+    fn first_order_operators_match_their_definitions() {
+        use crate::filter::separable::reference::sep_sum;
+        use crate::geometry::Rect;
+        let mut seed = 17u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 56) as u8
+        };
+        for &(w, h) in &[(1, 1), (2, 5), (5, 2), (19, 11)] {
+            let big = Image::<u8>::from_fn(w + 3, h + 2, |_, _| rnd()).unwrap();
+            let view = big.view(Rect::new(1, 1, w, h)).unwrap();
+            let viewf = big.map(|v| v as f32 * 0.25);
+            let viewf = viewf.view(Rect::new(1, 1, w, h)).unwrap();
+            for b in [Border::Replicate, Border::Reflect101, Border::Zero] {
+                for (smooth, name) in [([3.0, 10.0, 3.0], "scharr"), ([1.0, 1.0, 1.0], "prewitt")] {
+                    for (dx, dy) in [(1, 0), (0, 1)] {
+                        let (kx, ky) = if dx == 1 {
+                            ([-1.0, 0.0, 1.0], smooth)
+                        } else {
+                            (smooth, [-1.0, 0.0, 1.0])
+                        };
+                        let want = sep_sum(view, &kx, &ky, b, |v| v as f64);
+                        let mut out = Image::<i16>::zeros_like(view);
+                        let mut outf = Image::<f32>::zeros_like(view);
+                        if name == "scharr" {
+                            scharr_into(view, out.as_mut(), dx, dy, b).unwrap();
+                            scharr_f32_into(viewf, outf.as_mut(), dx, dy, b).unwrap();
+                            assert_eq!(scharr(view, dx, dy, b).unwrap(), out);
+                        } else {
+                            prewitt_into(view, out.as_mut(), dx, dy, b).unwrap();
+                            prewitt_f32_into(viewf, outf.as_mut(), dx, dy, b).unwrap();
+                            assert_eq!(prewitt(view, dx, dy, b).unwrap(), out);
+                        }
+                        let got: Vec<f64> = out.as_slice().iter().map(|&v| v as f64).collect();
+                        assert_eq!(got, want, "{name} {w}x{h} ({dx},{dy}) {b:?}");
+                        for (g, w) in outf.as_slice().iter().zip(&want) {
+                            assert!((*g as f64 * 4.0 - w).abs() < 1e-3, "{name} f32");
+                        }
+                    }
+                }
+                let at = |x: usize, y: usize| -> i16 {
+                    match (b.index(x as isize, w), b.index(y as isize, h)) {
+                        (Some(x), Some(y)) => view.get(x, y) as i16,
+                        _ => 0,
+                    }
+                };
+                let mut g1 = Image::<i16>::zeros_like(view);
+                let mut g2 = Image::<i16>::zeros_like(view);
+                roberts_into(view, g1.as_mut(), g2.as_mut(), b).unwrap();
+                let (mut f1, mut f2) = (
+                    Image::<f32>::zeros_like(view),
+                    Image::<f32>::zeros_like(view),
+                );
+                roberts_f32_into(viewf, f1.as_mut(), f2.as_mut(), b).unwrap();
+                for y in 0..h {
+                    for x in 0..w {
+                        let (a, c) = (at(x, y) - at(x + 1, y + 1), at(x + 1, y) - at(x, y + 1));
+                        assert_eq!(
+                            (g1.get(x, y), g2.get(x, y)),
+                            (a, c),
+                            "roberts {w}x{h} {b:?}"
+                        );
+                        assert_eq!(
+                            (f1.get(x, y) * 4.0, f2.get(x, y) * 4.0),
+                            (a as f32, c as f32)
+                        );
+                    }
+                }
+            }
+            let mut small = Image::<i16>::new(w + 1, h).unwrap();
+            assert!(scharr_into(view, small.as_mut(), 1, 0, Border::Replicate).is_err());
+            assert!(prewitt(view, 1, 1, Border::Replicate).is_err());
+            let mut ok = Image::<i16>::zeros_like(view);
+            assert!(roberts_into(view, ok.as_mut(), small.as_mut(), Border::Replicate).is_err());
+        }
     }
 
     #[test]

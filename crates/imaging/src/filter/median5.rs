@@ -215,11 +215,11 @@ mod tests {
                     std::array::from_fn(|l| (((base + l as u32) >> i) & 1) as u8)
                 });
                 let s = sort5(v);
-                for l in 0..L.min(32) {
+                for l in 0..L {
                     let bits = base + l as u32;
                     let mut want: Vec<u8> = (0..5).map(|i| ((bits >> i) & 1) as u8).collect();
                     want.sort();
-                    let got: Vec<u8> = (0..5).map(|i| s[i][l]).collect();
+                    let got: Vec<u8> = s.iter().map(|r| r[l]).collect();
                     assert_eq!(got, want, "{bits:05b}");
                 }
             }
