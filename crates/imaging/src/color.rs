@@ -18,28 +18,6 @@ use rayon::prelude::*;
 /// Rows at or above this pixel count are converted in parallel.
 const PAR_MIN_PIXELS: usize = 1 << 15;
 
-/// Defines `$name(src, dst)` running the `#[inline(always)]` row kernel
-/// `$body` compiled for AVX2 when the CPU has it (detected at run time,
-/// cached by std), else for the baseline target. Same code, same results.
-macro_rules! multiversion_row {
-    ($name:ident, $body:ident, $s:ty, $d:ty) => {
-        fn $name(src: &[$s], dst: &mut [$d]) {
-            #[cfg(target_arch = "x86_64")]
-            {
-                if crate::simd::avx2() {
-                    #[target_feature(enable = "avx2")]
-                    fn avx2(src: &[$s], dst: &mut [$d]) {
-                        $body(src, dst)
-                    }
-                    // SAFETY: AVX2 support was detected just above.
-                    return unsafe { avx2(src, dst) };
-                }
-            }
-            $body(src, dst)
-        }
-    };
-}
-
 fn for_rows<S: crate::Pixel, D: crate::Pixel>(
     src: ImageRef<'_, S>,
     mut dst: ImageMut<'_, D>,
@@ -351,7 +329,7 @@ fn hsv_row_body(src: &[Rgb8], dst: &mut [Rgb8]) {
         *d = hsv8_pixel(s);
     }
 }
-multiversion_row!(hsv_row, hsv_row_body, Rgb8, Rgb8);
+crate::simd::dispatch_avx2!(fn hsv_row(src: &[Rgb8], dst: &mut [Rgb8]) => hsv_row_body);
 
 /// RGB to 8-bit HSV in OpenCV's convention (`cv2.COLOR_RGB2HSV`): H in
 /// `0..180` (degrees / 2), S and V in `0..=255`, with OpenCV's 12-bit

@@ -9,9 +9,9 @@
 
 use super::derivative::GradientNorm;
 use crate::error::{ImagingError, Result};
-use crate::filter::isa::{Isa, isa_fn};
 use crate::filter::separable::PAR_MIN_PIXELS;
 use crate::image::{Image, ImageMut, ImageRef};
+use crate::simd::isa::{Isa, isa_fn};
 use rayon::prelude::*;
 
 /// Parameters of [`canny`], named as `cv2.Canny(image, threshold1,
@@ -543,7 +543,7 @@ pub fn canny(src: ImageRef<'_, u8>, params: &CannyParams) -> Result<Image<u8>> {
 
 /// Plain reference: the whole-image Sobel through [`sobel_into`](super::sobel_into),
 /// the magnitude, the suppression and one sequential growth.
-#[doc(hidden)]
+#[cfg(any(test, feature = "reference"))]
 pub mod reference {
     use super::*;
     use crate::border::Border;

@@ -5,11 +5,11 @@
 
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
-use crate::filter::isa::{Isa, isa_fn};
 use crate::filter::kernel::deriv_kernel;
 use crate::filter::separable::{for_each_row, pad_row, sep_filter_i16_into, sep_filter_into};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
+use crate::simd::isa::{Isa, isa_fn};
 
 fn sobel_kernels(dx: usize, dy: usize, ksize: usize) -> Result<(Vec<i32>, Vec<i32>)> {
     if dx + dy == 0 {

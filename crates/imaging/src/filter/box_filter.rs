@@ -509,32 +509,35 @@ mod tests {
     }
     #[test]
     fn banded_sliding_sums_match_reference_in_any_pool() {
-        // Large enough for the parallel row bands; compared with the plain
-        // separable sum, in the global pool and a one-thread pool.
-        let mut seed = 5u64;
-        let big = Image::<u8>::from_fn(263, 141, |_, _| {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 56) as u8
-        })
-        .unwrap();
-        let view = big.view(Rect::new(2, 1, 259, 139)).unwrap();
-        let one = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
+        for path in crate::simd::paths() {
+            let _pinned = crate::simd::force(path);
+            // Large enough for the parallel row bands; compared with the plain
+            // separable sum, in the global pool and a one-thread pool.
+            let mut seed = 5u64;
+            let big = Image::<u8>::from_fn(263, 141, |_, _| {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (seed >> 56) as u8
+            })
             .unwrap();
-        for (kw, kh) in [(5, 5), (3, 7), (9, 3)] {
-            for b in [Border::Reflect101, Border::Zero, Border::Replicate] {
-                let s = sep_sum(view, &vec![1.0; kw], &vec![1.0; kh], b, |v| v as f64);
-                let want: Vec<u8> = s
-                    .iter()
-                    .map(|&s| (s / (kw * kh) as f64).round_ties_even() as u8)
-                    .collect();
-                let par = box_filter(view, kw, kh, b).unwrap();
-                let seq = one.install(|| box_filter(view, kw, kh, b).unwrap());
-                assert_eq!(par.as_slice(), &want[..], "{kw}x{kh} {b:?}");
-                assert_eq!(seq.as_slice(), &want[..], "{kw}x{kh} {b:?}");
+            let view = big.view(Rect::new(2, 1, 259, 139)).unwrap();
+            let one = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap();
+            for (kw, kh) in [(5, 5), (3, 7), (9, 3)] {
+                for b in [Border::Reflect101, Border::Zero, Border::Replicate] {
+                    let s = sep_sum(view, &vec![1.0; kw], &vec![1.0; kh], b, |v| v as f64);
+                    let want: Vec<u8> = s
+                        .iter()
+                        .map(|&s| (s / (kw * kh) as f64).round_ties_even() as u8)
+                        .collect();
+                    let par = box_filter(view, kw, kh, b).unwrap();
+                    let seq = one.install(|| box_filter(view, kw, kh, b).unwrap());
+                    assert_eq!(par.as_slice(), &want[..], "{path:?} {kw}x{kh} {b:?}");
+                    assert_eq!(seq.as_slice(), &want[..], "{path:?} {kw}x{kh} {b:?}");
+                }
             }
         }
     }
@@ -544,43 +547,46 @@ mod tests {
 
     #[test]
     fn matches_reference_sum_on_views_and_thin_images() {
-        let mut seed = 11u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 56) as u8
-        };
-        for &(w, h) in &[(1, 7), (7, 1), (23, 17), (5, 30)] {
-            let big =
-                Image::<[u8; 3]>::from_fn(w + 3, h + 2, |_, _| [rnd(), rnd(), rnd()]).unwrap();
-            let view = big.view(Rect::new(1, 1, w, h)).unwrap();
-            for (kw, kh) in [(3, 3), (5, 1), (1, 4), (2, 2), (7, 5)] {
-                for b in [
-                    Border::Replicate,
-                    Border::Reflect101,
-                    Border::Reflect,
-                    Border::Zero,
-                ] {
-                    let out = box_filter(view, kw, kh, b).unwrap();
-                    // even sizes: anchor kw/2, i.e. a kernel padded with a zero tap on the right
-                    let pad = |k: usize| {
-                        let mut v = vec![1.0; k];
-                        if k % 2 == 0 {
-                            v.push(0.0);
-                        }
-                        v
-                    };
-                    let s = sep_sum(view, &pad(kw), &pad(kh), b, |v| v as f64);
-                    let want: Vec<u8> = s
-                        .iter()
-                        .map(|&s| (s / (kw * kh) as f64).round_ties_even() as u8)
-                        .collect();
-                    assert_eq!(
-                        crate::pixel::channels(out.as_slice()),
-                        &want[..],
-                        "{w}x{h} {kw}x{kh} {b:?}"
-                    );
+        for path in crate::simd::paths() {
+            let _pinned = crate::simd::force(path);
+            let mut seed = 11u64;
+            let mut rnd = || {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (seed >> 56) as u8
+            };
+            for &(w, h) in &[(1, 7), (7, 1), (23, 17), (5, 30)] {
+                let big =
+                    Image::<[u8; 3]>::from_fn(w + 3, h + 2, |_, _| [rnd(), rnd(), rnd()]).unwrap();
+                let view = big.view(Rect::new(1, 1, w, h)).unwrap();
+                for (kw, kh) in [(3, 3), (5, 1), (1, 4), (2, 2), (7, 5)] {
+                    for b in [
+                        Border::Replicate,
+                        Border::Reflect101,
+                        Border::Reflect,
+                        Border::Zero,
+                    ] {
+                        let out = box_filter(view, kw, kh, b).unwrap();
+                        // even sizes: anchor kw/2, i.e. a kernel padded with a zero tap on the right
+                        let pad = |k: usize| {
+                            let mut v = vec![1.0; k];
+                            if k % 2 == 0 {
+                                v.push(0.0);
+                            }
+                            v
+                        };
+                        let s = sep_sum(view, &pad(kw), &pad(kh), b, |v| v as f64);
+                        let want: Vec<u8> = s
+                            .iter()
+                            .map(|&s| (s / (kw * kh) as f64).round_ties_even() as u8)
+                            .collect();
+                        assert_eq!(
+                            crate::pixel::channels(out.as_slice()),
+                            &want[..],
+                            "{path:?} {w}x{h} {kw}x{kh} {b:?}"
+                        );
+                    }
                 }
             }
         }

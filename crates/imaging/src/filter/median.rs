@@ -11,12 +11,12 @@
 //!   G. Y. Tang, "A fast two-dimensional median filtering algorithm", 1979),
 //!   O(k) per pixel; larger floats sort each window (O(k^2 log k)).
 
-use super::isa::{Isa, isa_fn};
 use super::separable::{for_each_row, pad_row};
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::{Pixel, channels};
+use crate::simd::isa::{Isa, isa_fn};
 use sealed::Sealed as _;
 
 const LANES: usize = 32;

@@ -12,9 +12,9 @@
 //! need only the min or the max), run on 32 pixels at a time as min/max over
 //! byte lanes.
 
-use super::isa::isa_fn;
 use super::median::pad_edges;
 use crate::border::Border;
+use crate::simd::isa::isa_fn;
 
 #[inline(always)]
 fn vmin<const L: usize>(a: [u8; L], b: [u8; L]) -> [u8; L] {

@@ -4,7 +4,6 @@
 
 pub mod box_filter;
 pub mod gaussian;
-pub(crate) mod isa;
 pub mod kernel;
 pub mod median;
 mod median5;

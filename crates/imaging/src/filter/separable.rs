@@ -20,28 +20,7 @@ use rayon::prelude::*;
 /// Images with at least this many pixels are processed with rayon.
 pub(crate) const PAR_MIN_PIXELS: usize = 1 << 15;
 
-/// Defines `$name(args)` that runs `$imp(args)` compiled for AVX2 when the CPU
-/// has it, and the baseline build otherwise. `$imp` must be `#[inline(always)]`.
-macro_rules! dispatch_avx2 {
-    ($vis:vis fn $name:ident($($a:ident: $t:ty),* $(,)?) => $imp:path) => {
-        $vis fn $name($($a: $t),*) {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2")]
-                fn avx2($($a: $t),*) {
-                    $imp($($a),*)
-                }
-                if crate::simd::avx2() {
-                    // SAFETY: the CPU supports AVX2, checked just above.
-                    unsafe { avx2($($a),*) };
-                    return;
-                }
-            }
-            $imp($($a),*)
-        }
-    };
-}
-pub(crate) use dispatch_avx2;
+pub(crate) use crate::simd::dispatch_avx2;
 
 /// Runs `f(scratch, y, channels of dst row y)` for every row, in parallel for
 /// large images; `init` makes one scratch per task.

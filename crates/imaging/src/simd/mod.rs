@@ -15,6 +15,34 @@
 //! }
 //! ```
 
+pub(crate) mod isa;
+
+/// Defines `$name(args)` that runs `$imp(args)` compiled for AVX2 when
+/// [`avx2`] says so, and the baseline build otherwise: the same code twice,
+/// so the same results. `$imp` must be `#[inline(always)]` so its body is
+/// compiled inside the AVX2 function. (Kernels that choose once per call
+/// take an [`isa::Isa`] through `isa_fn!` instead.)
+macro_rules! dispatch_avx2 {
+    ($vis:vis fn $name:ident($($a:ident: $t:ty),* $(,)?) => $imp:path) => {
+        $vis fn $name($($a: $t),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                fn avx2($($a: $t),*) {
+                    $imp($($a),*)
+                }
+                if crate::simd::avx2() {
+                    // SAFETY: the CPU supports AVX2, checked just above.
+                    unsafe { avx2($($a),*) };
+                    return;
+                }
+            }
+            $imp($($a),*)
+        }
+    };
+}
+pub(crate) use dispatch_avx2;
+
 #[cfg(any(test, feature = "reference"))]
 use std::sync::atomic::{AtomicBool, Ordering};
 

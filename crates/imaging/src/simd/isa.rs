@@ -1,4 +1,5 @@
-//! The instruction set a kernel runs with, chosen once per call.
+//! The instruction set a kernel runs with, chosen once per call (from
+//! [`super::avx2`], so [`super::force`] pins it too).
 //!
 //! Kernels with an AVX2 build take an [`Isa`] instead of testing the CPU row
 //! by row, so that tests can force the portable build on a machine with
@@ -15,19 +16,12 @@ pub struct Isa {
 }
 
 impl Isa {
-    /// The best build this CPU runs (AVX2 when `is_x86_feature_detected!`
-    /// says so).
+    /// The best build this CPU runs (AVX2 when it has it and no test has
+    /// pinned the portable path).
     #[inline]
     pub(crate) fn detect() -> Isa {
-        #[cfg(target_arch = "x86_64")]
-        {
-            Isa {
-                avx2: std::arch::is_x86_feature_detected!("avx2"),
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            Isa { avx2: false }
+        Isa {
+            avx2: super::avx2(),
         }
     }
 
@@ -48,8 +42,8 @@ impl Isa {
     #[cfg(test)]
     pub(crate) fn all() -> Vec<Isa> {
         let mut v = vec![Isa::portable()];
-        if Isa::detect().avx2() {
-            v.push(Isa::detect());
+        if super::avx2_available() {
+            v.push(Isa { avx2: true });
         }
         v
     }
@@ -63,7 +57,7 @@ macro_rules! isa_fn {
     ($(#[$m:meta])* $vis:vis fn $name:ident($($a:ident: $t:ty),* $(,)?) $(-> $r:ty)?
         => avx2: $avx2:expr, portable: $portable:expr $(,)?) => {
         $(#[$m])*
-        $vis fn $name(isa: $crate::filter::isa::Isa, $($a: $t),*) $(-> $r)? {
+        $vis fn $name(isa: $crate::simd::isa::Isa, $($a: $t),*) $(-> $r)? {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx2")]
