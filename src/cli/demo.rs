@@ -127,11 +127,11 @@ fn compose(
 }
 
 /// An animated GIF written frame by frame (nothing is held in memory)
-/// to a temporary file, renamed into place by [`GifStream::finish`].
+/// through a [`formats::AtomicFile`]: it appears under its name only when
+/// [`GifStream::finish`] commits it; dropped unfinished, the temporary file
+/// is removed.
 struct GifStream {
-    enc: Option<gif::Encoder<std::io::BufWriter<std::fs::File>>>,
-    temp: PathBuf,
-    path: PathBuf,
+    enc: gif::Encoder<formats::AtomicFile>,
     dims: (u16, u16),
     frames: usize,
 }
@@ -139,17 +139,12 @@ struct GifStream {
 impl GifStream {
     fn create(path: &Path, width: usize, height: usize) -> Result<Self> {
         let dims = (u16::try_from(width)?, u16::try_from(height)?);
-        let temp = path.with_file_name(format!(".demo.gif.tmp-{}", std::process::id()));
-        let file =
-            std::fs::File::create(&temp).with_context(|| format!("creating {}", temp.display()))?;
-        let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), dims.0, dims.1, &[])
-            .context("GIF header")?;
+        let file = formats::AtomicFile::create(path)?;
+        let mut enc = gif::Encoder::new(file, dims.0, dims.1, &[]).context("GIF header")?;
         enc.set_repeat(gif::Repeat::Infinite)
             .context("GIF header")?;
         Ok(GifStream {
-            enc: Some(enc),
-            temp,
-            path: path.to_path_buf(),
+            enc,
             dims,
             frames: 0,
         })
@@ -159,30 +154,15 @@ impl GifStream {
         let bytes: &[u8] = imaging::pixel::channels(img.as_slice());
         let mut f = gif::Frame::from_rgb_speed(self.dims.0, self.dims.1, bytes, 20);
         f.delay = 8;
-        if let Some(enc) = self.enc.as_mut() {
-            enc.write_frame(&f).context("writing a GIF frame")?;
-        }
+        self.enc.write_frame(&f).context("writing a GIF frame")?;
         self.frames += 1;
         Ok(())
     }
 
-    fn finish(mut self) -> Result<usize> {
-        let enc = self.enc.take().context("GIF already finished")?;
-        let writer = enc.into_inner().context("finishing the GIF")?;
-        writer
-            .into_inner()
-            .map_err(|e| e.into_error())
-            .context("flushing the GIF")?;
-        std::fs::rename(&self.temp, &self.path)
-            .with_context(|| format!("writing {}", self.path.display()))?;
+    fn finish(self) -> Result<usize> {
+        let file = self.enc.into_inner().context("finishing the GIF")?;
+        file.commit()?;
         Ok(self.frames)
-    }
-}
-
-impl Drop for GifStream {
-    fn drop(&mut self) {
-        // Unfinished: remove the temporary file (a no-op after the rename).
-        let _ = std::fs::remove_file(&self.temp);
     }
 }
 

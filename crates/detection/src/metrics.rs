@@ -3,7 +3,8 @@
 //!
 //! Rules (Goyette et al., *changedetection.net: A new change detection
 //! benchmark dataset*, CVPRW 2012): only frames inside `temporalROI.txt`
-//! and pixels where `ROI.bmp` is nonzero count. Ground truth 255 is motion
+//! (read by `formats::TemporalRoi`; the caller picks the frames) and pixels
+//! where `ROI.bmp` is nonzero count. Ground truth 255 is motion
 //! (positive); 0 (static) and 50 (hard shadow) are negative; 85 (outside
 //! ROI) and 170 (unknown motion) are ignored. A result pixel is positive
 //! when it is 255 — shadow labels (127) count as background, as in the
@@ -11,15 +12,15 @@
 
 use crate::error::Result;
 use imaging::ImageRef;
+use imaging::labels::{CDNET_MOTION, CDNET_OUTSIDE_ROI, CDNET_UNKNOWN, FOREGROUND};
 
-/// Ground-truth value of a moving pixel.
-pub const GT_MOTION: u8 = 255;
-/// Ground-truth value of an unknown (boundary) pixel, ignored.
-pub const GT_UNKNOWN: u8 = 170;
-/// Ground-truth value of a pixel outside the ROI, ignored.
-pub const GT_OUTSIDE: u8 = 85;
-/// Ground-truth value of a hard shadow, counted as background.
-pub const GT_SHADOW: u8 = 50;
+// The mask values `lib.rs` still defines must be the shared ones until they
+// become re-exports of `imaging::labels` (`lib.rs` is under other work).
+const _: () = assert!(
+    crate::SHADOW == imaging::labels::SHADOW
+        && crate::FOREGROUND == imaging::labels::FOREGROUND
+        && crate::BACKGROUND == imaging::labels::BACKGROUND
+);
 
 /// Confusion counts over the evaluated pixels of one or more frames.
 ///
@@ -65,11 +66,11 @@ impl Confusion {
         let mut c = [0u64; 4]; // tp fp tn fn
         for ((r, g), m) in result.rows().zip(gt.rows()).zip(roi.rows()) {
             for ((&r, &g), &m) in r.iter().zip(g).zip(m) {
-                if m == 0 || g == GT_OUTSIDE || g == GT_UNKNOWN {
+                if m == 0 || g == CDNET_OUTSIDE_ROI || g == CDNET_UNKNOWN {
                     continue;
                 }
-                let pos = r == 255;
-                let truth = g == GT_MOTION;
+                let pos = r == FOREGROUND;
+                let truth = g == CDNET_MOTION;
                 let idx = match (pos, truth) {
                     (true, true) => 0,
                     (true, false) => 1,
@@ -131,25 +132,6 @@ impl Confusion {
     }
 }
 
-/// Parses `temporalROI.txt` ("first last", 1-based, inclusive).
-///
-/// # Errors
-/// `InvalidParameter` (`temporal_roi`) if the text is not two integers with first <= last.
-pub fn parse_temporal_roi(text: &str) -> Result<(usize, usize)> {
-    let v: Vec<usize> = text
-        .split_whitespace()
-        .map(|t| t.parse::<usize>())
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|e| crate::error::param("temporal_roi", e.to_string()))?;
-    match v[..] {
-        [a, b] if a <= b => Ok((a, b)),
-        _ => Err(crate::error::param(
-            "temporal_roi",
-            format!("expected two numbers `first last` with first <= last, got {text:?}"),
-        )),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -195,14 +177,17 @@ mod tests {
         let a = Image::<u8>::new(3, 2).unwrap();
         let b = Image::<u8>::new(2, 3).unwrap();
         let mut c = Confusion::default();
-        assert!(c.add_frame(a.as_ref(), b.as_ref(), a.as_ref()).is_err());
-    }
-
-    #[test]
-    fn temporal_roi_parsing() {
-        assert_eq!(parse_temporal_roi("470 1700\n").unwrap(), (470, 1700));
-        assert!(parse_temporal_roi("470").is_err());
-        assert!(parse_temporal_roi("9 3").is_err());
-        assert!(parse_temporal_roi("a b").is_err());
+        assert!(matches!(
+            c.add_frame(a.as_ref(), b.as_ref(), a.as_ref()),
+            Err(crate::DetectionError::Imaging(
+                imaging::ImagingError::SizeMismatch {
+                    expected: (3, 2),
+                    actual: (2, 3),
+                    what: "ground truth"
+                }
+            ))
+        ));
+        // Nothing was counted.
+        assert_eq!(c, Confusion::default());
     }
 }

@@ -217,15 +217,25 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         /// The blocked row kernel leaves the same mask and background (bit
-        /// for bit) as the per-pixel reference, gray and colour, any length.
+        /// for bit) as the per-pixel reference, gray and colour. Rows have
+        /// 1 to 7 full blocks of 16 pixels, so the blocked kernel runs, and an
+        /// odd tail of 1 to 15 pixels, which it hands to the reference (a
+        /// row shorter than a block would compare the reference with itself).
         #[test]
         fn blocked_equals_reference(
-            px in proptest::collection::vec(any::<u8>(), 1..120),
-            seed in proptest::collection::vec(0f32..255.0, 120 * 3),
-            a in 0f32..=1.0, t in 1f32..60.0, selective: bool, colour: bool,
+            blocks in 1usize..8,
+            tail in (0usize..8).prop_map(|k| 2 * k + 1),
+            px in proptest::collection::vec(any::<u8>(), 127),
+            // Whole-number backgrounds and thresholds too, so that some
+            // differences equal the threshold exactly (the `>=` boundary).
+            seed in proptest::collection::vec(
+                prop_oneof![0f32..255.0, (0u8..=255).prop_map(f32::from)], 127 * 3),
+            a in 0f32..=1.0,
+            t in prop_oneof![1f32..60.0, (1u8..60).prop_map(f32::from)],
+            selective: bool, colour: bool,
         ) {
             let cn = if colour { 3 } else { 1 };
-            let n = px.len();
+            let n = 16 * blocks + tail;
             let f: Vec<u8> = (0..n * cn).map(|i| px[i / cn].wrapping_add((i % cn) as u8 * 40)).collect();
             let mut b1 = seed[..n * cn].to_vec();
             let mut b2 = b1.clone();

@@ -1,6 +1,8 @@
 //! Small per-pixel helpers: colour distance, luma, frame copy. Filters
-//! (median, Sobel, hysteresis) come from `imaging`; the tests below keep the
-//! former stand-ins as references and check imaging's kernels agree.
+//! (median, Sobel, hysteresis) come from `imaging`; the tests below check
+//! the helpers against their definitions, and imaging's kernels, called as
+//! the detectors call them, by hand and against the former stand-ins kept
+//! as references.
 
 /// Largest per-channel absolute difference of two pixels (L-infinity),
 /// so one threshold means the same on gray and colour input.
@@ -33,6 +35,7 @@ pub(crate) fn copy_frame(frame: crate::Frame<'_>, dst: &mut Vec<u8>) {
 
 #[cfg(test)]
 mod tests {
+    use super::{copy_frame, linf, luma};
     use imaging::{Border, Image, ImageMut, ImageRef};
     use proptest::prelude::*;
 
@@ -121,7 +124,7 @@ mod tests {
                 z ^= z >> 7;
                 z ^= z << 17;
                 if binary {
-                    if z % 3 == 0 { 255 } else { 0 }
+                    if z.is_multiple_of(3) { 255 } else { 0 }
                 } else {
                     (z % 256) as u8
                 }
@@ -169,38 +172,121 @@ mod tests {
         }
     }
 
+    /// `hysteresis_threshold` keeps `> t`; detection's rule is `>= t`, which
+    /// for a positive float is exactly `> prev(t)` (as `median.rs` calls it).
+    fn hysteresis_ge(s: &[f32], w: usize, h: usize, high: f32, low: f32) -> Vec<u8> {
+        let below = |t: f32| f32::from_bits(t.to_bits() - 1);
+        let img = ImageRef::from_slice(s, w, h, w).unwrap();
+        imaging::threshold::hysteresis_threshold(img, below(low.min(high)), below(high))
+            .unwrap()
+            .into_vec()
+    }
+
     #[test]
     fn hysteresis_grows_only_from_strong_seeds() {
-        // 1x7 scores: weak run connected to a strong pixel, and an isolated weak run.
-        let s = [0.0, 5.0, 5.0, 20.0, 0.0, 5.0, 5.0];
-        let mut m = Image::<u8>::new(7, 1).unwrap();
-        let mut st = Vec::new();
-        hysteresis(&s, 7, 1, 10.0, 4.0, m.as_mut(), &mut st);
-        assert_eq!(m.as_slice(), &[0, 255, 255, 255, 0, 0, 0]);
-        hysteresis(&s, 7, 1, 10.0, 10.0, m.as_mut(), &mut st);
-        assert_eq!(m.as_slice(), &[0, 0, 0, 255, 0, 0, 0]);
+        // 1x7 scores: a weak run connected to a strong pixel, and an isolated
+        // weak run, which stays background; a score equal to a threshold
+        // passes it (`>=`).
+        let s = [0.0, 4.0, 5.0, 10.0, 0.0, 5.0, 5.0];
+        assert_eq!(
+            hysteresis_ge(&s, 7, 1, 10.0, 4.0),
+            [0, 255, 255, 255, 0, 0, 0]
+        );
+        // low >= high: a plain threshold at high.
+        assert_eq!(hysteresis_ge(&s, 7, 1, 10.0, 10.0), [0, 0, 0, 255, 0, 0, 0]);
+        // Growth is 8-connected: a diagonal weak neighbour joins.
+        let d = [20.0, 0.0, 0.0, 5.0];
+        assert_eq!(hysteresis_ge(&d, 2, 2, 10.0, 4.0), [255, 0, 0, 255]);
     }
 
     #[test]
-    fn majority_removes_specks_and_fills_pinholes() {
-        let w = 5;
-        let mut src = vec![0u8; 25];
-        src[2 * w + 2] = 255; // isolated speck
-        let mut dst = vec![0u8; 25];
-        majority3x3(&src, w, 5, &mut dst);
-        assert!(dst.iter().all(|&v| v == 0));
-        let mut full = vec![255u8; 25];
-        full[2 * w + 2] = 0; // pinhole
-        majority3x3(&full, w, 5, &mut dst);
-        assert!(dst.iter().all(|&v| v == 255));
+    fn median3_removes_specks_and_fills_pinholes() {
+        let med = |v: Vec<u8>| {
+            let img = Image::from_vec(5, 5, v).unwrap();
+            imaging::filter::median_blur(img.as_ref(), 3, Border::Replicate)
+                .unwrap()
+                .into_vec()
+        };
+        let mut speck = vec![0u8; 25];
+        speck[2 * 5 + 2] = 255;
+        assert!(med(speck).iter().all(|&v| v == 0));
+        let mut pinhole = vec![255u8; 25];
+        pinhole[2 * 5 + 2] = 0;
+        assert!(med(pinhole).iter().all(|&v| v == 255));
     }
 
     #[test]
-    fn sobel_of_a_step() {
-        // Vertical step 0 | 100 between x = 1 and x = 2.
-        let g: Vec<u8> = (0..12).map(|i| if i % 4 >= 2 { 100 } else { 0 }).collect();
-        let mut o = vec![0u16; 12];
-        sobel_l1(&g, 4, 3, &mut o);
-        assert_eq!(&o[4..8], &[0, 400, 400, 0]);
+    fn sobel_l1_of_a_step() {
+        // Vertical step 0 | 100 between x = 1 and x = 2, 3 rows: on both
+        // sides of the step the 3x3 Sobel x kernel sees (1 + 2 + 1) * 100 =
+        // 400 and the y kernel 0; at the replicated borders both vanish.
+        let g = Image::from_fn(4, 3, |x, _| if x >= 2 { 100u8 } else { 0 }).unwrap();
+        let gx = imaging::edges::sobel(g.as_ref(), 1, 0, 3, Border::Replicate).unwrap();
+        let gy = imaging::edges::sobel(g.as_ref(), 0, 1, 3, Border::Replicate).unwrap();
+        for y in 0..3 {
+            let l1: Vec<u16> = gx
+                .row(y)
+                .iter()
+                .zip(gy.row(y))
+                .map(|(a, b)| a.unsigned_abs() + b.unsigned_abs())
+                .collect();
+            assert_eq!(l1, [0, 400, 400, 0], "row {y}");
+        }
+    }
+
+    #[test]
+    fn linf_is_the_largest_channel_difference() {
+        assert_eq!(linf(&[10, 200, 30], &[20, 100, 30]), 100);
+        assert_eq!(linf(&[10, 200, 30], &[10, 200, 30]), 0);
+        assert_eq!(linf(&[0], &[255]), 255);
+        assert_eq!(linf(&[255], &[0]), 255);
+        assert_eq!(linf(&[7, 7, 7], &[7, 7, 9]), 2);
+    }
+
+    proptest! {
+        /// L-infinity: symmetric, zero exactly on equal pixels, at least every
+        /// channel's difference and equal to one of them.
+        #[test]
+        fn linf_properties(a: [u8; 3], b: [u8; 3]) {
+            let d = linf(&a, &b);
+            prop_assert_eq!(d, linf(&b, &a));
+            prop_assert_eq!(d == 0, a == b);
+            let diffs: Vec<u8> = a.iter().zip(&b).map(|(x, y)| x.abs_diff(*y)).collect();
+            prop_assert!(diffs.iter().all(|&c| c <= d));
+            prop_assert!(diffs.contains(&d));
+        }
+
+        /// BT.601 luma 0.299 R + 0.587 G + 0.114 B: the 8-bit weights
+        /// 77/150/29 sum to 256, so a gray pixel keeps its value exactly;
+        /// their error (at most 0.0018 per unit, i.e. 0.46 at 255) plus the
+        /// rounding (0.5) keeps any pixel within 1 of the exact formula.
+        #[test]
+        fn luma_is_bt601_within_one(r: u8, g: u8, b: u8) {
+            let exact = 0.299 * r as f64 + 0.587 * g as f64 + 0.114 * b as f64;
+            let l = luma(&[r, g, b]);
+            prop_assert!((l as f64 - exact).abs() <= 1.0, "{} vs {}", l, exact);
+            prop_assert_eq!(luma(&[r, r, r]), r);
+            prop_assert_eq!(luma(&[g]), g);
+        }
+    }
+
+    #[test]
+    fn copy_frame_packs_strided_rows() {
+        // 3x2 views into 5-wide images (stride 5): only the viewed pixels are
+        // copied, row after row, and the buffer's old content is dropped.
+        let gray = Image::from_fn(5, 2, |x, y| (10 * y + x) as u8).unwrap();
+        let v = gray.view(imaging::Rect::new(1, 0, 3, 2)).unwrap();
+        let mut dst = vec![99u8; 17];
+        copy_frame(v.into(), &mut dst);
+        assert_eq!(dst, [1, 2, 3, 11, 12, 13]);
+        let rgb = Image::from_fn(5, 2, |x, y| [(10 * y + x) as u8, 100, 200]).unwrap();
+        let v = rgb.view(imaging::Rect::new(2, 0, 3, 2)).unwrap();
+        copy_frame(v.into(), &mut dst);
+        assert_eq!(
+            dst,
+            [
+                2, 100, 200, 3, 100, 200, 4, 100, 200, 12, 100, 200, 13, 100, 200, 14, 100, 200
+            ]
+        );
     }
 }

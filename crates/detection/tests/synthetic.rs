@@ -179,18 +179,74 @@ fn cumulative_difference_marks_the_path_over_the_window() {
     assert!((c.precision() - 0.5).abs() < 0.05, "{c:?}");
 }
 
-/// Moving edges respond only on the object's edges in the current frame
-/// that also changed: the leading vertical edge (2 columns of Sobel
-/// support inside the object) and the horizontal edges' new part; no
-/// response inside (S = 0) or on the static background texture (D small).
+/// Moving edges mark a pixel when (S / 8) D >= T² = 625, S the 3x3 Sobel L1
+/// magnitude of the current frame, D the change since the previous frame.
+/// - Where the object covers a pixel in neither frame, D <= 4 (the noise)
+///   and S/8 < 100 (about 4 (200 - 58) / 8 = 71 beside the object's edge, the
+///   background being 58..=101; under 30 in the texture), so (S/8) D < 625:
+///   the background, static texture included, stays clear.
+/// - Inside the object in both frames D = 0 (uniform 200): nothing.
+/// - In the 2-px strip the object newly covers, S = 0 except within the
+///   1-px Sobel support of the current boundary (the leading column and the
+///   strip's top and bottom rows): only those can fire. The leading column
+///   always does: there |gx| >= 3 (200 - 101) - 30 = 267 (at its ends, where
+///   one Sobel row is background texture; 4 (200 - 101) elsewhere) and
+///   D >= 200 - 101, so (S/8) D >= 33 * 99 > 3000.
+/// - The 2-px strip it uncovers has D >= 97 and S from the background
+///   texture: it may fire (not a true positive against the current mask).
+///
+/// So every detection lies in the uncovered strip or in the Sobel support
+/// of the current object's boundary inside the newly covered strip, and
+/// the leading column (14 px) is always found: recall in [14, 16] / 196.
 #[test]
 fn moving_edges_stay_on_the_object_boundary() {
     let mut d = MovingEdges::new(Default::default()).unwrap();
-    let c = score(&mut d, false, false, 0);
-    assert!(c.recall() > 0.05 && c.recall() < 0.35, "{c:?}");
-    // Every detection is within the 1-px Sobel support of the moving object.
-    assert!(c.tp > 0);
-    assert!(c.precision() >= 0.3, "{c:?}");
+    let boundary = |x: usize, y: usize, t: usize| {
+        // Within the 1-px Sobel support: the 3x3 neighbourhood (clamped as
+        // the replicated border) holds object and non-object pixels.
+        let mut seen = [false; 2];
+        for ny in y.saturating_sub(1)..=(y + 1).min(H - 1) {
+            for nx in x.saturating_sub(1)..=(x + 1).min(W - 1) {
+                seen[inside(nx, ny, t) as usize] = true;
+            }
+        }
+        seen == [true, true]
+    };
+    let roi = Image::filled(W, H, 255u8).unwrap();
+    let mut c = Confusion::default();
+    let mut mask = Image::new(W, H).unwrap();
+    for t in 0..60 {
+        d.apply((&gray_frame(t, false)).into(), mask.as_mut())
+            .unwrap();
+        if t < 40 {
+            continue;
+        }
+        c.add_frame(mask.as_ref(), gt(t).as_ref(), roi.as_ref())
+            .unwrap();
+        let ox = object_x(t).unwrap();
+        for y in 0..H {
+            for x in 0..W {
+                let (now, before) = (inside(x, y, t), inside(x, y, t - 1));
+                let allowed = (before && !now) || (now && !before && boundary(x, y, t));
+                assert!(
+                    mask.get(x, y) == 0 || allowed,
+                    "frame {t}: detection at ({x}, {y}) away from the moving boundary"
+                );
+            }
+        }
+        for y in 13..13 + SIDE {
+            assert_eq!(
+                mask.get(ox + SIDE - 1, y),
+                255,
+                "frame {t}: leading edge row {y}"
+            );
+        }
+    }
+    let per_frame = (SIDE * SIDE) as f64;
+    assert!(
+        c.recall() >= 14.0 / per_frame - 1e-9 && c.recall() <= 16.0 / per_frame + 1e-9,
+        "{c:?}"
+    );
 }
 
 /// After a sudden global change, MOG2 relearns the background in about the
@@ -356,7 +412,7 @@ fn mog2_matches_reference() {
                     // A wider buffer so the view has stride w + 3.
                     let big = Image::from_fn(w + 3, h, |x, y| {
                         let r = hash(x, y, t);
-                        if r % 4 == 0 {
+                        if r.is_multiple_of(4) {
                             (r >> 8) as u8
                         } else {
                             (40 + 3 * x + 5 * y + (r >> 16) as usize % 5) as u8
@@ -481,5 +537,120 @@ fn tiny_frames_work() {
                 );
             }
         }
+    }
+}
+
+/// Object and cast-shadow pixel counts over the frames a golden score uses.
+struct SceneTruth {
+    object: u64,
+    shadow_only: u64,
+    /// Pixels outside object and shadow with one of them as an 8-neighbour.
+    ring: u64,
+}
+
+/// Runs `method` with the default post-processing on the golden
+/// detection scene (`testdata/golden/detection-*-score.case`: preset
+/// `background`, 160x120, frames 0..=60, scored on 20..=60 against the
+/// object masks, as `cargo xtask golden` does) and returns its confusion
+/// and the scene's truth.
+fn golden_scene_score(method: &str) -> (Confusion, SceneTruth) {
+    use detection::postprocess::{PostParams, PostProcess};
+    let scene = synth::Preset::Background
+        .scene(&synth::PresetOptions::new().size(160, 120))
+        .unwrap();
+    let mut det = Pipeline::new(
+        registry::by_name(method, &[]).unwrap(),
+        PostProcess::new(PostParams::default()).unwrap(),
+    );
+    let mut frame = scene.new_frame();
+    let mut mask = Image::<u8>::new(scene.width(), scene.height()).unwrap();
+    let mut c = Confusion::default();
+    let mut truth = SceneTruth {
+        object: 0,
+        shadow_only: 0,
+        ring: 0,
+    };
+    let (w, h) = (scene.width(), scene.height());
+    for t in 0..=60 {
+        scene.render_frame_into(t, &mut frame).unwrap();
+        det.apply((&frame.image).into(), mask.as_mut()).unwrap();
+        if t < 20 {
+            continue;
+        }
+        let shadow = frame.shadow.as_ref().unwrap();
+        for ((&m, &id), &s) in mask
+            .as_slice()
+            .iter()
+            .zip(frame.ids.as_slice())
+            .zip(shadow.as_slice())
+        {
+            match (m == FOREGROUND, id != 0) {
+                (true, true) => c.tp += 1,
+                (true, false) => c.fp += 1,
+                (false, true) => c.fn_ += 1,
+                (false, false) => c.tn += 1,
+            }
+            truth.object += u64::from(id != 0);
+            truth.shadow_only += u64::from(id == 0 && s != 0);
+        }
+        let marked = |x: usize, y: usize| frame.ids.get(x, y) != 0 || shadow.get(x, y) != 0;
+        for y in 0..h {
+            for x in 0..w {
+                let near = (y.saturating_sub(1)..=(y + 1).min(h - 1))
+                    .any(|ny| (x.saturating_sub(1)..=(x + 1).min(w - 1)).any(|nx| marked(nx, ny)));
+                truth.ring += u64::from(!marked(x, y) && near);
+            }
+        }
+    }
+    (c, truth)
+}
+
+/// The golden F-measures (`testdata/golden/detection-*-score.txt`) are
+/// regression truths; this states what each method must reach on that
+/// scene, from what it can do there.
+///
+/// The scene has cast shadows on a static background, and the score counts
+/// them as background. A model without a shadow test that finds every
+/// object pixel marks at best object + shadow: recall 1, precision
+/// P_s = O / (O + S) (O object, S shadow pixels), F_s = 2 O / (2 O + S),
+/// computed here from the scene's truth.
+/// - median and running average have no shadow test and see every object
+///   pixel (the objects differ from the background everywhere: recall at
+///   least 0.99); the
+///   post-processing's 5x5 closing then fills the concavities of object +
+///   shadow, and the models' lag blurs the outline, by about a pixel: F at
+///   least F_r = 2 O / (2 O + S + R), what marking also the one-pixel ring R
+///   around object and shadow gives.
+/// - MOG2 labels shadows (127, not foreground): it must do better than any
+///   shadow-blind model can, F above F_s.
+/// - The sample-consensus model has no shadow test, and the whole scored
+///   window lies in its blind fast start (first 100 frames: every pixel,
+///   object or not, takes its value into its samples with probability 1/2),
+///   which by design absorbs objects that stay on a pixel for a few frames:
+///   it cannot reach F_s; it must still find most of the objects, recall
+///   at least 0.6, and F at least 0.8 F_s.
+#[test]
+fn golden_scene_scores_reach_what_each_method_can_do() {
+    for method in ["median", "running-average", "mog2", "sample-consensus"] {
+        let (c, truth) = golden_scene_score(method);
+        let (o, s, r) = (
+            truth.object as f64,
+            truth.shadow_only as f64,
+            truth.ring as f64,
+        );
+        let f_s = 2.0 * o / (2.0 * o + s);
+        let f_r = 2.0 * o / (2.0 * o + s + r);
+        let f = c.f_measure();
+        eprintln!(
+            "{method}: F {f:.4} P {:.4} R {:.4}; F_s {f_s:.4} F_r {f_r:.4} (O {o}, S {s}, R {r})",
+            c.precision(),
+            c.recall()
+        );
+        let ok = match method {
+            "median" | "running-average" => c.recall() >= 0.99 && f >= f_r,
+            "mog2" => f > f_s,
+            _ => c.recall() >= 0.6 && f >= 0.8 * f_s,
+        };
+        assert!(ok, "{method}: F {f:.4} against F_s {f_s:.4} ({c:?})");
     }
 }

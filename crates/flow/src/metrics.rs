@@ -6,22 +6,12 @@
 //!   `AE = acos((1 + u u_gt + v v_gt) / (sqrt(1 + u^2 + v^2) sqrt(1 + u_gt^2 + v_gt^2)))`,
 //!   in degrees.
 //!
-//! Ground-truth pixels whose `|u|` or `|v|` is above 1e9 are unknown and
-//! excluded, as are pixels outside an optional validity mask.
+//! Ground-truth pixels whose `|u|` or `|v|` is above 1e9 (or NaN) are
+//! unknown ([`imaging::flow_field::is_unknown`]) and excluded, as are pixels
+//! outside an optional validity mask.
 
+use imaging::flow_field::is_unknown;
 use imaging::{FlowVec, ImageRef, ImagingError};
-
-/// Ground truth components above this magnitude mean "unknown" (Middlebury convention).
-pub const UNKNOWN_FLOW_THRESHOLD: f32 = 1e9;
-
-/// Whether a ground-truth vector is known.
-#[inline]
-pub fn is_known(v: FlowVec) -> bool {
-    v[0].is_finite()
-        && v[1].is_finite()
-        && v[0].abs() <= UNKNOWN_FLOW_THRESHOLD
-        && v[1].abs() <= UNKNOWN_FLOW_THRESHOLD
-}
 
 /// Summary of a flow field's error against ground truth.
 ///
@@ -73,12 +63,12 @@ impl FlowError {
             let mr = valid.map(|m| m.row(y));
             for x in 0..truth.width() {
                 let t = tr[x];
-                if !is_known(t) || mr.is_some_and(|m| m[x] == 0) {
+                if is_unknown(t) || mr.is_some_and(|m| m[x] == 0) {
                     continue;
                 }
                 let e = er[x];
                 let (ue, ve, ut, vt) = (e[0] as f64, e[1] as f64, t[0] as f64, t[1] as f64);
-                let (d, a) = if is_known(e) {
+                let (d, a) = if !is_unknown(e) {
                     let d = ((ue - ut).powi(2) + (ve - vt).powi(2)).sqrt();
                     let c = (1.0 + ue * ut + ve * vt)
                         / ((1.0 + ue * ue + ve * ve).sqrt() * (1.0 + ut * ut + vt * vt).sqrt());
@@ -136,7 +126,11 @@ mod tests {
         let e = FlowError::compute(est.as_ref(), gt.as_ref(), None).unwrap();
         assert_eq!((e.pixels, e.epe), (1, 0.0));
         let mask = Image::<u8>::from_vec(2, 1, vec![255, 0]).unwrap();
-        assert!(FlowError::compute(est.as_ref(), gt.as_ref(), Some(mask.as_ref())).is_err());
+        // The mask hides the one known pixel: nothing is left to evaluate.
+        assert!(matches!(
+            FlowError::compute(est.as_ref(), gt.as_ref(), Some(mask.as_ref())),
+            Err(ImagingError::InvalidParameter { name: "truth", .. })
+        ));
     }
 
     #[test]

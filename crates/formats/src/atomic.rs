@@ -7,7 +7,7 @@
 //! goes through [`AtomicFile`] or [`write_atomic`].
 
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -101,6 +101,20 @@ impl AtomicFile {
     }
 }
 
+/// Writes go to the buffered temporary file, so an `AtomicFile` can be handed
+/// to an encoder that owns its writer (and given back by it to commit).
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writer().write(buf)
+    }
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.writer().write_all(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.writer().flush()
+    }
+}
+
 impl Drop for AtomicFile {
     fn drop(&mut self) {
         if !self.temp.as_os_str().is_empty() {
@@ -141,7 +155,6 @@ pub fn write_atomic_io(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::io::Write;
 
     #[test]
     fn failing_writer_leaves_no_file() {
@@ -151,8 +164,29 @@ mod tests {
             w.write_all(b"partial").unwrap();
             Err(FormatsError::param("test", "fail on purpose"))
         });
-        assert!(r.is_err());
+        assert!(matches!(
+            r,
+            Err(FormatsError::InvalidParameter { name: "test", .. })
+        ));
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    /// Used as a `Write` by an owner that hands it back: nothing is visible
+    /// until the commit; dropped uncommitted, nothing is left.
+    #[test]
+    fn write_impl_goes_to_the_temporary_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("x.gif");
+        let mut w = std::io::BufWriter::new(AtomicFile::create(&dest).unwrap());
+        w.write_all(b"GIF89a").unwrap();
+        let f = w.into_inner().unwrap();
+        assert!(!dest.exists());
+        f.commit().unwrap();
+        assert_eq!(std::fs::read(&dest).unwrap(), b"GIF89a");
+        let mut f = AtomicFile::create(dir.path().join("y.gif")).unwrap();
+        f.write_all(b"partial").unwrap();
+        drop(f);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
     #[test]

@@ -4,8 +4,8 @@
 //! `.flo` layout (Baker et al., IJCV 2011, `flowIO.cpp`): the float
 //! 202021.25 (bytes `PIEH`), `i32` width, `i32` height, then
 //! `width * height` pairs of `f32` `(u, v)`, row-major, all little-endian.
-//! Ground truth marks unknown flow with components of magnitude `>= 1e9`
-//! (see [`is_flow_known`]).
+//! Ground truth marks unknown flow with a component of magnitude above 1e9
+//! ([`imaging::flow_field::is_unknown`], the one definition every crate uses).
 
 use std::io::Write;
 use std::path::Path;
@@ -14,27 +14,18 @@ use crate::atomic::AtomicFile;
 use crate::error::{FormatsError, Result};
 use crate::image_file::{PngLayout, read_png_raw, write_png_rows};
 use imaging::FlowField;
+use imaging::flow_field::is_unknown;
 use imaging::image::{Image, ImageRef};
 use imaging::pixel::FlowVec;
 
 /// The `.flo` magic: the float 202021.25, whose little-endian bytes spell `PIEH`.
 pub const FLO_MAGIC: f32 = 202021.25;
 
-/// Components of this magnitude or more mean "unknown" in ground truth.
-pub const FLOW_UNKNOWN_THRESHOLD: f32 = 1e9;
-
 /// The marker written for unknown flow (Middlebury's `UNKNOWN_FLOW`, 1e10).
 pub const FLOW_UNKNOWN: f32 = 1e10;
 
 /// Largest side accepted when reading, to reject corrupt headers early.
 const MAX_SIDE: i64 = 1 << 20;
-
-/// Whether a ground-truth flow vector is known: both components finite and
-/// of magnitude below [`FLOW_UNKNOWN_THRESHOLD`].
-#[inline]
-pub fn is_flow_known(v: FlowVec) -> bool {
-    v[0].abs() < FLOW_UNKNOWN_THRESHOLD && v[1].abs() < FLOW_UNKNOWN_THRESHOLD
-}
 
 fn format_err(path: &Path, reason: impl Into<String>) -> FormatsError {
     FormatsError::Format {
@@ -98,7 +89,7 @@ pub fn parse_flo(bytes: &[u8], path: &Path) -> Result<FlowField> {
 }
 
 /// Reads a Middlebury `.flo` file. Unknown-flow markers are kept as they are
-/// (test them with [`is_flow_known`]).
+/// (test them with [`imaging::flow_field::is_unknown`]).
 ///
 /// # Errors
 /// [`FormatsError::Io`] if it cannot be read; otherwise as [`parse_flo`].
@@ -183,7 +174,7 @@ pub fn read_kitti_flow(path: impl AsRef<Path>) -> Result<FlowField> {
     Ok(Image::from_vec(raw.width, raw.height, data)?)
 }
 
-/// Writes a KITTI flow PNG, atomically: known vectors (see [`is_flow_known`])
+/// Writes a KITTI flow PNG, atomically: known vectors (not [`is_unknown`])
 /// as `round(64 u + 2^15)` saturated to 16 bits with `B = 1`, unknown ones
 /// as `(0, 0, 0)`. Precision is 1/64 pixel, range about ±512 pixels.
 ///
@@ -198,7 +189,7 @@ pub fn write_kitti_flow(path: impl AsRef<Path>, flow: ImageRef<'_, FlowVec>) -> 
         PngLayout::Rgb16,
         |y, b| {
             for &p in flow.row(y) {
-                let px = if is_flow_known(p) {
+                let px = if !is_unknown(p) {
                     [enc(p[0]), enc(p[1]), 1]
                 } else {
                     [0, 0, 0]

@@ -36,24 +36,21 @@ pub use atomic::{AtomicFile, write_atomic, write_atomic_io};
 pub use boxes::{parse_otb, read_otb, write_otb};
 pub use error::{FormatsError, Result};
 pub use ffmpeg::{FfmpegOptions, FfmpegSource};
-pub use flo::{
-    FLOW_UNKNOWN, FLOW_UNKNOWN_THRESHOLD, is_flow_known, parse_flo, read_flo, read_kitti_flow,
-    write_flo, write_kitti_flow,
-};
+pub use flo::{FLOW_UNKNOWN, parse_flo, read_flo, read_kitti_flow, write_flo, write_kitti_flow};
 pub use image_file::{
     encode_jpeg_rgb, image_dims, load_gray, load_rgb, load_rgb_into, save_bmp_gray, save_jpeg_rgb,
     save_png_gray, save_png_gray16, save_png_rgb,
 };
 pub use masks::{
-    CdnetLabel, CdnetVideo, SHADOW_VALUE, TemporalRoi, cdnet_result_path, davis_palette,
-    merge_binary_masks, object_folders, read_cdnet_gt, read_cdnet_roi, read_object_ids,
-    write_cdnet_result, write_object_ids, write_palette_ids,
+    CdnetLabel, CdnetVideo, TemporalRoi, cdnet_result_path, davis_palette, merge_binary_masks,
+    object_folders, read_cdnet_gt, read_cdnet_roi, read_object_ids, write_cdnet_result,
+    write_object_ids, write_palette_ids,
 };
 pub use pattern::{FramePattern, PatternSource};
 pub use sequence::{FileListSource, FrameMeta, FrameSource, open_sequence};
 pub use tracks::{
-    MotRecord, PointTrackRecord, PointTrackWriter, parse_mot, read_mot, read_point_tracks,
-    write_mot, write_point_tracks,
+    MotLayout, MotRecord, PointTrackRecord, PointTrackWriter, parse_mot, read_mot,
+    read_point_tracks, write_mot, write_point_tracks,
 };
 pub use y4m::{
     Y4mChroma, Y4mFileWriter, Y4mHeader, Y4mReader, Y4mSource, Y4mWriteOptions, Y4mWriter, YuvRange,

@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 use crate::error::{FormatsError, Result};
 use crate::image_file::{PngLayout, RawPng, load_gray, read_png_raw, write_png_rows};
 use imaging::image::{Image, ImageRef};
-
-/// Value of a shadow pixel in a result mask (OpenCV MOG2's default shadow value).
-pub const SHADOW_VALUE: u8 = 127;
+use imaging::labels::{
+    BACKGROUND, CDNET_MOTION, CDNET_OUTSIDE_ROI, CDNET_SHADOW, CDNET_STATIC, CDNET_UNKNOWN,
+    FOREGROUND, SHADOW,
+};
 
 /// Path of the CDnet result mask of frame `number`: `dir/bin%06d.png`.
 pub fn cdnet_result_path(dir: impl AsRef<Path>, number: u64) -> PathBuf {
@@ -18,9 +19,10 @@ pub fn cdnet_result_path(dir: impl AsRef<Path>, number: u64) -> PathBuf {
 /// Writes a CDnet result mask `dir/bin%06d.png` (numbered like the input
 /// frame, e.g. `in000470.jpg` -> `bin000470.png`), atomically.
 ///
-/// The mask is mapped as: 0 -> 0 (background); [`SHADOW_VALUE`] -> 127 when
-/// `keep_shadows`, else 0 (CDnet counts shadows as background); any other
-/// value -> 255 (foreground). Returns the path written.
+/// The mask is mapped as: 0 -> 0 (background); 127
+/// ([`imaging::labels::SHADOW`]) -> 127 when `keep_shadows`, else 0 (CDnet
+/// counts shadows as background); any other value -> 255 (foreground).
+/// Returns the path written.
 ///
 /// # Errors
 /// [`FormatsError::Io`] if `dir` is missing or not writable.
@@ -31,7 +33,7 @@ pub fn write_cdnet_result(
     keep_shadows: bool,
 ) -> Result<PathBuf> {
     let path = cdnet_result_path(dir, number);
-    let shadow = if keep_shadows { SHADOW_VALUE } else { 0 };
+    let shadow = if keep_shadows { SHADOW } else { BACKGROUND };
     write_png_rows(
         &path,
         mask.width(),
@@ -39,9 +41,9 @@ pub fn write_cdnet_result(
         PngLayout::Gray8,
         |y, b| {
             b.extend(mask.row(y).iter().map(|&v| match v {
-                0 => 0,
-                SHADOW_VALUE => shadow,
-                _ => 255,
+                BACKGROUND => BACKGROUND,
+                SHADOW => shadow,
+                _ => FOREGROUND,
             }))
         },
     )?;
@@ -79,11 +81,11 @@ impl CdnetLabel {
     /// The pixel value CDnet uses for this label.
     pub fn value(self) -> u8 {
         match self {
-            CdnetLabel::Static => 0,
-            CdnetLabel::Shadow => 50,
-            CdnetLabel::OutsideRoi => 85,
-            CdnetLabel::Unknown => 170,
-            CdnetLabel::Motion => 255,
+            CdnetLabel::Static => CDNET_STATIC,
+            CdnetLabel::Shadow => CDNET_SHADOW,
+            CdnetLabel::OutsideRoi => CDNET_OUTSIDE_ROI,
+            CdnetLabel::Unknown => CDNET_UNKNOWN,
+            CdnetLabel::Motion => CDNET_MOTION,
         }
     }
 

@@ -199,8 +199,18 @@ mod tests {
         assert_eq!(p.path(12), PathBuf::from("f12_%.png"));
         let p = FramePattern::parse("f%3d.png").unwrap();
         assert_eq!(p.path(5), PathBuf::from("f  5.png"));
-        assert!(FramePattern::parse("no.png").is_err());
-        assert!(FramePattern::parse("%d%d").is_err());
-        assert!(FramePattern::parse("%s.png").is_err());
+        // No conversion, two conversions, a conversion other than `%d`.
+        for bad in ["no.png", "%d%d", "%s.png"] {
+            assert!(
+                matches!(
+                    FramePattern::parse(bad),
+                    Err(FormatsError::InvalidParameter {
+                        name: "pattern",
+                        ..
+                    })
+                ),
+                "{bad}"
+            );
+        }
     }
 }

@@ -131,26 +131,47 @@ pub fn read_mot(path: impl AsRef<Path>) -> Result<Vec<MotRecord>> {
     parse_mot(&text, path)
 }
 
-/// Writes MOTChallenge results, `frame,id,x,y,w,h,conf,-1,-1,-1` per record
-/// (1-based boxes), atomically, in the given order.
+/// Which MOTChallenge column layout [`write_mot`] writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MotLayout {
+    /// Results and detections (`det/det.txt`), 10 columns:
+    /// `frame,id,x,y,w,h,conf,-1,-1,-1`.
+    Results,
+    /// MOT16/17/20 ground truth (`gt/gt.txt`), 9 columns:
+    /// `frame,id,x,y,w,h,flag,class,visibility`, the flag being `conf` as an
+    /// integer, class 1 (pedestrian) and visibility 1 where a record has none.
+    GroundTruth,
+}
+
+/// Writes MOTChallenge text in `layout` (1-based boxes), atomically, in the
+/// given order; [`parse_mot`] reads either layout back.
 ///
 /// # Errors
 /// [`FormatsError::Io`].
-pub fn write_mot(path: impl AsRef<Path>, records: &[MotRecord]) -> Result<()> {
+pub fn write_mot(path: impl AsRef<Path>, records: &[MotRecord], layout: MotLayout) -> Result<()> {
     write_atomic_io(path, |w| {
         for r in records {
             let b = r.bbox;
-            writeln!(
+            write!(
                 w,
-                "{},{},{},{},{},{},{},-1,-1,-1",
+                "{},{},{},{},{},{},",
                 r.frame,
                 r.id,
                 b.x + 1.0,
                 b.y + 1.0,
                 b.w,
-                b.h,
-                r.conf
+                b.h
             )?;
+            match layout {
+                MotLayout::Results => writeln!(w, "{},-1,-1,-1", r.conf)?,
+                MotLayout::GroundTruth => writeln!(
+                    w,
+                    "{},{},{}",
+                    r.conf as i32,
+                    r.class.unwrap_or(1),
+                    r.visibility.unwrap_or(1.0)
+                )?,
+            }
         }
         Ok(())
     })

@@ -1,9 +1,8 @@
 //! Middlebury `.flo` and KITTI flow PNGs.
 
 use formats::FormatsError;
-use formats::{
-    FLOW_UNKNOWN, is_flow_known, read_flo, read_kitti_flow, write_flo, write_kitti_flow,
-};
+use formats::{FLOW_UNKNOWN, read_flo, read_kitti_flow, write_flo, write_kitti_flow};
+use imaging::flow_field::{UNKNOWN_FLOW_THRESH, is_unknown};
 use imaging::{FlowField, Image};
 use proptest::prelude::*;
 
@@ -30,8 +29,8 @@ fn reads_a_hand_made_file_row_major_interleaved() {
     assert_eq!(f.dims(), (3, 2));
     assert_eq!(f.get(2, 0), [2.0, -2.0]);
     assert_eq!(f.get(1, 1), [11.0, -1.0]);
-    assert!(!is_flow_known(f.get(2, 1)));
-    assert!(is_flow_known(f.get(0, 0)));
+    assert!(is_unknown(f.get(2, 1)));
+    assert!(!is_unknown(f.get(0, 0)));
 }
 
 #[test]
@@ -104,7 +103,7 @@ fn kitti_png_decodes_as_the_devkit_says() {
     buf.save(&p).unwrap();
     let f = read_kitti_flow(&p).unwrap();
     assert_eq!(f.get(0, 0), [2.0, -0.5]);
-    assert!(!is_flow_known(f.get(1, 0)));
+    assert!(is_unknown(f.get(1, 0)));
     assert_eq!(f.get(1, 0), [FLOW_UNKNOWN, FLOW_UNKNOWN]);
 }
 
@@ -123,11 +122,37 @@ fn kitti_round_trip_at_1_64_pixel() {
     write_kitti_flow(&p, f.as_ref()).unwrap();
     let back = read_kitti_flow(&p).unwrap();
     for (a, b) in f.as_slice().iter().zip(back.as_slice()) {
-        assert_eq!(is_flow_known(*a), is_flow_known(*b));
-        if is_flow_known(*a) {
+        assert_eq!(is_unknown(*a), is_unknown(*b));
+        if !is_unknown(*a) {
             assert!((a[0] - b[0]).abs() <= 1.0 / 128.0 && (a[1] - b[1]).abs() <= 1.0 / 128.0);
         }
     }
+}
+
+/// The KITTI writer marks a pixel valid exactly when the shared predicate
+/// calls it known: Middlebury's threshold is `> 1e9`, so 1e9 itself is
+/// written as a (saturated) valid vector and the next float up as invalid.
+#[test]
+fn kitti_writer_uses_the_middlebury_threshold() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("edge.png");
+    let above = f32::from_bits(UNKNOWN_FLOW_THRESH.to_bits() + 1);
+    let f: FlowField = Image::from_vec(
+        3,
+        1,
+        vec![
+            [UNKNOWN_FLOW_THRESH, 0.0],
+            [0.0, -above],
+            [-UNKNOWN_FLOW_THRESH, 1.0],
+        ],
+    )
+    .unwrap();
+    write_kitti_flow(&p, f.as_ref()).unwrap();
+    let back = read_kitti_flow(&p).unwrap();
+    // Valid, saturated at (65535 - 2^15) / 64 = 511.98 px.
+    assert_eq!(back.get(0, 0), [(65535.0 - 32768.0) / 64.0, 0.0]);
+    assert!(is_unknown(back.get(1, 0)));
+    assert_eq!(back.get(2, 0), [-512.0, 1.0]);
 }
 
 #[test]

@@ -85,6 +85,21 @@ fn cdnet_video_folder() {
 }
 
 #[test]
+fn temporal_roi_takes_any_white_space() {
+    let r = TemporalRoi::parse(" 470\t1700\r\n", Path::new("temporalROI.txt")).unwrap();
+    assert_eq!(
+        r,
+        TemporalRoi {
+            first: 470,
+            last: 1700
+        }
+    );
+    // One frame is a valid range.
+    let r = TemporalRoi::parse("5 5", Path::new("temporalROI.txt")).unwrap();
+    assert!(r.contains(5) && !r.contains(4) && !r.contains(6));
+}
+
+#[test]
 fn malformed_temporal_roi() {
     for text in ["470", "a b", "10 5", "1 2 3"] {
         let err = TemporalRoi::parse(text, Path::new("temporalROI.txt")).unwrap_err();
@@ -171,7 +186,10 @@ fn per_object_folders_merge_into_ids() {
         .map(|(id, d)| (id, d.join("00054.png")))
         .collect();
     assert_eq!(merge_binary_masks(&list).unwrap().as_slice(), &[1, 0, 2, 2]);
-    assert!(merge_binary_masks(&[]).is_err());
+    assert!(matches!(
+        merge_binary_masks(&[]),
+        Err(FormatsError::InvalidParameter { name: "masks", .. })
+    ));
 }
 
 #[test]

@@ -2,8 +2,8 @@
 
 use formats::FormatsError;
 use formats::{
-    MotRecord, PointTrackRecord, parse_mot, parse_otb, read_mot, read_otb, read_point_tracks,
-    write_mot, write_otb, write_point_tracks,
+    MotLayout, MotRecord, PointTrackRecord, parse_mot, parse_otb, read_mot, read_otb,
+    read_point_tracks, write_mot, write_otb, write_point_tracks,
 };
 use imaging::BoxF;
 use std::path::Path;
@@ -95,12 +95,37 @@ fn mot_write_then_read() {
         MotRecord::new(1, 1, BoxF::new(0.0, 0.0, 10.0, 20.0), 1.0),
         MotRecord::new(2, 5, BoxF::new(99.5, 3.0, 4.0, 5.0), 0.75),
     ];
-    write_mot(&p, &recs).unwrap();
+    write_mot(&p, &recs, MotLayout::Results).unwrap();
     assert_eq!(
         std::fs::read_to_string(&p).unwrap(),
         "1,1,1,1,10,20,1,-1,-1,-1\n2,5,100.5,4,4,5,0.75,-1,-1,-1\n"
     );
     assert_eq!(read_mot(&p).unwrap(), recs);
+}
+
+/// Ground truth keeps the flag, class and visibility (9 columns) and reads
+/// back equal; a record without class or visibility gets the defaults
+/// (pedestrian, fully visible).
+#[test]
+fn mot_ground_truth_write_then_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("gt.txt");
+    let mut ped = MotRecord::new(3, 7, BoxF::new(9.0, 19.0, 30.0, 60.0), 1.0);
+    ped.class = Some(1);
+    ped.visibility = Some(0.25);
+    let mut pillar = MotRecord::new(3, 8, BoxF::new(0.5, 0.0, 2.0, 4.0), 0.0);
+    pillar.class = Some(9);
+    pillar.visibility = Some(1.0);
+    let bare = MotRecord::new(4, 7, BoxF::new(10.0, 19.0, 30.0, 60.0), 1.0);
+    write_mot(&p, &[ped, pillar, bare], MotLayout::GroundTruth).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(&p).unwrap(),
+        "3,7,10,20,30,60,1,1,0.25\n3,8,1.5,1,2,4,0,9,1\n4,7,11,20,30,60,1,1,1\n"
+    );
+    let mut bare_back = bare;
+    bare_back.class = Some(1);
+    bare_back.visibility = Some(1.0);
+    assert_eq!(read_mot(&p).unwrap(), [ped, pillar, bare_back]);
 }
 
 #[test]

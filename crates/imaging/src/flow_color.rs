@@ -4,13 +4,10 @@
 //! flow direction, saturation its magnitude relative to a maximum.
 
 use crate::error::{ImagingError, Result};
+use crate::flow_field::is_unknown;
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::{FlowVec, Rgb8};
 use rayon::prelude::*;
-
-/// Flow components with an absolute value above this are unknown (as in
-/// the Middlebury `.flo` ground truth, `UNKNOWN_FLOW_THRESH`).
-pub const UNKNOWN_FLOW_THRESH: f32 = 1e9;
 
 /// Segment lengths of the wheel: red-yellow, yellow-green, green-cyan,
 /// cyan-blue, blue-magenta, magenta-red (Baker et al.'s choice, which makes
@@ -50,13 +47,6 @@ pub fn color_wheel() -> [Rgb8; WHEEL_LEN] {
         k += 1;
     }
     w
-}
-
-/// Whether a flow vector is unknown (a component above
-/// [`UNKNOWN_FLOW_THRESH`] in absolute value, or NaN).
-#[inline]
-pub fn is_unknown(f: FlowVec) -> bool {
-    !(f[0].abs() <= UNKNOWN_FLOW_THRESH && f[1].abs() <= UNKNOWN_FLOW_THRESH)
 }
 
 /// Colour of one normalised flow vector `(fx, fy)` (`computeColor`):
@@ -209,7 +199,13 @@ mod tests {
         assert!(near(c.get(2, 0), [255, 127, 127]));
         let c = flow_to_color(flow.as_ref(), Some(1.0)).unwrap();
         assert_eq!(c.get(0, 0), [191, 0, 0]);
-        assert!(flow_to_color(flow.as_ref(), Some(0.0)).is_err());
+        assert!(matches!(
+            flow_to_color(flow.as_ref(), Some(0.0)),
+            Err(ImagingError::InvalidParameter {
+                name: "max_magnitude",
+                ..
+            })
+        ));
         let nan = Image::from_vec(1, 1, vec![[f32::NAN, 0.0]]).unwrap();
         assert_eq!(
             flow_to_color(nan.as_ref(), None).unwrap().get(0, 0),

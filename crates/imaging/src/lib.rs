@@ -29,12 +29,14 @@ pub mod edges;
 pub mod error;
 pub mod filter;
 pub mod flow_color;
+pub mod flow_field;
 pub mod geometry;
 pub mod histogram;
 pub mod image;
 pub mod integral;
 #[cfg(feature = "image")]
 pub mod interop;
+pub mod labels;
 pub mod moments;
 pub mod morphology;
 pub mod pixel;

@@ -458,7 +458,13 @@ mod tests {
         p.build(img.as_ref(), 10, 5).unwrap();
         assert_eq!(p.level(1).as_slice().as_ptr(), ptr);
         assert_eq!(*p.level(1), pyr_down(img.as_ref()).unwrap());
-        assert!(p.build(img.as_ref(), 0, 5).is_err());
+        assert!(matches!(
+            p.build(img.as_ref(), 0, 5),
+            Err(ImagingError::InvalidParameter {
+                name: "max_levels",
+                ..
+            })
+        ));
     }
 
     proptest! {

@@ -234,19 +234,21 @@ proptest! {
 
     #[test]
     fn kernel_histogram_sums_to_one_and_is_mirror_symmetric(
-        half in proptest::collection::vec(any::<u8>(), 1..6),
+        row in (0usize..6).prop_flat_map(|k| proptest::collection::vec(any::<u8>(), 2 * k + 1)),
         hx in 0.5f32..6.0, hy in 0.5f32..3.0, prof in 0usize..3,
     ) {
         use imaging::histogram::{BinRange, KernelProfile, KernelWindow, kernel_weighted_histogram};
-        // A row mirrored about its centre; the window is centred too, so
-        // the mirrored image gives the same histogram (bin by bin).
-        let mut row = half.clone();
-        row.push(77);
-        row.extend(half.iter().rev());
+        // Any row of odd width w and its mirror image, the window centred on
+        // the middle pixel (w - 1) / 2: the kernel weight depends on |x - cx|
+        // only, so pixel x of the row and pixel w - 1 - x of the mirror get
+        // the same weight and the two histograms agree bin by bin. (The row
+        // is arbitrary, not a palindrome, so a weight that is not symmetric
+        // about the centre, e.g. a half-pixel offset, makes them differ.)
         let w = row.len();
         let img = Image::from_vec(w, 1, row.clone()).unwrap();
-        row.reverse();
-        let mirrored = Image::from_vec(w, 1, row).unwrap();
+        let mut rev = row;
+        rev.reverse();
+        let mirrored = Image::from_vec(w, 1, rev).unwrap();
         let profile = [KernelProfile::Epanechnikov, KernelProfile::Uniform, KernelProfile::Gaussian { sigma: 0.5 }][prof];
         let win = KernelWindow::new((w / 2) as f32, 0.0, hx, hy).unwrap().with_profile(profile);
         let b = Binning::gray(BinRange::full(8).unwrap()).unwrap();

@@ -7,7 +7,7 @@ use imaging::segmentation::reference::{felzenszwalb_ref, mean_shift_filter_ref};
 use imaging::segmentation::{
     FelzenszwalbParams, MeanShiftColor, MeanShiftParams, Segmentation, Segmenter, mean_shift_filter,
 };
-use imaging::{Image, ImageRef, Rect, Rgb8};
+use imaging::{Image, ImageRef, ImagingError, Rect, Rgb8};
 use proptest::prelude::*;
 
 /// Blocky random image (few colours + small noise) so that regions form.
@@ -198,32 +198,49 @@ fn color_stats_from_another_image() {
     assert_eq!(st[1].variance[1], 0.0);
     assert_eq!(seg.regions[0].mean_color, [0.0; 3]);
     let small = Image::<Rgb8>::filled(2, 2, [0; 3]).unwrap();
-    assert!(seg.color_stats(small.as_ref()).is_err());
+    assert!(matches!(
+        seg.color_stats(small.as_ref()),
+        Err(ImagingError::SizeMismatch { actual: (2, 2), .. })
+    ));
 }
 
 #[test]
 fn bad_parameters_are_errors() {
     let img = image(8, 8, 5);
     let mut s = Segmenter::new();
-    assert!(
-        s.felzenszwalb(img.as_ref(), &FelzenszwalbParams::new(-1.0, 10.0, 1))
-            .is_err()
-    );
-    assert!(
-        s.felzenszwalb(img.as_ref(), &FelzenszwalbParams::new(0.5, f32::NAN, 1))
-            .is_err()
-    );
-    assert!(mean_shift_filter(img.as_ref(), &MeanShiftParams::new(3, 0.0)).is_err());
-    assert!(
-        mean_shift_filter(img.as_ref(), &MeanShiftParams::new(3, 5.0).with_max_iter(0)).is_err()
-    );
+    assert!(matches!(
+        s.felzenszwalb(img.as_ref(), &FelzenszwalbParams::new(-1.0, 10.0, 1)),
+        Err(ImagingError::InvalidParameter { name: "sigma", .. })
+    ));
+    assert!(matches!(
+        s.felzenszwalb(img.as_ref(), &FelzenszwalbParams::new(0.5, f32::NAN, 1)),
+        Err(ImagingError::InvalidParameter { name: "k", .. })
+    ));
+    assert!(matches!(
+        mean_shift_filter(img.as_ref(), &MeanShiftParams::new(3, 0.0)),
+        Err(ImagingError::InvalidParameter {
+            name: "color_radius",
+            ..
+        })
+    ));
+    assert!(matches!(
+        mean_shift_filter(img.as_ref(), &MeanShiftParams::new(3, 5.0).with_max_iter(0)),
+        Err(ImagingError::InvalidParameter {
+            name: "max_iter",
+            ..
+        })
+    ));
     let mut dst = Image::<Rgb8>::filled(7, 8, [0; 3]).unwrap();
-    assert!(
+    assert!(matches!(
         imaging::segmentation::mean_shift_filter_into(
             img.as_ref(),
             dst.as_mut(),
             &MeanShiftParams::default()
-        )
-        .is_err()
-    );
+        ),
+        Err(ImagingError::SizeMismatch {
+            expected: (8, 8),
+            actual: (7, 8),
+            ..
+        })
+    ));
 }

@@ -76,9 +76,11 @@ use super::scene::{Scene, class};
 use super::{FlowTruth, Frame, ObjectSpec};
 use crate::{Result, SynthError};
 use formats::{
-    MotRecord, encode_jpeg_rgb, save_bmp_gray, save_jpeg_rgb, save_png_gray, save_png_rgb,
-    write_atomic_io, write_flo, write_mot, write_object_ids, write_otb, write_palette_ids,
+    MotLayout, MotRecord, encode_jpeg_rgb, save_bmp_gray, save_jpeg_rgb, save_png_gray,
+    save_png_rgb, write_atomic_io, write_flo, write_mot, write_object_ids, write_otb,
+    write_palette_ids,
 };
+use imaging::labels::{CDNET_MOTION, CDNET_OUTSIDE_ROI, CDNET_SHADOW, CDNET_STATIC, CDNET_UNKNOWN};
 use imaging::{BoxF, GrayImage, Image, Rect, Rgb8};
 
 /// A benchmark folder layout (see the [module docs](self) for the files).
@@ -812,10 +814,9 @@ impl Writer {
                     if let Some((noise, rng, det)) = &mut m.det
                         && !pillar
                         && o.pixels > 0
+                        && let Some(b) = noisy_box(o.bbox_full, noise, rng)
                     {
-                        if let Some(b) = noisy_box(o.bbox_full, noise, rng) {
-                            det.push(MotRecord::new(frame, -1, b, 1.0));
-                        }
+                        det.push(MotRecord::new(frame, -1, b, 1.0));
                     }
                 }
             }
@@ -841,10 +842,14 @@ impl Writer {
             }
             Writer::Mot(mut m) => {
                 m.gt.sort_by_key(|r| (r.id, r.frame));
-                write_mot_gt(&m.root.join("gt").join("gt.txt"), &m.gt)?;
+                write_mot(
+                    m.root.join("gt").join("gt.txt"),
+                    &m.gt,
+                    MotLayout::GroundTruth,
+                )?;
                 *files += 1;
                 if let Some((_, _, det)) = m.det {
-                    write_mot(m.root.join("det").join("det.txt"), &det)?;
+                    write_mot(m.root.join("det").join("det.txt"), &det, MotLayout::Results)?;
                     *files += 1;
                 }
             }
@@ -869,35 +874,11 @@ fn noisy_box(b: BoxF, noise: &DetectionNoise, rng: &mut SplitMix64) -> Option<Bo
     Some(BoxF::from_center(cx, cy, w, h))
 }
 
-/// Writes MOT16/17 ground truth, `frame,id,x,y,w,h,flag,class,visibility`
-/// per record (1-based boxes, flag from `conf`), atomically.
-fn write_mot_gt(path: &Path, records: &[MotRecord]) -> Result<()> {
-    Ok(write_atomic_io(path, |w| {
-        for r in records {
-            let b = r.bbox;
-            writeln!(
-                w,
-                "{},{},{},{},{},{},{},{},{}",
-                r.frame,
-                r.id,
-                b.x + 1.0,
-                b.y + 1.0,
-                b.w,
-                b.h,
-                r.conf as i32,
-                r.class.unwrap_or(1),
-                r.visibility.unwrap_or(1.0)
-            )?;
-        }
-        Ok(())
-    })?)
-}
-
 impl CdnetWriter {
     /// Fills `self.labels` with the CDnet GT of frame `number` (1-based).
     fn label(&mut self, f: &Frame, moving: &[bool], number: usize) {
         if number < self.first {
-            self.labels.as_mut_slice().fill(85);
+            self.labels.as_mut_slice().fill(CDNET_OUTSIDE_ROI);
             return;
         }
         let (w, h) = (f.ids.width(), f.ids.height());
@@ -924,15 +905,15 @@ impl CdnetWriter {
             for x in 0..w {
                 let near = (lo..=hi).any(|yy| dilated.row(yy)[x] != 0);
                 out[x] = if roi[x] == 0 {
-                    85
+                    CDNET_OUTSIDE_ROI
                 } else if mot[x] != 0 {
-                    255
+                    CDNET_MOTION
                 } else if near {
-                    170
+                    CDNET_UNKNOWN
                 } else if sh.is_some_and(|s| s[x] != 0) {
-                    50
+                    CDNET_SHADOW
                 } else {
-                    0
+                    CDNET_STATIC
                 };
             }
         }

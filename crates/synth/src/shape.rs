@@ -465,15 +465,20 @@ mod tests {
         count as f64 * step * step
     }
 
-    #[test]
-    fn analytic_areas_match_point_counts() {
-        let shapes = [
+    /// One shape of each kind, about 10 px across.
+    fn one_of_each() -> [Shape; 5] {
+        [
             Shape::ellipse(9.0, 5.0),
             Shape::rectangle(12.0, 7.0),
             Shape::polygon(vec![[0.0, -9.0], [8.0, 6.0], [-8.0, 6.0]]),
             Shape::star(7.0, 5, 0.3),
             Shape::blob(8.0, 42),
-        ];
+        ]
+    }
+
+    #[test]
+    fn analytic_areas_match_point_counts() {
+        let shapes = one_of_each();
         for s in &shapes {
             s.validate().unwrap();
             let p = PreparedShape::new(s);
@@ -509,13 +514,7 @@ mod tests {
 
     #[test]
     fn disc_classification_is_conservative() {
-        let shapes = [
-            Shape::ellipse(9.0, 5.0),
-            Shape::rectangle(12.0, 7.0),
-            Shape::polygon(vec![[0.0, -9.0], [8.0, 6.0], [-8.0, 6.0]]),
-            Shape::star(7.0, 5, 0.3),
-            Shape::blob(8.0, 42),
-        ];
+        let shapes = one_of_each();
         for s in &shapes {
             let p = PreparedShape::new(s);
             let mut certain = 0;
@@ -542,12 +541,16 @@ mod tests {
 
     #[test]
     fn invalid_shapes_are_rejected() {
-        assert!(Shape::circle(0.0).validate().is_err());
-        assert!(Shape::star(5.0, 4, 1.2).validate().is_err());
-        assert!(
-            Shape::polygon(vec![[0.0, 0.0], [1.0, 1.0]])
-                .validate()
-                .is_err()
-        );
+        let rejected = |s: Shape| {
+            matches!(
+                s.validate(),
+                Err(SynthError::InvalidParameter { name: "shape", .. })
+            )
+        };
+        // Zero radius; star harmonics summing to |a| >= 1; two vertices.
+        assert!(rejected(Shape::circle(0.0)));
+        assert!(rejected(Shape::star(5.0, 4, 1.2)));
+        assert!(rejected(Shape::polygon(vec![[0.0, 0.0], [1.0, 1.0]])));
+        assert!(!rejected(Shape::circle(1.0)));
     }
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 use synth::SynthError;
 
 use formats::{self as io, CdnetVideo, FrameSource};
-use imaging::{BoxF, Image, Rect, Rgb8};
+use imaging::{BoxF, Image, ImagingError, Rect, Rgb8};
 use synth::{
     DetectionNoise, FrameFormat, Layout, LayoutOptions, Preset, PresetOptions, Scene,
     write_sequence,
@@ -75,7 +75,11 @@ fn middlebury_frames_flow_and_occlusions() {
         let truth = s.flow(t).unwrap();
         let flo = io::read_flo(gt_dir.join(format!("flow{:02}.flo", t + 7))).unwrap();
         assert_eq!(flo.as_slice(), truth.flow.as_slice(), "flow of frame {t}");
-        assert!(flo.as_slice().iter().all(|&v| io::is_flow_known(v)));
+        assert!(
+            flo.as_slice()
+                .iter()
+                .all(|&v| !imaging::flow_field::is_unknown(v))
+        );
         let occ = io::load_gray(
             dir.path()
                 .join(format!("occlusions/synth/frame{:02}.png", t + 7)),
@@ -434,18 +438,38 @@ fn all_skips_otb_without_objects() {
 fn bad_options_are_rejected_before_writing() {
     let s = scene(Preset::Battery1a, 4);
     let dir = tempfile::tempdir().unwrap();
+    // Each option with the parameter it must be rejected for.
     let bad = [
-        LayoutOptions::new().name("a/b"),
-        LayoutOptions::new().name(".."),
-        LayoutOptions::new().warmup(4),
-        LayoutOptions::new().roi(Rect::new(40, 0, 10, 10)),
-        LayoutOptions::new().jpeg_quality(0),
-        LayoutOptions::new().detections(Some(DetectionNoise::new(0.1, 1.5, 0))),
+        (LayoutOptions::new().name("a/b"), "name"),
+        (LayoutOptions::new().name(".."), "name"),
+        (LayoutOptions::new().warmup(4), "warmup"),
+        (LayoutOptions::new().jpeg_quality(0), "jpeg_quality"),
+        (
+            LayoutOptions::new().detections(Some(DetectionNoise::new(0.1, 1.5, 0))),
+            "detections",
+        ),
     ];
-    for opts in bad {
+    for (opts, which) in bad {
         let r = write_sequence(&s, Layout::All, dir.path(), &opts);
-        assert!(r.is_err(), "{opts:?}");
+        assert!(
+            matches!(&r, Err(SynthError::InvalidParameter { name, .. }) if *name == which),
+            "{opts:?}: {r:?}"
+        );
     }
+    // A ROI reaching past the 48-pixel-wide frame.
+    let opts = LayoutOptions::new().roi(Rect::new(40, 0, 10, 10));
+    let r = write_sequence(&s, Layout::All, dir.path(), &opts);
+    assert!(
+        matches!(
+            r,
+            Err(SynthError::Imaging(ImagingError::RoiOutOfBounds {
+                x: 40,
+                image_width: 48,
+                ..
+            }))
+        ),
+        "{r:?}"
+    );
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
 

@@ -238,56 +238,79 @@ fn invalid_input_is_an_error_not_a_panic() {
         SceneBuilder::new(0, 5).build(),
         Err(SynthError::Imaging(ImagingError::ZeroSize { .. }))
     ));
-    assert!(SceneBuilder::new(5, 5).frames(0).build().is_err());
-    assert!(SceneBuilder::new(5, 5).noise(-1.0).build().is_err());
-    assert!(SceneBuilder::new(5, 5).supersample(9).build().is_err());
-    assert!(
+    assert!(matches!(
+        SceneBuilder::new(5, 5).frames(0).build(),
+        Err(SynthError::InvalidParameter { name: "frames", .. })
+    ));
+    assert!(matches!(
+        SceneBuilder::new(5, 5).noise(-1.0).build(),
+        Err(SynthError::InvalidParameter { name: "noise", .. })
+    ));
+    assert!(matches!(
+        SceneBuilder::new(5, 5).supersample(9).build(),
+        Err(SynthError::InvalidParameter {
+            name: "supersample",
+            ..
+        })
+    ));
+    assert!(matches!(
         SceneBuilder::new(5, 5)
             .object(obj(Shape::circle(-1.0), Motion::at(0.0, 0.0)))
-            .build()
-            .is_err()
-    );
+            .build(),
+        Err(SynthError::InvalidParameter { name: "shape", .. })
+    ));
     // A scale that reaches zero within the sequence.
     let shrinking = Motion::at(0.0, 0.0).scaling(1.0, -0.2);
-    assert!(
+    assert!(matches!(
         SceneBuilder::new(5, 5)
             .frames(10)
             .object(obj(Shape::circle(1.0), shrinking))
-            .build()
-            .is_err()
-    );
-    assert!(
+            .build(),
+        Err(SynthError::InvalidParameter { name: "motion", .. })
+    ));
+    assert!(matches!(
         SceneBuilder::new(5, 5)
             .object(obj(Shape::circle(1.0), Motion::at(f64::NAN, 0.0)))
-            .build()
-            .is_err()
-    );
-    assert!(
-        Preset::Battery1a
-            .scene(&PresetOptions::new().size(0, 4))
-            .is_err()
-    );
-    assert!(
-        Preset::Battery1a
-            .scene(&PresetOptions::new().frames(0))
-            .is_err()
-    );
+            .build(),
+        Err(SynthError::InvalidParameter { name: "motion", .. })
+    ));
+    assert!(matches!(
+        Preset::Battery1a.scene(&PresetOptions::new().size(0, 4)),
+        Err(SynthError::Imaging(ImagingError::ZeroSize {
+            width: 0,
+            height: 4
+        }))
+    ));
+    assert!(matches!(
+        Preset::Battery1a.scene(&PresetOptions::new().frames(0)),
+        Err(SynthError::InvalidParameter { name: "frames", .. })
+    ));
     let scene = Preset::Battery1a
         .scene(&PresetOptions::new().size(8, 6).frames(3))
         .unwrap();
-    assert!(scene.render_frame(3).is_err());
-    assert!(scene.flow(2).is_err());
+    // Frames 0..3; flow needs the next frame too, so it ends at 1.
+    assert!(matches!(
+        scene.render_frame(3),
+        Err(SynthError::InvalidParameter { name: "t", .. })
+    ));
+    assert!(matches!(
+        scene.flow(2),
+        Err(SynthError::InvalidParameter { name: "t", .. })
+    ));
     let mut small = FlowTruth::new(7, 6).unwrap();
     let mut valid = Image::<u8>::new(8, 6).unwrap();
     assert!(matches!(
         scene.flow_into(0, small.flow.as_mut(), valid.as_mut()),
         Err(SynthError::Imaging(ImagingError::SizeMismatch { .. }))
     ));
-    assert!(
-        scene
-            .flow_into(0, small.flow.as_mut(), small.valid.as_mut())
-            .is_err()
-    );
+    assert!(matches!(
+        scene.flow_into(0, small.flow.as_mut(), small.valid.as_mut()),
+        Err(SynthError::Imaging(ImagingError::SizeMismatch {
+            expected: (8, 6),
+            actual: (7, 6),
+            what: "flow"
+        }))
+    ));
 }
 
 /// The fast renderer (lattice cache, corner-uniform pixels) matches the plain

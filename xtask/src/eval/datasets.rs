@@ -22,7 +22,7 @@ fn known_fraction(f: &imaging::FlowField) -> f64 {
     let known = f
         .as_slice()
         .iter()
-        .filter(|v| io::flo::is_flow_known(**v))
+        .filter(|v| !imaging::flow_field::is_unknown(**v))
         .count();
     known as f64 / f.as_slice().len() as f64
 }

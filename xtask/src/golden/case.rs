@@ -91,7 +91,9 @@ mod tests {
         assert_eq!(c.str("op").unwrap(), "blur");
         assert_eq!(c.req::<f32>("sigma").unwrap(), 1.5);
         assert_eq!(c.get("missing", 3u32).unwrap(), 3);
-        assert!(Case::parse("b".into(), "op = a\nop = b\n").is_err());
-        assert!(Case::parse("b".into(), "op\n").is_err());
+        // anyhow errors: the message names the line and what is wrong.
+        let err = |text: &str| Case::parse("b".into(), text).unwrap_err().to_string();
+        assert!(err("op = a\nop = b\n").contains("line 2: key `op` given twice"));
+        assert!(err("op\n").contains("line 1: expected `key = value`"));
     }
 }

@@ -280,7 +280,7 @@ pub fn zuniga_haralick_into(
 ) -> Result<()> {
     dst.expect_dims(src.dims(), "zuniga_haralick destination")?;
     let k = params.window;
-    if k < 5 || k % 2 == 0 {
+    if k < 5 || k.is_multiple_of(2) {
         return Err(ImagingError::param(
             "window",
             "facet window must be odd and >= 5",

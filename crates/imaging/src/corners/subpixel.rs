@@ -186,12 +186,13 @@ pub fn corner_sub_pix(
             mask[i * ww + j] = vy * (-x * x).exp();
         }
     }
-    if let Some((zx, zy)) = params.zero_zone {
-        if 2 * zx + 1 < ww && 2 * zy + 1 < wh {
-            for i in hy - zy..=hy + zy {
-                for j in hx - zx..=hx + zx {
-                    mask[i * ww + j] = 0.0;
-                }
+    if let Some((zx, zy)) = params.zero_zone
+        && 2 * zx + 1 < ww
+        && 2 * zy + 1 < wh
+    {
+        for i in hy - zy..=hy + zy {
+            for j in hx - zx..=hx + zx {
+                mask[i * ww + j] = 0.0;
             }
         }
     }

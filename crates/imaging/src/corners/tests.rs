@@ -179,30 +179,61 @@ fn ties_go_to_the_higher_address() {
 
 #[test]
 fn bad_parameters_are_errors() {
+    use crate::{ImagingError, Result};
     let img = Image::<u8>::filled(8, 8, 0).unwrap();
-    assert!(corner_harris(img.as_ref(), &TensorParams::new(0, 3), 0.04).is_err());
-    assert!(corner_harris(img.as_ref(), &TensorParams::new(3, 4), 0.04).is_err());
-    assert!(moravec(img.as_ref(), &MoravecParams::new(4)).is_err());
-    assert!(zuniga_haralick(img.as_ref(), &CurvatureParams::new(3)).is_err());
-    assert!(kitchen_rosenfeld(img.as_ref(), &CurvatureParams::new(9)).is_err());
-    assert!(
-        good_features_to_track(img.as_ref(), &GoodFeaturesParams::new(5, 0.0, 1.0), None).is_err()
-    );
+    let param = |r: Result<()>, which: &str| matches!(r, Err(ImagingError::InvalidParameter { name, .. }) if name == which);
+    assert!(param(
+        corner_harris(img.as_ref(), &TensorParams::new(0, 3), 0.04).map(drop),
+        "block_size"
+    ));
+    assert!(param(
+        corner_harris(img.as_ref(), &TensorParams::new(3, 4), 0.04).map(drop),
+        "ksize"
+    ));
+    assert!(param(
+        moravec(img.as_ref(), &MoravecParams::new(4)).map(drop),
+        "window"
+    ));
+    assert!(param(
+        zuniga_haralick(img.as_ref(), &CurvatureParams::new(3)).map(drop),
+        "window"
+    ));
+    assert!(param(
+        kitchen_rosenfeld(img.as_ref(), &CurvatureParams::new(9)).map(drop),
+        "window"
+    ));
+    assert!(param(
+        good_features_to_track(img.as_ref(), &GoodFeaturesParams::new(5, 0.0, 1.0), None).map(drop),
+        "quality_level"
+    ));
     let small = Image::<u8>::filled(4, 4, 0).unwrap();
-    assert!(
+    assert!(matches!(
         good_features_to_track(
             img.as_ref(),
             &GoodFeaturesParams::default(),
             Some(small.as_ref())
-        )
-        .is_err()
-    );
+        ),
+        Err(ImagingError::SizeMismatch {
+            expected: (8, 8),
+            actual: (4, 4),
+            ..
+        })
+    ));
+    // 2 h + 5 = 9 does not fit in 8 pixels.
     let mut pts = [crate::Point2::new(3.0, 3.0)];
-    assert!(corner_sub_pix(img.as_ref(), &mut pts, &SubPixParams::new(2, 2)).is_err());
+    assert!(param(
+        corner_sub_pix(img.as_ref(), &mut pts, &SubPixParams::new(2, 2)),
+        "half_win"
+    ));
     let mut dst = Image::<f32>::filled(7, 8, 0.0).unwrap();
-    assert!(
-        corner_min_eigen_val_into(img.as_ref(), dst.as_mut(), &TensorParams::default()).is_err()
-    );
+    assert!(matches!(
+        corner_min_eigen_val_into(img.as_ref(), dst.as_mut(), &TensorParams::default()),
+        Err(ImagingError::SizeMismatch {
+            expected: (8, 8),
+            actual: (7, 8),
+            ..
+        })
+    ));
     // A flat image has no corners.
     assert!(
         good_features_to_track(img.as_ref(), &GoodFeaturesParams::default(), None)

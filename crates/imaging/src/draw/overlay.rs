@@ -123,9 +123,19 @@ mod tests {
         let labels = Image::from_vec(3, 1, vec![0u32, 1, 21]).unwrap();
         overlay_labels(img.as_mut(), labels.as_ref(), 1.0).unwrap();
         assert_eq!(img.as_slice(), &[[0, 0, 0], PALETTE[1], PALETTE[1]]);
-        assert!(overlay_labels(img.as_mut(), labels.as_ref(), 1.5).is_err());
+        assert!(matches!(
+            overlay_labels(img.as_mut(), labels.as_ref(), 1.5),
+            Err(ImagingError::InvalidParameter { name: "alpha", .. })
+        ));
         let small = Image::<u8>::new(2, 1).unwrap();
-        assert!(overlay_mask(img.as_mut(), small.as_ref(), [1, 1, 1], 0.5).is_err());
+        assert!(matches!(
+            overlay_mask(img.as_mut(), small.as_ref(), [1, 1, 1], 0.5),
+            Err(ImagingError::SizeMismatch {
+                expected: (3, 1),
+                actual: (2, 1),
+                what: "mask"
+            })
+        ));
     }
 
     #[test]

@@ -119,7 +119,7 @@ fn gather_box_rows<'a, P: Pixel<Channel = u8>>(
 /// this is a 16-bit high multiply), if `area` is odd (no ties, so
 /// round-half-up equals OpenCV's round-half-even) and the sums fit in `u16`.
 fn fixed_divisor(area: u32) -> Option<(u32, u32)> {
-    if area % 2 == 0 || 255 * area + area / 2 > u16::MAX as u32 {
+    if area.is_multiple_of(2) || 255 * area + area / 2 > u16::MAX as u32 {
         return None;
     }
     // The exhaustive check costs more than a small filter: do it once per area.
@@ -566,7 +566,7 @@ mod tests {
                     // even sizes: anchor kw/2, i.e. a kernel padded with a zero tap on the right
                     let pad = |k: usize| {
                         let mut v = vec![1.0; k];
-                        if k % 2 == 0 {
+                        if k.is_multiple_of(2) {
                             v.push(0.0);
                         }
                         v

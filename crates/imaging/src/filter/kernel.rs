@@ -45,10 +45,24 @@ pub fn gaussian_ksize(sigma: f64, depth: Depth) -> Result<usize> {
 }
 
 fn check_ksize(ksize: usize) -> Result<()> {
-    if ksize % 2 == 0 || ksize > 4097 {
+    if ksize.is_multiple_of(2) || ksize > 4097 {
         return Err(ImagingError::param("ksize", "must be odd and at most 4097"));
     }
     Ok(())
+}
+
+/// The argument checks both Gaussian kernels share, and OpenCV's fixed
+/// table where it applies (`sigma <= 0` and `ksize <= 7`).
+fn gaussian_table(ksize: usize, sigma: f64) -> Result<Option<&'static [f64]>> {
+    check_ksize(ksize)?;
+    if sigma.is_nan() {
+        return Err(ImagingError::param("sigma", "must not be NaN"));
+    }
+    Ok(if sigma <= 0.0 {
+        small_table(ksize)
+    } else {
+        None
+    })
 }
 
 /// The fixed kernels OpenCV uses for `ksize <= 7` when `sigma <= 0`.
@@ -72,13 +86,7 @@ fn small_table(ksize: usize) -> Option<&'static [f64]> {
 /// # Errors
 /// [`ImagingError::InvalidParameter`] if `ksize` is even or above 4097, or `sigma` is NaN.
 pub fn gaussian_kernel(ksize: usize, sigma: f64) -> Result<Vec<f64>> {
-    check_ksize(ksize)?;
-    if sigma.is_nan() {
-        return Err(ImagingError::param("sigma", "must not be NaN"));
-    }
-    if sigma <= 0.0
-        && let Some(t) = small_table(ksize)
-    {
+    if let Some(t) = gaussian_table(ksize, sigma)? {
         return Ok(t.to_vec());
     }
     let sigma = if sigma > 0.0 {
@@ -127,15 +135,11 @@ pub fn gaussian_kernel_fixed(ksize: usize, sigma: f64) -> Result<Vec<u16>> {
 /// The float kernel of OpenCV's `getGaussianKernelBitExact` (symmetric by
 /// construction, centre tap `1 / sum`).
 fn gaussian_kernel_bitexact(ksize: usize, sigma: f64) -> Result<Vec<f64>> {
-    check_ksize(ksize)?;
-    if sigma.is_nan() {
-        return Err(ImagingError::param("sigma", "must not be NaN"));
-    }
-    if sigma <= 0.0
-        && let Some(t) = small_table(ksize)
-    {
+    if let Some(t) = gaussian_table(ksize, sigma)? {
         return Ok(t.to_vec());
     }
+    // OpenCV's bit-exact form of the same default (equal in exact
+    // arithmetic, not always in floating point: kept as OpenCV writes it).
     let sigma = if sigma > 0.0 {
         sigma
     } else {
@@ -240,14 +244,29 @@ mod tests {
         assert_eq!(deriv_kernel(2, 5).unwrap(), vec![1, 0, -2, 0, 1]);
         assert_eq!(deriv_kernel(0, 1).unwrap(), vec![1]);
         assert_eq!(deriv_kernel(1, 1).unwrap(), vec![-1, 0, 1]);
-        assert!(deriv_kernel(3, 3).is_err());
-        assert!(deriv_kernel(1, 4).is_err());
+        assert!(matches!(
+            deriv_kernel(3, 3),
+            Err(ImagingError::InvalidParameter { name: "order", .. })
+        ));
+        assert!(matches!(
+            deriv_kernel(1, 4),
+            Err(ImagingError::InvalidParameter { name: "ksize", .. })
+        ));
     }
 
     #[test]
     fn bad_parameters_are_errors() {
-        assert!(gaussian_kernel(4, 1.0).is_err());
-        assert!(gaussian_ksize(-1.0, Depth::U8).is_err());
-        assert!(gaussian_ksize(f64::NAN, Depth::F32).is_err());
+        assert!(matches!(
+            gaussian_kernel(4, 1.0),
+            Err(ImagingError::InvalidParameter { name: "ksize", .. })
+        ));
+        assert!(matches!(
+            gaussian_ksize(-1.0, Depth::U8),
+            Err(ImagingError::InvalidParameter { name: "sigma", .. })
+        ));
+        assert!(matches!(
+            gaussian_ksize(f64::NAN, Depth::F32),
+            Err(ImagingError::InvalidParameter { name: "sigma", .. })
+        ));
     }
 }

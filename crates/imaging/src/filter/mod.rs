@@ -50,27 +50,58 @@ mod props {
             prop_assert!(out.as_slice().iter().all(|&v| (v - c as f32).abs() <= 1e-4 * c as f32 + 1e-5));
         }
 
-        /// Every interior pixel keeps total weight 1, so the mean moves only
-        /// through the border bands and the rounding: with Reflect101,
-        /// |mean(out) - mean(in)| <= 255 (2 rx / w + 2 ry / h) + 0.5.
+        /// Every output pixel is a weighted sum of its (border-reflected)
+        /// window, with fixed-point taps summing to exactly 2^8 per axis and
+        /// one rounding at the end. Summed over the image, input pixel `j`
+        /// therefore contributes `in(j) c(j)`, `c(j)` the total weight all
+        /// windows give it: 1 in the interior, other values only in the
+        /// border bands where the reflection folds taps back. So
+        /// `mean(out) = sum_j in(j) c(j) / N` up to the rounding of each
+        /// pixel, at most 0.5. `c` is computed here from the taps and the
+        /// border rule alone (`c = cx(x) cy(y)`, the filter being separable),
+        /// not from the filter's loops.
         #[test]
-        fn gaussian_nearly_keeps_the_mean(img in image(40), s in 0.3f64..2.0) {
-            let p = GaussianParams::new(s);
+        fn gaussian_moves_the_mean_only_through_the_border_weights(img in image(40), s in 0.3f64..2.0, b in 0usize..3) {
+            let p = GaussianParams::new(s).with_border(KEEPING[b]);
             let k = gaussian_ksize(s, Depth::U8).unwrap();
+            let taps = gaussian_kernel_fixed(k, s).unwrap();
+            prop_assert_eq!(taps.iter().map(|&t| t as u32).sum::<u32>(), 256);
+            let weights = |n: usize| {
+                let mut c = vec![0f64; n];
+                let r = (k / 2) as isize;
+                for x in 0..n as isize {
+                    for (i, &t) in taps.iter().enumerate() {
+                        let j = KEEPING[b].index(x + i as isize - r, n).unwrap();
+                        c[j] += t as f64 / 256.0;
+                    }
+                }
+                c
+            };
+            let (w, h) = img.dims();
+            let (cx, cy) = (weights(w), weights(h));
+            let n = (w * h) as f64;
+            let mut predicted = 0f64;
+            for (y, wy) in cy.iter().enumerate() {
+                for (x, wx) in cx.iter().enumerate() {
+                    predicted += img.get(x, y) as f64 * wx * wy;
+                }
+            }
+            predicted /= n;
             let out = gaussian_blur(img.as_ref(), &p).unwrap();
-            let mean = |v: &[u8]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len() as f64;
-            let r = (k / 2) as f64;
-            let bound = 255.0 * (2.0 * r / img.width() as f64 + 2.0 * r / img.height() as f64) + 0.5;
-            prop_assert!((mean(out.as_slice()) - mean(img.as_slice())).abs() <= bound);
+            let mean = out.as_slice().iter().map(|&x| x as f64).sum::<f64>() / n;
+            prop_assert!((mean - predicted).abs() <= 0.5 + 1e-9, "mean {} predicted {}", mean, predicted);
         }
 
         /// A box filter of a constant image is that constant; the mean filter
         /// output lies between the image minimum and maximum.
         #[test]
-        fn box_bounds(img in image(30), kw in 1usize..8, kh in 1usize..8, b in 0usize..3) {
+        fn box_bounds(img in image(30), kw in 1usize..8, kh in 1usize..8, b in 0usize..3, c in any::<u8>()) {
             let out = box_filter(img.as_ref(), kw, kh, KEEPING[b]).unwrap();
             let (lo, hi) = (*img.as_slice().iter().min().unwrap(), *img.as_slice().iter().max().unwrap());
             prop_assert!(out.as_slice().iter().all(|&v| v >= lo && v <= hi));
+            let flat = Image::<u8>::filled(img.width(), img.height(), c).unwrap();
+            let out = box_filter(flat.as_ref(), kw, kh, KEEPING[b]).unwrap();
+            prop_assert!(out.as_slice().iter().all(|&v| v == c));
         }
 
         /// Median: constant in, constant out; output within [min, max]; and it

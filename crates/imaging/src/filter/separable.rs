@@ -116,7 +116,7 @@ pub(crate) fn pad_row<T: Copy + Default>(
 }
 
 fn check_kernel<T>(k: &[T], name: &'static str) -> Result<usize> {
-    if k.len() % 2 == 0 {
+    if k.len().is_multiple_of(2) {
         return Err(ImagingError::param(name, "kernel length must be odd"));
     }
     Ok(k.len() / 2)
@@ -614,10 +614,18 @@ mod tests {
     #[test]
     fn even_kernel_and_wrong_size_are_errors() {
         let img = Image::<f32>::new(4, 4).unwrap();
-        assert!(sep_filter(img.as_ref(), &[0.5, 0.5], &[1.0], Border::Zero).is_err());
+        assert!(matches!(
+            sep_filter(img.as_ref(), &[0.5, 0.5], &[1.0], Border::Zero),
+            Err(ImagingError::InvalidParameter { name: "kx", .. })
+        ));
         let mut small = Image::<f32>::new(3, 4).unwrap();
-        assert!(
-            sep_filter_into(img.as_ref(), small.as_mut(), &[1.0], &[1.0], Border::Zero).is_err()
-        );
+        assert!(matches!(
+            sep_filter_into(img.as_ref(), small.as_mut(), &[1.0], &[1.0], Border::Zero),
+            Err(ImagingError::SizeMismatch {
+                expected: (4, 4),
+                actual: (3, 4),
+                ..
+            })
+        ));
     }
 }
