@@ -289,7 +289,8 @@ impl Detector for CumulativeDifference {
         let (w, cn) = (frame.width(), frame.channels());
         let t = self.params.threshold;
         let win = &self.window;
-        let weights: Vec<f32> = (1..=win.len()).map(|k| k as f32 / n as f32).collect();
+        // Weight of the k-th frame of the window (0-based): (k + 1) / n.
+        let weight = |k: usize| (k + 1) as f32 / n as f32;
         mask.par_rows_mut()
             .with_min_len(rows_per_task(w))
             .for_each(|(y, m)| {
@@ -299,7 +300,7 @@ impl Detector for CumulativeDifference {
                     let p1 = &f1[x * cn..(x + 1) * cn];
                     let mut d = 0f32;
                     for (k, fk) in win.iter().enumerate().skip(1) {
-                        d += weights[k] * linf(p1, &fk[o + x * cn..o + (x + 1) * cn]) as f32;
+                        d += weight(k) * linf(p1, &fk[o + x * cn..o + (x + 1) * cn]) as f32;
                     }
                     *mv = if d >= t { 255 } else { 0 };
                 }

@@ -81,6 +81,8 @@ pub struct MedianBackground {
     count: usize,
     next: usize,
     score: Vec<f32>,
+    /// Flood-fill stack of the hysteresis, reserved for every pixel.
+    stack: Vec<u32>,
 }
 
 impl MedianBackground {
@@ -109,6 +111,7 @@ impl MedianBackground {
             count: 0,
             next: 0,
             score: Vec::new(),
+            stack: Vec::new(),
         })
     }
 }
@@ -128,12 +131,57 @@ fn rebalance(hist: &[u8], st: &mut [u8; 2], r: usize) {
     *st = [m as u8, below as u8];
 }
 
+/// Hysteresis threshold of `score` (row-major, rows of `w`) into `mask`:
+/// 255 where the score is `>= high`, or `>= low` and 8-connected through
+/// such pixels to one `>= high`; 0 elsewhere. With `low == high` it is a
+/// plain threshold. `stack` is reserved for every pixel (each is pushed at
+/// most once), so it never grows while the frame size stays.
+fn hysteresis_into(
+    score: &[f32],
+    w: usize,
+    low: f32,
+    high: f32,
+    mut mask: ImageMut<'_, u8>,
+    stack: &mut Vec<u32>,
+) {
+    let h = mask.height();
+    for (y, m) in mask.rows_mut().enumerate() {
+        for (m, &v) in m.iter_mut().zip(&score[y * w..(y + 1) * w]) {
+            *m = if v >= high { 255 } else { 0 };
+        }
+    }
+    if low >= high {
+        return;
+    }
+    stack.clear();
+    stack.reserve(w * h);
+    for y in 0..h {
+        for (x, &m) in mask.row(y).iter().enumerate() {
+            if m == 255 {
+                stack.push((y * w + x) as u32);
+            }
+        }
+    }
+    while let Some(i) = stack.pop() {
+        let (x, y) = (i as usize % w, i as usize / w);
+        for ny in y.saturating_sub(1)..(y + 2).min(h) {
+            let row = mask.row_mut(ny);
+            for nx in x.saturating_sub(1)..(x + 2).min(w) {
+                if row[nx] == 0 && score[ny * w + nx] >= low {
+                    row[nx] = 255;
+                    stack.push((ny * w + nx) as u32);
+                }
+            }
+        }
+    }
+}
+
 impl Detector for MedianBackground {
     fn name(&self) -> &'static str {
         "median"
     }
 
-    fn apply(&mut self, frame: Frame<'_>, mut mask: ImageMut<'_, u8>) -> Result<()> {
+    fn apply(&mut self, frame: Frame<'_>, mask: ImageMut<'_, u8>) -> Result<()> {
         let (w, h) = frame.dims();
         let cn = frame.channels();
         let k = self.params.window;
@@ -194,14 +242,8 @@ impl Detector for MedianBackground {
         self.count = new_count;
         self.next = (self.next + 1) % k;
         let high = self.params.threshold;
-        let low = self.params.low_threshold.unwrap_or(high);
-        // imaging's hysteresis keeps `> t`; the model's rule is `>= t`, and
-        // for a positive float `v >= t` is exactly `v > prev(t)`.
-        let below = |t: f32| f32::from_bits(t.to_bits() - 1);
-        let (high_s, low_s) = (below(high), below(low.min(high)));
-        let score = imaging::ImageRef::from_slice(&self.score, w, h, w)?;
-        let m = imaging::threshold::hysteresis_threshold(score, low_s, high_s)?;
-        mask.copy_from(m.as_ref())?;
+        let low = self.params.low_threshold.unwrap_or(high).min(high);
+        hysteresis_into(&self.score, w, low, high, mask, &mut self.stack);
         Ok(())
     }
 

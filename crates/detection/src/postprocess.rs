@@ -3,17 +3,19 @@
 //! extraction (connected components with centroid, area and box), which is
 //! what the survey says a detector outputs.
 //!
-//! Built only from `imaging`'s kernels: `filter::median_blur_into`,
-//! `morphology::{erode_into, dilate_into, fill_holes_into}`,
-//! `components::{remove_small_blobs_into, connected_components_into}`.
-//! Buffers live in [`PostProcess`] and are reused from frame to frame (only
-//! `fill_holes_into`, when enabled, allocates its own work list per call).
+//! Built from `imaging`'s kernels (`morphology::{MorphWorkspace,
+//! HoleFiller}`, `components::{remove_small_blobs_into,
+//! connected_components_into}`) and one of its own: the median of a 0/255
+//! mask is a majority vote, counted with running box sums (the same output
+//! as `filter::median_blur_into`, which the tests check). Buffers and
+//! workspaces live in [`PostProcess`] and are reused from frame to frame:
+//! no allocation per frame once the frame size is known.
 
 use crate::error::{Result, param};
 use crate::{MaskStage, SHADOW};
 use imaging::components::{BlobStats, ComponentsScratch, Connectivity};
-use imaging::morphology::StructuringElement;
-use imaging::{Border, Image, ImageMut, ImageRef, Point2, Rect};
+use imaging::morphology::{HoleFiller, MorphWorkspace, StructuringElement};
+use imaging::{Image, ImageMut, ImageRef, Point2, Rect};
 
 /// Parameters of [`PostProcess`]. Every step can be switched off (size 0).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -178,6 +180,9 @@ pub struct PostProcess {
     labels: Image<u32>,
     cc: ComponentsScratch,
     stats: Vec<BlobStats>,
+    morph: MorphWorkspace<u8>,
+    holes: HoleFiller,
+    columns: Vec<u16>,
 }
 
 impl PostProcess {
@@ -204,6 +209,9 @@ impl PostProcess {
             labels: Image::new(1, 1)?,
             cc: ComponentsScratch::new(),
             stats: Vec::new(),
+            morph: MorphWorkspace::new(),
+            holes: HoleFiller::new(),
+            columns: Vec::new(),
         })
     }
 
@@ -235,6 +243,8 @@ impl PostProcess {
             &mut self.stats,
         )?;
         out.clear();
+        // Room for as many blobs as the labeller holds without growing.
+        out.reserve(self.stats.capacity());
         out.extend(
             self.stats
                 .iter()
@@ -275,16 +285,17 @@ impl MaskStage for PostProcess {
         // Each step reads `a` and writes `b`, then the two swap: `a` holds the result.
         let (a, b) = (&mut self.a, &mut self.b);
         if p.median > 1 {
-            imaging::filter::median_blur_into(a.as_ref(), b.as_mut(), p.median, Border::Replicate)?;
+            binary_median_into(a.as_ref(), b.as_mut(), p.median, &mut self.columns);
             std::mem::swap(a, b);
         }
+        let m = &mut self.morph;
         if let Some(e) = &self.open {
-            imaging::morphology::erode_into(a.as_ref(), b.as_mut(), e, 1)?;
-            imaging::morphology::dilate_into(b.as_ref(), a.as_mut(), e, 1)?;
+            m.erode_into(a.as_ref(), b.as_mut(), e, 1)?;
+            m.dilate_into(b.as_ref(), a.as_mut(), e, 1)?;
         }
         if let Some(e) = &self.close {
-            imaging::morphology::dilate_into(a.as_ref(), b.as_mut(), e, 1)?;
-            imaging::morphology::erode_into(b.as_ref(), a.as_mut(), e, 1)?;
+            m.dilate_into(a.as_ref(), b.as_mut(), e, 1)?;
+            m.erode_into(b.as_ref(), a.as_mut(), e, 1)?;
         }
         if p.min_area > 1 {
             imaging::components::remove_small_blobs_into(
@@ -297,7 +308,8 @@ impl MaskStage for PostProcess {
             std::mem::swap(a, b);
         }
         if p.fill_holes {
-            imaging::morphology::fill_holes_into(a.as_ref(), b.as_mut(), Connectivity::Four)?;
+            self.holes
+                .fill_holes_into(a.as_ref(), b.as_mut(), Connectivity::Four)?;
             std::mem::swap(a, b);
         }
         for (y, r) in mask.rows_mut().enumerate() {
@@ -314,9 +326,124 @@ impl MaskStage for PostProcess {
     }
 }
 
+/// The `k x k` median (odd `k`, replicated border) of a mask whose pixels
+/// are all 0 or 255: 255 where at least `(k * k + 1) / 2` pixels of the
+/// window are 255, i.e. `filter::median_blur_into(src, dst, k,
+/// Border::Replicate)` for such masks. Column counts of the `k` rows around
+/// each output row are kept in `columns` and slid down one row at a time;
+/// each output row is then a running sum along the row. O(1) per pixel
+/// whatever `k`; `columns` is reused (it grows only with the width).
+pub(crate) fn binary_median_into(
+    src: ImageRef<'_, u8>,
+    mut dst: ImageMut<'_, u8>,
+    k: usize,
+    columns: &mut Vec<u16>,
+) {
+    let (w, h) = src.dims();
+    let r = (k / 2) as isize;
+    let need = (k * k).div_ceil(2) as u32;
+    let clamp = |i: isize, n: usize| i.clamp(0, n as isize - 1) as usize;
+    // 0 or 255 -> 0 or 1.
+    let add = |cols: &mut [u16], row: &[u8]| {
+        for (c, &v) in cols.iter_mut().zip(row) {
+            *c += u16::from(v >> 7);
+        }
+    };
+    columns.clear();
+    columns.resize(w, 0);
+    for i in -r..=r {
+        add(columns, src.row(clamp(i, h)));
+    }
+    for y in 0..h {
+        let cols = &columns[..];
+        let mut sum: u32 = (-r..=r).map(|j| u32::from(cols[clamp(j, w)])).sum();
+        for (x, o) in dst.row_mut(y).iter_mut().enumerate() {
+            *o = if sum >= need { 255 } else { 0 };
+            let x = x as isize;
+            sum = sum + u32::from(cols[clamp(x + r + 1, w)]) - u32::from(cols[clamp(x - r, w)]);
+        }
+        if y + 1 < h {
+            let (out, inc) = (
+                src.row(clamp(y as isize - r, h)),
+                src.row(clamp(y as isize + r + 1, h)),
+            );
+            for ((c, &o), &i) in columns.iter_mut().zip(out).zip(inc) {
+                *c = *c - u16::from(o >> 7) + u16::from(i >> 7);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn binary_median_is_the_median_filter_on_masks() {
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut columns = Vec::new();
+        for (w, h, k, density) in [
+            (17, 13, 3, 128u8),
+            (17, 13, 5, 100),
+            (1, 9, 3, 128),
+            (9, 1, 7, 160),
+            (40, 31, 9, 90),
+            (6, 5, 15, 128), // window larger than the image
+        ] {
+            let m = Image::<u8>::from_fn(w, h, |_, _| {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                if (s >> 56) as u8 > density { 255 } else { 0 }
+            })
+            .unwrap();
+            let mut ours = Image::<u8>::new(w, h).unwrap();
+            binary_median_into(m.as_ref(), ours.as_mut(), k, &mut columns);
+            let theirs =
+                imaging::filter::median_blur(m.as_ref(), k, imaging::Border::Replicate).unwrap();
+            assert_eq!(ours, theirs, "{w}x{h} k={k}");
+        }
+    }
+
+    #[test]
+    fn a_reused_stage_gives_fresh_results_across_sizes() {
+        let p = PostParams {
+            open: 3,
+            shadow_as_background: false,
+            ..PostParams::default()
+        };
+        let mut reused = PostProcess::new(p.clone()).unwrap();
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        for (w, h) in [(30, 20), (30, 20), (13, 41), (30, 20)] {
+            let m = Image::<u8>::from_fn(w, h, |x, y| {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                // Blocks of foreground with noise and some shadow.
+                match ((x / 6 + y / 5) % 3, (s >> 60) as u8) {
+                    (0, n) if n > 2 => 255,
+                    (1, n) if n > 12 => SHADOW,
+                    (_, n) if n > 13 => 255,
+                    _ => 0,
+                }
+            })
+            .unwrap();
+            let (mut a, mut b) = (m.clone(), m.clone());
+            reused.process(a.as_mut()).unwrap();
+            PostProcess::new(p.clone())
+                .unwrap()
+                .process(b.as_mut())
+                .unwrap();
+            assert_eq!(a, b, "{w}x{h}");
+            let fresh = PostProcess::new(p.clone())
+                .unwrap()
+                .blobs(a.as_ref())
+                .unwrap();
+            let mut blobs = Vec::new();
+            reused.blobs_into(a.as_ref(), &mut blobs).unwrap();
+            assert_eq!(blobs, fresh);
+        }
+    }
 
     fn mask(w: usize, h: usize, on: &[(usize, usize)], v: u8) -> Image<u8> {
         let mut m = Image::new(w, h).unwrap();

@@ -122,6 +122,8 @@ pub struct SampleConsensus {
     raw: Vec<u8>,
     out: Vec<u8>,
     upd: Vec<u8>,
+    /// Column counts of the majority vote.
+    columns: Vec<u16>,
     frame_index: u64,
 }
 
@@ -206,6 +208,7 @@ impl SampleConsensus {
             raw: Vec::new(),
             out: Vec::new(),
             upd: Vec::new(),
+            columns: Vec::new(),
             frame_index: 0,
         })
     }
@@ -299,17 +302,17 @@ impl Detector for SampleConsensus {
             *r = if *r & 1 != 0 { 255 } else { 0 };
         }
         self.out.copy_from_slice(&self.raw);
-        // The 3x3 majority vote of a 0/255 mask is its 3x3 median (the
-        // median of 9 binary values is 255 iff at least 5 are), borders
-        // replicated as the vote always did.
+        // The 3x3 majority vote of a 0/255 mask (its 3x3 median: the median
+        // of 9 binary values is 255 iff at least 5 are), borders replicated
+        // as the vote always did.
         for _ in 0..p.spatial_passes {
             self.raw.copy_from_slice(&self.out);
-            imaging::filter::median_blur_into(
+            crate::postprocess::binary_median_into(
                 imaging::ImageRef::from_slice(&self.raw, w, h, w)?,
                 imaging::ImageMut::from_slice(&mut self.out, w, h, w)?,
                 3,
-                imaging::Border::Replicate,
-            )?;
+                &mut self.columns,
+            );
         }
         for (y, m) in mask.rows_mut().enumerate() {
             m.copy_from_slice(&self.out[y * w..(y + 1) * w]);

@@ -101,10 +101,10 @@ impl<D: Detector> Stabilised<D> {
         }
         let t = self.p.truncate as u32;
         let (g, rf) = (&self.gray, &self.reference);
-        let shifts: Vec<(isize, isize)> = (-r..=r)
-            .flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)))
-            .collect();
-        let cost = |&(dx, dy): &(isize, isize)| -> (u64, u64, isize, isize) {
+        // Shift i of the (2r + 1)^2 candidates, row by row.
+        let side = 2 * r + 1;
+        let shift = |i: isize| (i % side - r, i / side - r);
+        let cost = |(dx, dy): (isize, isize)| -> (u64, u64, isize, isize) {
             let mut s = 0u64;
             for y in (m..h - m).step_by(2) {
                 let ry = &rf[y * w..(y + 1) * w];
@@ -122,9 +122,9 @@ impl<D: Detector> Stabilised<D> {
             // Ties go to the smallest shift.
             (s, (dx * dx + dy * dy) as u64, dx, dy)
         };
-        let best = shifts
-            .par_iter()
-            .map(cost)
+        let best = (0..side * side)
+            .into_par_iter()
+            .map(|i| cost(shift(i)))
             .min()
             .expect("at least one shift");
         (best.2, best.3)

@@ -136,10 +136,50 @@ pub struct ComponentsScratch {
     remap: Vec<u32>,
 }
 
+/// Makes `v`'s capacity at least `n` (whatever its length).
+fn at_least<T>(v: &mut Vec<T>, n: usize) {
+    if v.capacity() < n {
+        v.reserve(n - v.len());
+    }
+}
+
+/// Runs per image row that the scratch holds without growing.
+const TYPICAL_RUNS_PER_ROW: usize = 8;
+/// Pixels per blob label that the scratch holds without growing (a label
+/// per 256 pixels, at least [`MIN_TYPICAL_LABELS`]).
+const PIXELS_PER_TYPICAL_LABEL: usize = 256;
+const MIN_TYPICAL_LABELS: usize = 64;
+
 impl ComponentsScratch {
     /// Empty scratch; it grows to the largest image seen.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Reserves, for a `w x h` image, the lists whose length depends on the
+    /// content (runs, labels, per-label sums) for typical masks:
+    /// [`TYPICAL_RUNS_PER_ROW`] runs per row and a label per
+    /// [`PIXELS_PER_TYPICAL_LABEL`] pixels. A frame within that never
+    /// reallocates, so a stream of such masks does not allocate from its
+    /// first frame on; a busier one grows the lists (by doubling, kept for
+    /// the next frames). A few bytes per pixel; nothing once reserved.
+    fn reserve_typical(&mut self, w: usize, h: usize) {
+        let rows = self.stripe_rows;
+        for s in &mut self.stripes {
+            at_least(&mut s.runs, rows * TYPICAL_RUNS_PER_ROW);
+            at_least(&mut s.parent, rows * TYPICAL_RUNS_PER_ROW);
+            at_least(&mut s.row_ptr, rows + 1);
+            at_least(&mut s.bits, w.div_ceil(64));
+        }
+        let runs = h * TYPICAL_RUNS_PER_ROW;
+        let labels = (w * h / PIXELS_PER_TYPICAL_LABEL).max(MIN_TYPICAL_LABELS);
+        at_least(&mut self.offsets, self.stripes.len());
+        at_least(&mut self.parent, runs);
+        at_least(&mut self.label, runs);
+        at_least(&mut self.acc, labels);
+        at_least(&mut self.keys, labels);
+        at_least(&mut self.order, labels);
+        at_least(&mut self.remap, labels);
     }
 }
 
@@ -296,6 +336,7 @@ fn label_runs(src: ImageRef<'_, u8>, conn: Connectivity, sc: &mut ComponentsScra
     sc.stripe_rows = rows;
     sc.stripes.resize_with(n_stripes, Stripe::default);
     sc.stripes.truncate(n_stripes);
+    sc.reserve_typical(w, h);
     sc.stripes.par_iter_mut().enumerate().for_each(|(i, s)| {
         s.y0 = i * rows;
         label_stripe(src, ((i + 1) * rows).min(h), e, s);
@@ -452,6 +493,8 @@ pub fn connected_components_into(
     let n = label_runs(src, conn, scratch);
     paint(labels.rb(), scratch, |l| l);
     stats.clear();
+    // As many as the scratch holds without growing (see `reserve_typical`).
+    stats.reserve(scratch.acc.capacity());
     stats.extend(scratch.acc.iter().map(to_stats));
     Ok(n)
 }

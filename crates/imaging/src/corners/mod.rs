@@ -27,7 +27,7 @@ pub use curvature::{
 pub use good_features::{
     Corner, GoodFeaturesParams, good_features_to_track, good_features_with_response, select_corners,
 };
-pub use moravec::{MoravecParams, MoravecShifts, moravec, moravec_into};
+pub use moravec::{MoravecParams, MoravecShifts, MoravecWorkspace, moravec, moravec_into};
 pub use response::{
     TensorParams, corner_harris, corner_harris_into, corner_min_eigen_val,
     corner_min_eigen_val_into,

@@ -28,6 +28,7 @@ use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
 use rayon::prelude::*;
+use std::sync::Mutex;
 
 /// Longest window done by direct per-offset passes.
 pub const DIRECT_MAX: usize = 8;
@@ -128,6 +129,10 @@ impl<T: MorphPixel> Reduce<T> for MaxOp {
 /// Erosion: `dst(x, y) = min` of `src` over the element placed at `(x, y)`,
 /// repeated `iterations` times (0 copies `src`). Output size = input size.
 ///
+/// Allocates its row scratch on every call; a caller running it per frame
+/// keeps a [`MorphWorkspace`] and calls [`MorphWorkspace::erode_into`]
+/// (same result, no allocation in steady state).
+///
 /// # Errors
 /// [`ImagingError::SizeMismatch`] if `dst` differs in size from `src`;
 /// [`ImagingError::InvalidParameter`] if the grown rectangle overflows.
@@ -137,11 +142,13 @@ pub fn erode_into<T: MorphPixel>(
     element: &StructuringElement,
     iterations: usize,
 ) -> Result<()> {
-    morph_into::<T, MinOp>(src, dst, element, iterations)
+    MorphCore::default().run::<MinOp>(src, dst, element, iterations)
 }
 
 /// Dilation: `dst(x, y) = max` of `src` over the element placed at `(x, y)`,
 /// repeated `iterations` times (0 copies `src`). Output size = input size.
+///
+/// Allocates its row scratch on every call; see [`MorphWorkspace::dilate_into`].
 ///
 /// # Errors
 /// As [`erode_into`].
@@ -151,7 +158,7 @@ pub fn dilate_into<T: MorphPixel>(
     element: &StructuringElement,
     iterations: usize,
 ) -> Result<()> {
-    morph_into::<T, MaxOp>(src, dst, element, iterations)
+    MorphCore::default().run::<MaxOp>(src, dst, element, iterations)
 }
 
 /// Allocating [`erode_into`].
@@ -182,43 +189,149 @@ pub fn dilate<T: MorphPixel>(
     Ok(dst)
 }
 
-pub(crate) fn morph_into<T: MorphPixel, O: Reduce<T>>(
-    src: ImageRef<'_, T>,
-    mut dst: ImageMut<'_, T>,
-    element: &StructuringElement,
-    iterations: usize,
-) -> Result<()> {
-    dst.expect_dims(src.dims(), "dst")?;
-    let (ew, eh) = (element.width(), element.height());
-    if iterations == 0 || ew * eh == 1 {
-        return dst.copy_from(src);
+/// The scratch of erosion and dilation, reused from call to call: per-task
+/// row buffers (checked out of a pool by each rayon task), the decomposed
+/// general element of the last call, the two images of repeated general
+/// passes and the three buffers of tall rectangles.
+#[derive(Debug)]
+pub(crate) struct MorphCore<T: MorphPixel> {
+    rows: ScratchPool<RowScratch<T>>,
+    plan: Option<(StructuringElement, MaskPlan)>,
+    a: Option<Image<T>>,
+    b: Option<Image<T>>,
+    tall: [Vec<T>; 3],
+}
+
+impl<T: MorphPixel> Default for MorphCore<T> {
+    fn default() -> Self {
+        MorphCore {
+            rows: ScratchPool::default(),
+            plan: None,
+            a: None,
+            b: None,
+            tall: [Vec::new(), Vec::new(), Vec::new()],
+        }
     }
-    if element.is_rect() {
-        let grow = |k: usize| {
-            (k - 1)
-                .checked_mul(iterations)
-                .and_then(|n| n.checked_add(1))
-                .ok_or_else(|| ImagingError::param("iterations", "grown element overflows"))
-        };
-        let (kw, kh) = (grow(ew)?, grow(eh)?);
-        let (ax, ay) = element.anchor();
-        rect_pass::<T, O>(src, dst, kw, kh, ax * iterations, ay * iterations);
-        return Ok(());
+}
+
+/// `img` as a `w x h` image, reusing its buffer (allocating only when it
+/// is missing or too small).
+pub(crate) fn sized<T: Pixel>(
+    img: &mut Option<Image<T>>,
+    w: usize,
+    h: usize,
+) -> Result<&mut Image<T>> {
+    match img {
+        Some(i) => i.ensure_size(w, h)?,
+        None => *img = Some(Image::new(w, h)?),
     }
-    let plan = MaskPlan::new(element);
-    if iterations == 1 {
-        mask_pass::<T, O>(src, dst, &plan);
-        return Ok(());
+    Ok(img.as_mut().expect("just set"))
+}
+
+impl<T: MorphPixel> MorphCore<T> {
+    /// Erosion (`O = MinOp`) or dilation (`MaxOp`) of `src` into `dst`.
+    pub(crate) fn run<O: Reduce<T>>(
+        &mut self,
+        src: ImageRef<'_, T>,
+        mut dst: ImageMut<'_, T>,
+        element: &StructuringElement,
+        iterations: usize,
+    ) -> Result<()> {
+        dst.expect_dims(src.dims(), "dst")?;
+        let (ew, eh) = (element.width(), element.height());
+        if iterations == 0 || ew * eh == 1 {
+            return dst.copy_from(src);
+        }
+        if element.is_rect() {
+            let grow = |k: usize| {
+                (k - 1)
+                    .checked_mul(iterations)
+                    .and_then(|n| n.checked_add(1))
+                    .ok_or_else(|| ImagingError::param("iterations", "grown element overflows"))
+            };
+            let (kw, kh) = (grow(ew)?, grow(eh)?);
+            let (ax, ay) = element.anchor();
+            rect_pass::<T, O>(
+                src,
+                dst,
+                (kw, kh, ax * iterations, ay * iterations),
+                &self.rows,
+                &mut self.tall,
+            );
+            return Ok(());
+        }
+        if self.plan.as_ref().is_none_or(|(e, _)| e != element) {
+            self.plan = Some((element.clone(), MaskPlan::new(element)));
+        }
+        let plan = &self.plan.as_ref().expect("just set").1;
+        if iterations == 1 {
+            mask_pass::<T, O>(src, dst, plan, &self.rows);
+            return Ok(());
+        }
+        let (w, h) = src.dims();
+        let mut a = sized(&mut self.a, w, h)?;
+        mask_pass::<T, O>(src, a.as_mut(), plan, &self.rows);
+        let mut b = sized(&mut self.b, w, h)?;
+        for _ in 2..iterations {
+            mask_pass::<T, O>(a.as_ref(), b.as_mut(), plan, &self.rows);
+            std::mem::swap(&mut a, &mut b);
+        }
+        mask_pass::<T, O>(a.as_ref(), dst, plan, &self.rows);
+        Ok(())
     }
-    let mut a = Image::zeros_like(src);
-    mask_pass::<T, O>(src, a.as_mut(), &plan);
-    let mut b = Image::zeros_like(src);
-    for _ in 2..iterations {
-        mask_pass::<T, O>(a.as_ref(), b.as_mut(), &plan);
-        std::mem::swap(&mut a, &mut b);
+}
+
+/// Scratch values handed to rayon tasks and returned after them, so that
+/// repeated calls reuse them: at most one per thread is ever out at once,
+/// so the pool stops growing after the first calls.
+#[derive(Debug)]
+pub(crate) struct ScratchPool<S>(Mutex<Vec<S>>);
+
+impl<S> Default for ScratchPool<S> {
+    fn default() -> Self {
+        ScratchPool(Mutex::new(Vec::new()))
     }
-    mask_pass::<T, O>(a.as_ref(), dst, &plan);
-    Ok(())
+}
+
+impl<S: Default> ScratchPool<S> {
+    /// A scratch value (a returned one if any, else a new empty one),
+    /// returned to the pool when the lease drops.
+    fn lease(&self) -> Lease<'_, S> {
+        let s = self
+            .0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .pop()
+            .unwrap_or_default();
+        Lease {
+            pool: self,
+            s: Some(s),
+        }
+    }
+}
+
+/// A scratch value out of its [`ScratchPool`].
+struct Lease<'a, S> {
+    pool: &'a ScratchPool<S>,
+    s: Option<S>,
+}
+
+impl<S> Lease<'_, S> {
+    fn get(&mut self) -> &mut S {
+        self.s.as_mut().expect("present until drop")
+    }
+}
+
+impl<S> Drop for Lease<'_, S> {
+    fn drop(&mut self) {
+        if let Some(s) = self.s.take() {
+            self.pool
+                .0
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(s);
+        }
+    }
 }
 
 /// Clips a window of `k` cells anchored at `a` to what an axis of `n` pixels
@@ -238,41 +351,67 @@ const PAR_MIN_OPS: usize = 1 << 22;
 
 /// Runs `f(scratch, y, row)` over the rows of `dst`: in parallel (rayon, bands
 /// of rows, one scratch per task) when the work `ops` pays for scheduling,
-/// else sequentially with one scratch. Each row is computed the same way
-/// either way, so the result does not depend on the path taken.
-fn for_rows<T: Pixel, S>(
+/// else sequentially with one scratch. Scratch comes from `pool` and is
+/// prepared by `fit` at the start of each task. Each row is computed the
+/// same way either way, so the result does not depend on the path taken.
+fn for_rows<T: Pixel, S: Default + Send>(
     mut dst: ImageMut<'_, T>,
     ops: usize,
-    init: impl Fn() -> S + Send + Sync,
+    pool: &ScratchPool<S>,
+    fit: impl Fn(&mut S) + Send + Sync,
     f: impl Fn(&mut S, usize, &mut [T]) + Send + Sync,
 ) {
+    let init = || {
+        let mut l = pool.lease();
+        fit(l.get());
+        l
+    };
     if ops >= PAR_MIN_OPS && rayon::current_num_threads() > 1 {
         dst.par_rows_mut()
             .with_min_len(MIN_ROWS_PER_TASK)
-            .for_each_init(init, |s, (y, row)| f(s, y, row));
+            .for_each_init(init, |s, (y, row)| f(s.get(), y, row));
     } else {
         let mut s = init();
         for (y, row) in dst.rows_mut().enumerate() {
-            f(&mut s, y, row);
+            f(s.get(), y, row);
         }
     }
 }
 
-struct RowScratch<T> {
+/// Row buffers of one task: the padded row (`w + kw - 1`, identity outside
+/// the image), the two van Herk / doubling buffers, and a row for general
+/// elements.
+#[derive(Debug)]
+pub(crate) struct RowScratch<T> {
     pad: Vec<T>,
     g: Vec<T>,
     h: Vec<T>,
+    tmp: Vec<T>,
+}
+
+impl<T> Default for RowScratch<T> {
+    fn default() -> Self {
+        RowScratch {
+            pad: Vec::new(),
+            g: Vec::new(),
+            h: Vec::new(),
+            tmp: Vec::new(),
+        }
+    }
 }
 
 impl<T: MorphPixel> RowScratch<T> {
-    fn new<O: Reduce<T>>(w: usize, kw: usize) -> Self {
+    /// Sizes the buffers for rows of `w` and windows of `kw`, the padded row
+    /// all identity (its margins are read as "outside"; the other buffers are
+    /// written before they are read). Allocates only to grow.
+    fn fit<O: Reduce<T>>(&mut self, w: usize, kw: usize) {
         let len = w + kw - 1;
         let vh = if kw > DIRECT_MAX { len } else { 0 };
-        RowScratch {
-            pad: vec![O::ID; len],
-            g: vec![O::ID; vh],
-            h: vec![O::ID; vh],
-        }
+        self.pad.clear();
+        self.pad.resize(len, O::ID);
+        self.g.resize(vh, O::ID);
+        self.h.resize(vh, O::ID);
+        self.tmp.resize(w, O::ID);
     }
 }
 
@@ -368,26 +507,27 @@ fn hpass<T: MorphPixel, O: Reduce<T>>(
     }
 }
 
+/// A rectangle pass; `(kw, kh, ax, ay)` is the (grown) rectangle and its anchor.
 fn rect_pass<T: MorphPixel, O: Reduce<T>>(
     src: ImageRef<'_, T>,
     dst: ImageMut<'_, T>,
-    kw: usize,
-    kh: usize,
-    ax: usize,
-    ay: usize,
+    (kw, kh, ax, ay): (usize, usize, usize, usize),
+    pool: &ScratchPool<RowScratch<T>>,
+    tall: &mut [Vec<T>; 3],
 ) {
     let (w, h) = src.dims();
     let (kw, ax) = clip_window(kw, ax, w);
     let (kh, ay) = clip_window(kh, ay, h);
     if kh > VERTICAL_DIRECT_MAX {
-        return rect_pass_tall::<T, O>(src, dst, kw, kh, ax, ay);
+        return rect_pass_tall::<T, O>(src, dst, (kw, kh, ax, ay), pool, tall);
     }
     #[cfg(target_arch = "x86_64")]
     let avx2 = std::is_x86_feature_detected!("avx2");
     for_rows(
         dst,
         w * h * (kw + kh),
-        || RowScratch::<T>::new::<O>(w, kw),
+        pool,
+        |s| s.fit::<O>(w, kw),
         |s, y, out| {
             let g = RectRow {
                 src,
@@ -479,27 +619,35 @@ unsafe fn rect_row_avx2<T: MorphPixel, O: Reduce<T>>(
 fn rect_pass_tall<T: MorphPixel, O: Reduce<T>>(
     src: ImageRef<'_, T>,
     mut dst: ImageMut<'_, T>,
-    kw: usize,
-    kh: usize,
-    ax: usize,
-    ay: usize,
+    (kw, kh, ax, ay): (usize, usize, usize, usize),
+    pool: &ScratchPool<RowScratch<T>>,
+    tall: &mut [Vec<T>; 3],
 ) {
     let (w, h) = src.dims();
-    let mut rows = vec![O::ID; w * h];
+    // Padded row p holds source row p - ay (identity outside).
+    let len = h + kh - 1;
+    let [rows, g, hs] = tall;
+    for (v, n) in [(&mut *rows, w * h), (&mut *g, len * w), (&mut *hs, len * w)] {
+        v.clear();
+        v.resize(n, O::ID);
+    }
+    let (rows, g, hs) = (&mut rows[..], &mut g[..], &mut hs[..]);
     rows.par_chunks_mut(w)
         .enumerate()
         .with_min_len(MIN_ROWS_PER_TASK)
         .for_each_init(
-            || RowScratch::<T>::new::<O>(w, kw),
-            |s, (y, out)| {
+            || {
+                let mut l = pool.lease();
+                l.get().fit::<O>(w, kw);
+                l
+            },
+            |l, (y, out)| {
+                let s = l.get();
                 s.pad[ax..ax + w].copy_from_slice(src.row(y));
                 hpass::<T, O>(&s.pad, out, kw, &mut s.g, &mut s.h);
             },
         );
-    // Padded row p holds source row p - ay (identity outside).
-    let len = h + kh - 1;
-    let mut g = vec![O::ID; len * w];
-    let mut hs = vec![O::ID; len * w];
+    let rows = &*rows;
     let row_of = |p: usize| -> Option<&[T]> {
         (p >= ay && p - ay < h).then(|| &rows[(p - ay) * w..(p - ay + 1) * w])
     };
@@ -554,6 +702,7 @@ fn rect_pass_tall<T: MorphPixel, O: Reduce<T>>(
 /// Set cells of a general element: element rows with the same set cells
 /// form a group (an ellipse has few distinct rows); each row's cells are
 /// split into contiguous runs `(start, length)`.
+#[derive(Debug)]
 struct MaskPlan {
     width: usize,
     anchor: (usize, usize),
@@ -612,6 +761,7 @@ fn mask_pass<T: MorphPixel, O: Reduce<T>>(
     src: ImageRef<'_, T>,
     dst: ImageMut<'_, T>,
     plan: &MaskPlan,
+    pool: &ScratchPool<RowScratch<T>>,
 ) {
     let (w, h) = src.dims();
     let kw = plan.width;
@@ -620,14 +770,19 @@ fn mask_pass<T: MorphPixel, O: Reduce<T>>(
     for_rows(
         dst,
         w * h * plan.cost(),
-        || (RowScratch::<T>::new::<O>(w, kw), vec![O::ID; w]),
-        |(s, tmp), y, out| {
+        pool,
+        |s| s.fit::<O>(w, kw),
+        |s, y, out| {
+            let mut tmp = std::mem::take(&mut s.tmp);
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: AVX2 support was checked at run time just above.
-                return unsafe { mask_row_avx2::<T, O>(src, plan, y, s, tmp, out) };
+                unsafe { mask_row_avx2::<T, O>(src, plan, y, s, &mut tmp, out) };
+                s.tmp = tmp;
+                return;
             }
-            mask_row::<T, O>(src, plan, y, s, tmp, out);
+            mask_row::<T, O>(src, plan, y, s, &mut tmp, out);
+            s.tmp = tmp;
         },
     );
 }

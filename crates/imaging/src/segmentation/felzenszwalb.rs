@@ -113,6 +113,11 @@ pub struct Segmenter {
     pub(crate) thresh: Vec<f32>,
     pub(crate) map: Vec<u32>,
     row_w: Vec<f32>,
+    /// Mean shift: the image in the range colour space, the converged
+    /// colours and positions.
+    pub(crate) ms_space: Image<Rgb8>,
+    pub(crate) ms_modes: Image<Rgb8>,
+    pub(crate) ms_pos: Vec<[i32; 2]>,
 }
 
 impl Default for Segmenter {
@@ -125,7 +130,11 @@ impl Segmenter {
     /// Empty scratch; buffers grow on first use.
     pub fn new() -> Self {
         let one = Image::filled(1, 1, [0.0; 3]).expect("1x1");
+        let one8 = Image::filled(1, 1, [0; 3]).expect("1x1");
         Segmenter {
+            ms_space: one8.clone(),
+            ms_modes: one8,
+            ms_pos: Vec::new(),
             float: one.clone(),
             smooth: one,
             edges: Vec::new(),

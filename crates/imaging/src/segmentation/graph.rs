@@ -83,19 +83,27 @@ pub(crate) fn edge_ends(e: u64) -> (usize, usize) {
 /// Stable LSD radix sort of `keys` by their high 32 bits (three passes of
 /// 11/11/10 bits; passes where every key falls in one bucket are skipped).
 /// If `keys` are already in increasing order of their low 32 bits, the
-/// result equals `keys.sort_unstable()`. `tmp` is scratch.
+/// result equals `keys.sort_unstable()`. `tmp` is scratch; the bucket
+/// counts (24 KiB) live on the stack, so a call allocates nothing once
+/// `tmp` has grown to `keys.len()`. At most `u32::MAX` keys (the callers'
+/// images have fewer than 2^30 pixels, four edges each).
 pub(crate) fn radix_sort_high32(keys: &mut Vec<u64>, tmp: &mut Vec<u64>) {
     const SHIFTS: [u32; 3] = [32, 43, 54];
     const BITS: [u32; 3] = [11, 11, 10];
     let n = keys.len();
-    let mut hist = vec![[0usize; 2048]; 3];
+    debug_assert!(
+        u32::try_from(n).is_ok(),
+        "radix sort of more than u32::MAX keys"
+    );
+    let n = n as u32;
+    let mut hist = [[0u32; 2048]; 3];
     for &k in keys.iter() {
         for p in 0..3 {
             hist[p][((k >> SHIFTS[p]) & ((1 << BITS[p]) - 1)) as usize] += 1;
         }
     }
     tmp.clear();
-    tmp.resize(n, 0);
+    tmp.resize(n as usize, 0);
     for p in 0..3 {
         let h = &mut hist[p];
         if h.contains(&n) {
@@ -110,7 +118,7 @@ pub(crate) fn radix_sort_high32(keys: &mut Vec<u64>, tmp: &mut Vec<u64>) {
         let mask = (1u64 << BITS[p]) - 1;
         for &k in keys.iter() {
             let b = ((k >> SHIFTS[p]) & mask) as usize;
-            tmp[h[b]] = k;
+            tmp[h[b] as usize] = k;
             h[b] += 1;
         }
         std::mem::swap(keys, tmp);

@@ -289,17 +289,21 @@ impl Segmenter {
         if n >= 1 << 30 {
             return Err(ImagingError::param("src", "at most 2^30 - 1 pixels"));
         }
-        let mut space = Image::<Rgb8>::zeros_like(src);
+        let (space, modes) = (&mut self.ms_space, &mut self.ms_modes);
+        space.ensure_size(w, h)?;
+        modes.ensure_size(w, h)?;
         match params.color {
             MeanShiftColor::Rgb => space.as_mut().copy_from(src)?,
             MeanShiftColor::Luv => rgb8_to_luv8_into(src, space.as_mut())?,
         }
-        let mut modes = Image::<Rgb8>::zeros_like(src);
-        let mut pos = vec![[0i32; 2]; n];
+        // Taken out while `self` is borrowed for the edges (put back below);
+        // every entry is written by the filter.
+        let mut pos = std::mem::take(&mut self.ms_pos);
+        pos.resize(n, [0; 2]);
         filter_rows(
             space.as_ref(),
             modes.as_mut(),
-            Some(&mut pos),
+            Some(&mut pos[..n]),
             Kernel::new(params),
         );
         self.smooth.ensure_size(w, h)?;
@@ -339,6 +343,7 @@ impl Segmenter {
                 }
             }
         }
+        self.ms_pos = pos;
         out.set_from_union_find(uf, &mut self.map, src)
     }
 }

@@ -61,6 +61,9 @@ pub struct Segmentation {
     pub regions: Vec<Region>,
     /// All pixel indices `y * width + x`, grouped by region.
     pub pixels: Vec<u32>,
+    /// Per-region sums of x, y and the three channels, kept so that
+    /// refilling the segmentation every frame allocates nothing.
+    sums: Vec<[u64; 5]>,
 }
 
 impl Segmentation {
@@ -70,6 +73,7 @@ impl Segmentation {
             labels: Image::filled(1, 1, 0).expect("1x1"),
             regions: Vec::new(),
             pixels: Vec::new(),
+            sums: Vec::new(),
         }
     }
 
@@ -94,6 +98,7 @@ impl Segmentation {
             labels: out,
             regions: Vec::new(),
             pixels: Vec::new(),
+            sums: Vec::new(),
         };
         seg.fill_regions(map.len(), image);
         Ok(seg)
@@ -204,7 +209,9 @@ impl Segmentation {
             },
         );
         // Pass 1: sizes, coordinate and colour sums, boxes (right/bottom kept in width/height).
-        let mut sums = vec![[0u64; 5]; n];
+        let mut sums = std::mem::take(&mut self.sums);
+        sums.clear();
+        sums.resize(n, [0; 5]);
         for y in 0..h {
             let lrow = self.labels.row(y);
             let crow = image.row(y);
@@ -245,6 +252,7 @@ impl Segmentation {
             self.pixels[r.pixels.end] = i as u32;
             r.pixels.end += 1;
         }
+        self.sums = sums;
     }
 }
 

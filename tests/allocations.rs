@@ -1,0 +1,690 @@
+//! "No allocation per frame in steady state" (ARCHITECTURE.md, invariants),
+//! checked: every per-frame operation a streaming user calls, run over the
+//! frames of a synthetic scene with a counting global allocator, must not
+//! allocate once it is warmed up.
+//!
+//! How a case is measured:
+//! - the scene's frames (and their gray and float versions) are rendered
+//!   before anything is measured;
+//! - the case builds its state (detector, workspace, outputs) and runs the
+//!   whole sequence forward ([`WARMUP`] + [`FRAMES`] frames): buffers are
+//!   sized for the frame, models are past their start-up phases (training
+//!   frames, filling windows), and the lists whose length depends on the
+//!   content (runs, blobs, regions) have grown to what this scene needs;
+//! - then it runs [`FRAMES`] frames backwards from there (frame `n - 2`
+//!   down to `WARMUP - 1`, so consecutive frames stay one step apart)
+//!   between two readings of the counters: zero allocations and zero
+//!   reallocations are required.
+//!
+//! Counting: the allocator counts `alloc`, `alloc_zeroed` and `realloc`
+//! calls, but only on threads that opted in (a thread-local flag): the test
+//! thread and the workers of the case's rayon pool (flagged through
+//! `ThreadPool::broadcast`, which also proves every worker has started and
+//! finished its own start-up allocations). libtest's own threads are not
+//! counted, and the tests of this file take one lock so only one measures
+//! at a time. Each case runs inside a 1-thread pool (the sequential paths)
+//! and again inside a 2-thread pool (the parallel paths; their results are
+//! required to be identical elsewhere, here only their allocations count).
+//! The measured loop runs inside one `ThreadPool::install`, so rayon's own
+//! job queues are warm (their growth happens on the first frames).
+//!
+//! Adding a per-frame operation: one line in [`kernel_cases`] (or a
+//! detector in the registry, which [`detector_cases`] picks up by itself).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::error::Error;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use detection::postprocess::{Blob, PostParams, PostProcess};
+use detection::{Detector, Pipeline, registry};
+use imaging::components::{BlobStats, ComponentsScratch, Connectivity};
+use imaging::corners::{MoravecParams, TensorParams};
+use imaging::filter::GaussianParams;
+use imaging::morphology::{MorphWorkspace, StructuringElement};
+use imaging::segmentation::{FelzenszwalbParams, MeanShiftParams, Segmentation, Segmenter};
+use imaging::{Border, Image, Rgb8};
+
+// ------------------------------------------------------------ the allocator
+
+struct Counting;
+
+static ALLOCS: AtomicU64 = AtomicU64::new(0);
+static REALLOCS: AtomicU64 = AtomicU64::new(0);
+
+thread_local! {
+    /// Whether allocations of this thread are counted. `const`-initialised
+    /// `Cell<bool>`: no lazy initialisation, no destructor, so reading it
+    /// inside the allocator neither allocates nor recurses.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn counted() -> bool {
+    COUNTED.try_with(Cell::get).unwrap_or(false)
+}
+
+// SAFETY: every method forwards to `System` with the caller's arguments; the
+// counters are side effects only.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if counted() {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: forwarded unchanged; the caller upholds `alloc`'s contract.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        if counted() {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: as `alloc`.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if counted() {
+            REALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: as `alloc`; `ptr` and `layout` come from this allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` was allocated by `System` through this allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// `(allocations, reallocations)` so far, over all counted threads.
+fn counts() -> (u64, u64) {
+    (
+        ALLOCS.load(Ordering::SeqCst),
+        REALLOCS.load(Ordering::SeqCst),
+    )
+}
+
+/// One measurement at a time: the counters are global.
+static MEASURE: Mutex<()> = Mutex::new(());
+
+// ------------------------------------------------------------ the frames
+
+/// Frames before the first measured one (with the measured frames, the
+/// forward warm-up pass).
+const WARMUP: usize = 5;
+/// Frames measured (backwards).
+const FRAMES: usize = 50;
+/// Frame size: above the kernels' parallel thresholds (`1 << 15` pixels),
+/// so the 2-thread pool runs their parallel paths.
+const W: usize = 320;
+const H: usize = 240;
+
+/// The rendered frames of the scene, in the forms the cases read.
+struct Frames {
+    rgb: Vec<Image<Rgb8>>,
+    gray: Vec<Image<u8>>,
+    gray_f32: Vec<Image<f32>>,
+}
+
+fn frames() -> &'static Frames {
+    static F: std::sync::OnceLock<Frames> = std::sync::OnceLock::new();
+    F.get_or_init(|| {
+        let opts = synth::PresetOptions::new()
+            .size(W, H)
+            .frames(WARMUP + FRAMES);
+        let scene = synth::Preset::Background.scene(&opts).expect("scene");
+        let rgb: Vec<Image<Rgb8>> = (0..WARMUP + FRAMES)
+            .map(|t| scene.render_frame(t).expect("frame").image)
+            .collect();
+        let gray: Vec<Image<u8>> = rgb
+            .iter()
+            .map(|f| imaging::color::rgb_to_gray(f.as_ref()))
+            .collect();
+        let gray_f32 = gray
+            .iter()
+            .map(|g| imaging::depth::u8_to_f32(g.as_ref()))
+            .collect();
+        Frames {
+            rgb,
+            gray,
+            gray_f32,
+        }
+    })
+}
+
+// ------------------------------------------------------------ the cases
+
+type Res = Result<(), Box<dyn Error>>;
+/// One frame of a case: `step(frames, t)` processes frame `t`.
+type Step = Box<dyn FnMut(&Frames, usize) -> Res>;
+
+/// A named per-frame operation; it must not allocate in steady state.
+struct Case {
+    name: String,
+    /// `Some(site)`: a kernel this case runs is known to allocate on every
+    /// call, at `site`, in code other work fixes. The case then checks that
+    /// it still allocates, so whoever fixes the site also turns the case
+    /// into a zero-allocation check (by removing the note).
+    known: Option<&'static str>,
+    /// Builds the case's state (outside the measurement) and returns its step.
+    make: Box<dyn Fn() -> Result<Step, Box<dyn Error>> + Send + Sync>,
+}
+
+fn case(
+    name: &str,
+    make: impl Fn() -> Result<Step, Box<dyn Error>> + Send + Sync + 'static,
+) -> Case {
+    Case {
+        name: name.to_string(),
+        known: None,
+        make: Box::new(make),
+    }
+}
+
+impl Case {
+    /// Marks the case as running a kernel known to allocate at `site`.
+    fn known(mut self, site: &'static str) -> Self {
+        self.known = Some(site);
+        self
+    }
+}
+
+/// Output and scratch images of the frame size.
+fn img<P: imaging::Pixel>() -> Image<P> {
+    Image::new(W, H).expect("frame-sized image")
+}
+
+/// Every registry method with its defaults, followed by the default
+/// post-processing and blob extraction, as `pursuit detect --blobs` runs
+/// them on each frame (`src/cli/detect.rs`).
+fn detector_cases() -> Vec<Case> {
+    registry::methods()
+        .iter()
+        .map(|m| {
+            let name = m.name;
+            let c = case(&format!("detect {name} + postprocess + blobs"), move || {
+                let detector = registry::by_name(name, &[])?;
+                let stage = PostProcess::new(PostParams::default())?;
+                let mut pipe = Pipeline::new(detector, stage);
+                let mut mask = img::<u8>();
+                let mut blobs: Vec<Blob> = Vec::new();
+                Ok(Box::new(move |f: &Frames, t| {
+                    pipe.apply((&f.rgb[t]).into(), mask.as_mut())?;
+                    pipe.stage.blobs_into(mask.as_ref(), &mut blobs)?;
+                    Ok(())
+                }))
+            });
+            match name {
+                "moving-edges" => c.known(
+                    "its Sobel, imaging::edges::sobel_into (edges/derivative.rs:97-100, per call)",
+                ),
+                _ => c,
+            }
+        })
+        .collect()
+}
+
+/// The streaming imaging kernels, through their allocation-free forms.
+fn kernel_cases() -> Vec<Case> {
+    use imaging::{color, corners, filter, morphology, pyramid};
+    let square5 = || StructuringElement::rect(5, 5);
+    let ellipse5 = || StructuringElement::new(morphology::ElementShape::Ellipse, 5, 5);
+    vec![
+        case("color rgb_to_gray_into", || {
+            let mut d = img::<u8>();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(color::rgb_to_gray_into(f.rgb[t].as_ref(), d.as_mut())?)
+            }))
+        }),
+        case("color rgb_to_hsv_into", || {
+            let mut d = img::<Rgb8>();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(color::rgb_to_hsv_into(f.rgb[t].as_ref(), d.as_mut())?)
+            }))
+        }),
+        case("color rgb8_to_luv8_into", || {
+            let mut d = img::<Rgb8>();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(color::rgb8_to_luv8_into(f.rgb[t].as_ref(), d.as_mut())?)
+            }))
+        }),
+        case("filter gaussian_blur_into u8 sigma 1.5", || {
+            let mut d = img::<u8>();
+            let p = GaussianParams::new(1.5);
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(filter::gaussian_blur_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    &p,
+                )?)
+            }))
+        })
+        .known("filter/gaussian.rs gaussian_blur_into (kernel Vecs per call) and filter/separable.rs:275 (per-task row buffers)"),
+        case("filter gaussian_blur_f32_into sigma 1.5", || {
+            let mut d = img::<f32>();
+            let p = GaussianParams::new(1.5);
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(filter::gaussian_blur_f32_into(
+                    f.gray_f32[t].as_ref(),
+                    d.as_mut(),
+                    &p,
+                )?)
+            }))
+        })
+        .known("filter/gaussian.rs:142 (kernel Vecs per call) and filter/separable.rs:275 (per-task row buffers)"),
+        case("filter box_filter_into 5x5", || {
+            let mut d = img::<u8>();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(filter::box_filter_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    5,
+                    5,
+                    Border::Reflect101,
+                )?)
+            }))
+        })
+        .known("filter/box_filter.rs:352-430 (row lists and per-task row buffers)"),
+        case("filter median_blur_into 3", || {
+            let mut d = img::<u8>();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(filter::median_blur_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    3,
+                    Border::Replicate,
+                )?)
+            }))
+        })
+        .known("filter/median.rs:350-360 (per-call and per-task row buffers)"),
+        case("filter median_blur_into 7", || {
+            let mut d = img::<u8>();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(filter::median_blur_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    7,
+                    Border::Replicate,
+                )?)
+            }))
+        })
+        .known("filter/median.rs:350-360 (per-call and per-task row buffers)"),
+        case("edges sobel_into dx 3x3", || {
+            let mut d = img::<i16>();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(imaging::edges::sobel_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    1,
+                    0,
+                    3,
+                    Border::Reflect101,
+                )?)
+            }))
+        })
+        .known("edges/derivative.rs:97-100 (zero row, per-task buffers) and the separable filter"),
+        case("edges sobel_f32_into dy 3x3", || {
+            let mut d = img::<f32>();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(imaging::edges::sobel_f32_into(
+                    f.gray_f32[t].as_ref(),
+                    d.as_mut(),
+                    0,
+                    1,
+                    3,
+                    Border::Reflect101,
+                )?)
+            }))
+        })
+        .known("edges/derivative.rs:32 (kernel Vecs) and filter/separable.rs:275"),
+        case("edges laplacian_into 3", || {
+            let mut d = img::<i16>();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(imaging::edges::laplacian_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    3,
+                    Border::Reflect101,
+                )?)
+            }))
+        })
+        .known("edges/derivative.rs (kernel Vecs) and the separable filter"),
+        case("pyramid pyr_down_into + pyr_up_into", || {
+            let (dw, dh) = pyramid::pyr_down_size(W, H);
+            let mut down = Image::<u8>::new(dw, dh)?;
+            let mut up = Image::<u8>::new(2 * dw, 2 * dh)?;
+            Ok(Box::new(move |f: &Frames, t| {
+                pyramid::pyr_down_into(f.gray[t].as_ref(), down.as_mut())?;
+                pyramid::pyr_up_into(down.as_ref(), up.as_mut())?;
+                Ok(())
+            }))
+        })
+        .known("pyramid.rs:141 and :220 (per-task row buffers)"),
+        case("pyramid GaussianPyramid::build 4 levels", || {
+            let mut p = pyramid::GaussianPyramid::<u8>::new();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(p.build(f.gray[t].as_ref(), 4, 8)?)
+            }))
+        })
+        .known("pyramid.rs:141 (pyr_down_into per-task row buffers)"),
+        case("morphology erode + dilate 5x5 square", move || {
+            let (mut a, mut b) = (img::<u8>(), img::<u8>());
+            let mut ws = MorphWorkspace::new();
+            let e = square5()?;
+            Ok(Box::new(move |f: &Frames, t| {
+                ws.erode_into(f.gray[t].as_ref(), a.as_mut(), &e, 1)?;
+                ws.dilate_into(a.as_ref(), b.as_mut(), &e, 2)?;
+                Ok(())
+            }))
+        }),
+        case("morphology erode + dilate 5x5 ellipse", move || {
+            let (mut a, mut b) = (img::<u8>(), img::<u8>());
+            let mut ws = MorphWorkspace::new();
+            let e = ellipse5()?;
+            Ok(Box::new(move |f: &Frames, t| {
+                ws.erode_into(f.gray[t].as_ref(), a.as_mut(), &e, 1)?;
+                ws.dilate_into(a.as_ref(), b.as_mut(), &e, 2)?;
+                Ok(())
+            }))
+        }),
+        case("morphology open_into + close_into 5x5 square", move || {
+            let (mut a, mut b) = (img::<u8>(), img::<u8>());
+            let mut ws = MorphWorkspace::new();
+            let e = square5()?;
+            Ok(Box::new(move |f: &Frames, t| {
+                ws.open_into(f.gray[t].as_ref(), a.as_mut(), &e, 1)?;
+                ws.close_into(a.as_ref(), b.as_mut(), &e, 1)?;
+                Ok(())
+            }))
+        }),
+        case(
+            "morphology open_into + close_into 5x5 ellipse x2",
+            move || {
+                let (mut a, mut b) = (img::<u8>(), img::<u8>());
+                let mut ws = MorphWorkspace::new();
+                let e = ellipse5()?;
+                Ok(Box::new(move |f: &Frames, t| {
+                    ws.open_into(f.gray[t].as_ref(), a.as_mut(), &e, 2)?;
+                    ws.close_into(a.as_ref(), b.as_mut(), &e, 2)?;
+                    Ok(())
+                }))
+            },
+        ),
+        case(
+            "morphology morphology_ex_into gradient f32 3x3",
+            move || {
+                let mut d = img::<f32>();
+                let mut ws = MorphWorkspace::new();
+                let e = StructuringElement::rect(3, 3)?;
+                Ok(Box::new(move |f: &Frames, t| {
+                    Ok(ws.morphology_ex_into(
+                        f.gray_f32[t].as_ref(),
+                        d.as_mut(),
+                        morphology::MorphOp::Gradient,
+                        &e,
+                        1,
+                    )?)
+                }))
+            },
+        ),
+        case("morphology fill_holes_into (thresholded frame)", || {
+            let (mut bin, mut d) = (img::<u8>(), img::<u8>());
+            let mut ws = morphology::HoleFiller::new();
+            Ok(Box::new(move |f: &Frames, t| {
+                binarise(f.gray[t].as_ref(), &mut bin);
+                Ok(ws.fill_holes_into(bin.as_ref(), d.as_mut(), Connectivity::Four)?)
+            }))
+        }),
+        case("components connected_components_into + stats", || {
+            let (mut bin, mut labels) = (img::<u8>(), img::<u32>());
+            let mut sc = ComponentsScratch::new();
+            let mut stats: Vec<BlobStats> = Vec::new();
+            Ok(Box::new(move |f: &Frames, t| {
+                binarise(f.gray[t].as_ref(), &mut bin);
+                imaging::components::connected_components_into(
+                    bin.as_ref(),
+                    labels.as_mut(),
+                    Connectivity::Eight,
+                    &mut sc,
+                    &mut stats,
+                )?;
+                Ok(())
+            }))
+        }),
+        case("components remove_small_blobs_into", || {
+            let (mut bin, mut d) = (img::<u8>(), img::<u8>());
+            let mut sc = ComponentsScratch::new();
+            Ok(Box::new(move |f: &Frames, t| {
+                binarise(f.gray[t].as_ref(), &mut bin);
+                imaging::components::remove_small_blobs_into(
+                    bin.as_ref(),
+                    d.as_mut(),
+                    15,
+                    Connectivity::Eight,
+                    &mut sc,
+                )?;
+                Ok(())
+            }))
+        }),
+        case("corners moravec_into window 3", || {
+            let mut d = img::<f32>();
+            let mut ws = corners::MoravecWorkspace::new();
+            let p = MoravecParams::new(3);
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(ws.moravec_into(f.gray[t].as_ref(), d.as_mut(), &p)?)
+            }))
+        }),
+        case("corners corner_harris_into 3/3", || {
+            let mut d = img::<f32>();
+            let p = TensorParams::new(3, 3);
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(corners::corner_harris_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    &p,
+                    0.04,
+                )?)
+            }))
+        })
+        .known("corners/response.rs:95-128 (derivative images and per-task rows per call)"),
+        case("corners corner_min_eigen_val_into 3/3", || {
+            let mut d = img::<f32>();
+            let p = TensorParams::new(3, 3);
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(corners::corner_min_eigen_val_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    &p,
+                )?)
+            }))
+        })
+        .known("corners/response.rs:95-128 (derivative images and per-task rows per call)"),
+        case(
+            "segmentation Segmenter::mean_shift_into (80x60 view)",
+            || {
+                let mut seg = Segmenter::new();
+                let mut out = Segmentation::placeholder();
+                let p = MeanShiftParams::new(3, 8.0);
+                Ok(Box::new(move |f: &Frames, t| {
+                    let v = f.rgb[t].view(imaging::Rect::new(120, 90, 80, 60))?;
+                    Ok(seg.mean_shift_into(v, &p, &mut out)?)
+                }))
+            },
+        ),
+        case("segmentation Segmenter::felzenszwalb_into", || {
+            let mut seg = Segmenter::new();
+            let mut out = Segmentation::placeholder();
+            let p = FelzenszwalbParams::new(0.8, 300.0, 20);
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(seg.felzenszwalb_into(f.rgb[t].as_ref(), &p, &mut out)?)
+            }))
+        })
+        .known("its smoothing, filter::gaussian_blur_f32_into (filter/gaussian.rs:142, filter/separable.rs:275)"),
+        case("warp warp_into similarity bilinear", || {
+            let mut d = img::<u8>();
+            let s = imaging::warp::Similarity::about(W as f64 / 2.0, H as f64 / 2.0, 1.1, 0.1);
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(imaging::warp::warp_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    &s,
+                    imaging::sample::Interpolation::Bilinear,
+                    imaging::warp::WarpBorder::Replicate,
+                )?)
+            }))
+        })
+        .known("warp/mod.rs:115 (per-task rows) and :166-171 (coordinate tables per call)"),
+        case("warp remap_into bilinear", || {
+            let mut d = img::<u8>();
+            let mx = Image::<f32>::from_fn(W, H, |x, y| x as f32 + 0.3 + (y % 3) as f32)?;
+            let my = Image::<f32>::from_fn(W, H, |x, y| y as f32 - 0.6 + (x % 2) as f32)?;
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(imaging::warp::remap_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    mx.as_ref(),
+                    my.as_ref(),
+                    imaging::sample::Interpolation::Bilinear,
+                    imaging::warp::WarpBorder::Constant(0),
+                )?)
+            }))
+        })
+        .known("warp/mod.rs:115 (per-task rows)"),
+        case("resize resize_bilinear_into 0.6x", || {
+            let mut d = Image::<Rgb8>::new(W * 3 / 5, H * 3 / 5)?;
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(imaging::resize::resize_bilinear_into(
+                    f.rgb[t].as_ref(),
+                    d.as_mut(),
+                )?)
+            }))
+        })
+        .known("resize.rs:42-116 (tables and row buffers per call)"),
+        case("integral IntegralImage::compute", || {
+            let mut ii = imaging::integral::IntegralImage::new();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(ii.compute(f.gray[t].as_ref())?)
+            }))
+        })
+        .known("integral.rs:29 and :53 (`prev` rows per call)"),
+    ]
+}
+
+/// `bin = 255 where gray > 128, else 0`: a frame-dependent binary mask for
+/// the region kernels.
+fn binarise(gray: imaging::ImageRef<'_, u8>, bin: &mut Image<u8>) {
+    for (y, row) in bin.as_mut().rows_mut().enumerate() {
+        for (d, &s) in row.iter_mut().zip(gray.row(y)) {
+            *d = if s > 128 { 255 } else { 0 };
+        }
+    }
+}
+
+// ------------------------------------------------------------ measuring
+
+/// Runs `case` in a fresh `threads`-thread pool: build, [`WARMUP`] frames,
+/// then [`FRAMES`] measured frames. Returns the allocations + reallocations
+/// of the measured frames.
+fn measure(case: &Case, threads: usize) -> Result<(u64, u64), String> {
+    let f = frames();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    // Every worker is up (its start-up allocations done) and counted from now on.
+    pool.broadcast(|_| COUNTED.with(|c| c.set(true)));
+    let r = pool.install(|| -> Result<(u64, u64), String> {
+        let err = |t: usize, e: Box<dyn Error>| format!("frame {t}: {e}");
+        let mut step = (case.make)().map_err(|e| format!("setup: {e}"))?;
+        for t in 0..WARMUP + FRAMES {
+            step(f, t).map_err(|e| err(t, e))?;
+        }
+        COUNTED.with(|c| c.set(true));
+        let (a0, r0) = counts();
+        for t in (WARMUP - 1..WARMUP + FRAMES - 1).rev() {
+            step(f, t).map_err(|e| err(t, e))?;
+        }
+        let (a1, r1) = counts();
+        COUNTED.with(|c| c.set(false));
+        drop(step);
+        Ok((a1 - a0, r1 - r0))
+    });
+    pool.broadcast(|_| COUNTED.with(|c| c.set(false)));
+    r
+}
+
+/// Measures every case at 1 and 2 threads; fails naming each case over its
+/// budget with its counts.
+fn check(cases: Vec<Case>) {
+    let _guard = MEASURE.lock().unwrap_or_else(|e| e.into_inner());
+    frames(); // rendered before anything is measured
+    let mut failures = Vec::new();
+    for c in &cases {
+        for threads in [1, 2] {
+            let which = format!(
+                "{} ({threads} thread{})",
+                c.name,
+                if threads == 1 { "" } else { "s" }
+            );
+            let m = measure(c, threads);
+            // The table of counts (shown with `--nocapture`), printed
+            // outside the measured frames.
+            if let Ok((allocs, reallocs)) = m {
+                eprintln!("{which}: {allocs} allocations + {reallocs} reallocations");
+            }
+            match (m, c.known) {
+                (Ok((0, 0)), None) => {}
+                (Ok((allocs, reallocs)), None) => failures.push(format!(
+                    "{which}: {allocs} allocations + {reallocs} reallocations over {FRAMES} frames, expected none"
+                )),
+                (Ok((0, 0)), Some(site)) => failures.push(format!(
+                    "{which}: no allocation any more (it was known to allocate at {site}): remove its `.known(..)`"
+                )),
+                (Ok(_), Some(_)) => {}
+                (Err(e), _) => failures.push(format!("{which}: {e}")),
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} measurements allocate in steady state:\n  {}",
+        failures.len(),
+        2 * cases.len(),
+        failures.join("\n  ")
+    );
+}
+
+#[test]
+fn detectors_do_not_allocate_per_frame() {
+    let cases = detector_cases();
+    assert_eq!(cases.len(), registry::methods().len());
+    check(cases);
+}
+
+#[test]
+fn kernels_do_not_allocate_per_frame() {
+    check(kernel_cases());
+}
+
+/// The counter itself: a step that allocates once per frame is caught, with
+/// the case's name and its count in the message.
+#[test]
+fn an_allocating_step_fails_with_its_name_and_count() {
+    let leaky = case("leaky", || {
+        let mut keep: Vec<Vec<u8>> = Vec::with_capacity(2 * (WARMUP + FRAMES));
+        Ok(Box::new(move |_: &Frames, t| {
+            keep.push(vec![t as u8; 16]);
+            Ok(())
+        }))
+    });
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| check(vec![leaky])));
+    let msg = r.expect_err("a per-frame allocation must fail the check");
+    let msg = msg.downcast_ref::<String>().cloned().unwrap_or_default();
+    assert!(
+        msg.contains(&format!(
+            "leaky (1 thread): {FRAMES} allocations + 0 reallocations"
+        )),
+        "{msg}"
+    );
+}
