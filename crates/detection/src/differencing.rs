@@ -444,7 +444,7 @@ mod tests {
             z ^= z >> 7;
             z ^= z << 17;
             // Many values near each other so differences straddle T.
-            if z % 3 == 0 {
+            if z.is_multiple_of(3) {
                 (z >> 8) as u8
             } else {
                 100 + (z >> 20) as u8 % 40

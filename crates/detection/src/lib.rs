@@ -62,12 +62,10 @@ pub use running_average::RunningAverage;
 
 use imaging::{Image, ImageMut};
 
-/// Mask value of a foreground pixel.
-pub const FOREGROUND: u8 = 255;
-/// Mask value of a shadow pixel (OpenCV's MOG2 default `shadowValue`).
-pub const SHADOW: u8 = 127;
-/// Mask value of a background pixel.
-pub const BACKGROUND: u8 = 0;
+/// Mask values (255 foreground, 127 shadow as OpenCV's MOG2 `shadowValue`,
+/// 0 background): one definition, in `imaging::labels`, shared with the
+/// writers of `formats` and the metric.
+pub use imaging::labels::{BACKGROUND, FOREGROUND, SHADOW};
 
 /// A motion detector: frames of one sequence in order in, one mask per frame out.
 ///

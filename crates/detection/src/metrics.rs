@@ -14,14 +14,6 @@ use crate::error::Result;
 use imaging::ImageRef;
 use imaging::labels::{CDNET_MOTION, CDNET_OUTSIDE_ROI, CDNET_UNKNOWN, FOREGROUND};
 
-// The mask values `lib.rs` still defines must be the shared ones until they
-// become re-exports of `imaging::labels` (`lib.rs` is under other work).
-const _: () = assert!(
-    crate::SHADOW == imaging::labels::SHADOW
-        && crate::FOREGROUND == imaging::labels::FOREGROUND
-        && crate::BACKGROUND == imaging::labels::BACKGROUND
-);
-
 /// Confusion counts over the evaluated pixels of one or more frames.
 ///
 /// # Example

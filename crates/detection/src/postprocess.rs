@@ -114,7 +114,7 @@ impl PostParams {
     }
 
     fn validate(&self) -> Result<()> {
-        if self.median != 0 && (self.median % 2 == 0 || self.median > 255) {
+        if self.median != 0 && (self.median.is_multiple_of(2) || self.median > 255) {
             return Err(param("median", "must be 0 (off) or odd and at most 255"));
         }
         if self.open > 255 || self.close > 255 {

@@ -336,11 +336,11 @@ impl Detector for SampleConsensus {
                 for x in 0..w {
                     let r = rand(seed, fi, x, y);
                     let ms = &mut model[x * n * cn..(x + 1) * n * cn];
-                    if (blind || upd[y * w + x] == 0) && r % phi == 0 {
+                    if (blind || upd[y * w + x] == 0) && r.is_multiple_of(phi) {
                         let k = ((r >> 16) % n as u64) as usize;
                         ms[k * cn..(k + 1) * cn].copy_from_slice(&src[x * cn..(x + 1) * cn]);
                     }
-                    if (r >> 8) % phi == 0 {
+                    if (r >> 8).is_multiple_of(phi) {
                         let (dx, dy) = NEIGHBOURS[((r >> 24) % 8) as usize];
                         let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
                         let ny = (y as isize + dy).clamp(0, h as isize - 1) as usize;

@@ -155,7 +155,7 @@ impl MoravecWorkspace {
         params: &MoravecParams,
     ) -> Result<()> {
         dst.expect_dims(src.dims(), "moravec destination")?;
-        if params.window % 2 == 0 {
+        if params.window.is_multiple_of(2) {
             return Err(ImagingError::param("window", "must be odd"));
         }
         let (w, h) = src.dims();

@@ -445,7 +445,7 @@ where
     P::Channel: MedianChannel,
 {
     dst.expect_dims(src.dims(), "median_blur destination")?;
-    if ksize % 2 == 0 || ksize > 255 {
+    if ksize.is_multiple_of(2) || ksize > 255 {
         return Err(ImagingError::param("ksize", "must be odd and at most 255"));
     }
     let (w, h, cn) = (src.width(), src.height(), P::CHANNELS);
