@@ -260,7 +260,6 @@ fn kernel_cases() -> Vec<Case> {
                 )?)
             }))
         })
-        .known("filter/gaussian.rs gaussian_blur_into (kernel Vecs per call) and filter/separable.rs:275 (per-task row buffers)"),
         case("filter gaussian_blur_f32_into sigma 1.5", || {
             let mut d = img::<f32>();
             let p = GaussianParams::new(1.5);
@@ -272,7 +271,6 @@ fn kernel_cases() -> Vec<Case> {
                 )?)
             }))
         })
-        .known("filter/gaussian.rs:142 (kernel Vecs per call) and filter/separable.rs:275 (per-task row buffers)"),
         case("filter box_filter_into 5x5", || {
             let mut d = img::<u8>();
             Ok(Box::new(move |f: &Frames, t| {
@@ -520,7 +518,6 @@ fn kernel_cases() -> Vec<Case> {
                 Ok(seg.felzenszwalb_into(f.rgb[t].as_ref(), &p, &mut out)?)
             }))
         })
-        .known("its smoothing, filter::gaussian_blur_f32_into (filter/gaussian.rs:142, filter/separable.rs:275)"),
         case("warp warp_into similarity bilinear", || {
             let mut d = img::<u8>();
             let s = imaging::warp::Similarity::about(W as f64 / 2.0, H as f64 / 2.0, 1.1, 0.1);

@@ -50,6 +50,7 @@ pub mod pixel;
 pub mod pyramid;
 pub mod resize;
 pub mod sample;
+mod scratch;
 pub mod segmentation;
 pub mod simd;
 #[cfg(test)]

@@ -1,11 +1,12 @@
 //! Gaussian blur (OpenCV `GaussianBlur`), 8-bit fixed point and float.
 
-use super::kernel::{Depth, gaussian_kernel, gaussian_kernel_fixed, gaussian_ksize};
+use super::kernel::{Depth, gaussian_kernel_fixed_into, gaussian_kernel_into, gaussian_ksize};
 use super::separable::{sep_filter_into, sep_filter_u8_fixed_into};
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
+use crate::scratch::Pooled;
 
 /// Parameters of [`gaussian_blur`] / [`gaussian_blur_f32`], named as
 /// `cv2.GaussianBlur(src, ksize, sigmaX, sigmaY, borderType)`.
@@ -101,9 +102,12 @@ pub fn gaussian_blur_into<P: Pixel<Channel = u8>>(
     params: &GaussianParams,
 ) -> Result<()> {
     let ((kx, sx), (ky, sy)) = params.resolve(Depth::U8)?;
-    let fx = gaussian_kernel_fixed(kx, sx)?;
-    let fy = gaussian_kernel_fixed(ky, sy)?;
-    sep_filter_u8_fixed_into(src, dst, &fx, &fy, params.border)
+    // Kernels in per-thread reused vectors: no allocation per call.
+    let mut k = Pooled::<(Vec<u16>, Vec<u16>, Vec<f64>)>::take();
+    let (fx, fy, tmp) = &mut *k;
+    gaussian_kernel_fixed_into(kx, sx, fx, tmp)?;
+    gaussian_kernel_fixed_into(ky, sy, fy, tmp)?;
+    sep_filter_u8_fixed_into(src, dst, fx, fy, params.border)
 }
 
 /// Allocating form of [`gaussian_blur_into`].
@@ -139,9 +143,14 @@ pub fn gaussian_blur_f32_into<P: Pixel<Channel = f32>>(
     params: &GaussianParams,
 ) -> Result<()> {
     let ((kx, sx), (ky, sy)) = params.resolve(Depth::F32)?;
-    let fx: Vec<f32> = gaussian_kernel(kx, sx)?.iter().map(|&v| v as f32).collect();
-    let fy: Vec<f32> = gaussian_kernel(ky, sy)?.iter().map(|&v| v as f32).collect();
-    sep_filter_into(src, dst, &fx, &fy, params.border)
+    let mut k = Pooled::<(Vec<f32>, Vec<f32>, Vec<f64>)>::take();
+    let (fx, fy, tmp) = &mut *k;
+    for (out, n, s) in [(&mut *fx, kx, sx), (&mut *fy, ky, sy)] {
+        gaussian_kernel_into(n, s, tmp)?;
+        out.clear();
+        out.extend(tmp.iter().map(|&v| v as f32));
+    }
+    sep_filter_into(src, dst, fx, fy, params.border)
 }
 
 /// Allocating form of [`gaussian_blur_f32_into`].

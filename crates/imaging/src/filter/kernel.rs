@@ -86,8 +86,21 @@ fn small_table(ksize: usize) -> Option<&'static [f64]> {
 /// # Errors
 /// [`ImagingError::InvalidParameter`] if `ksize` is even or above 4097, or `sigma` is NaN.
 pub fn gaussian_kernel(ksize: usize, sigma: f64) -> Result<Vec<f64>> {
+    let mut k = Vec::new();
+    gaussian_kernel_into(ksize, sigma, &mut k)?;
+    Ok(k)
+}
+
+/// [`gaussian_kernel`] into a caller-provided vector (resized to `ksize`;
+/// no allocation once its capacity suffices).
+///
+/// # Errors
+/// As [`gaussian_kernel`].
+pub fn gaussian_kernel_into(ksize: usize, sigma: f64, k: &mut Vec<f64>) -> Result<()> {
+    k.clear();
     if let Some(t) = gaussian_table(ksize, sigma)? {
-        return Ok(t.to_vec());
+        k.extend_from_slice(t);
+        return Ok(());
     }
     let sigma = if sigma > 0.0 {
         sigma
@@ -96,15 +109,13 @@ pub fn gaussian_kernel(ksize: usize, sigma: f64) -> Result<Vec<f64>> {
     };
     let scale = -0.5 / (sigma * sigma);
     let c = (ksize as f64 - 1.0) * 0.5;
-    let mut k: Vec<f64> = (0..ksize)
-        .map(|i| {
-            let x = i as f64 - c;
-            (scale * x * x).exp()
-        })
-        .collect();
+    k.extend((0..ksize).map(|i| {
+        let x = i as f64 - c;
+        (scale * x * x).exp()
+    }));
     let sum: f64 = k.iter().sum();
     k.iter_mut().for_each(|v| *v /= sum);
-    Ok(k)
+    Ok(())
 }
 
 /// The Gaussian kernel in 8-bit fixed point (integers summing to exactly 256),
@@ -115,9 +126,28 @@ pub fn gaussian_kernel(ksize: usize, sigma: f64) -> Result<Vec<f64>> {
 /// # Errors
 /// As [`gaussian_kernel`].
 pub fn gaussian_kernel_fixed(ksize: usize, sigma: f64) -> Result<Vec<u16>> {
-    let k = gaussian_kernel_bitexact(ksize, sigma)?;
+    let (mut out, mut tmp) = (Vec::new(), Vec::new());
+    gaussian_kernel_fixed_into(ksize, sigma, &mut out, &mut tmp)?;
+    Ok(out)
+}
+
+/// [`gaussian_kernel_fixed`] into caller-provided vectors (`out` gets the
+/// kernel, `tmp` is scratch for the float kernel); no allocation once their
+/// capacity suffices.
+///
+/// # Errors
+/// As [`gaussian_kernel`].
+pub fn gaussian_kernel_fixed_into(
+    ksize: usize,
+    sigma: f64,
+    out: &mut Vec<u16>,
+    tmp: &mut Vec<f64>,
+) -> Result<()> {
+    gaussian_kernel_bitexact_into(ksize, sigma, tmp)?;
+    let k = &tmp[..];
     let n2 = ksize / 2;
-    let mut out = vec![0u16; ksize];
+    out.clear();
+    out.resize(ksize, 0);
     let mut err = 0.0f64;
     let mut sum = 0i64;
     for i in 0..n2 {
@@ -129,14 +159,16 @@ pub fn gaussian_kernel_fixed(ksize: usize, sigma: f64) -> Result<Vec<u16>> {
         sum += v;
     }
     out[n2] = (256 - 2 * sum) as u16;
-    Ok(out)
+    Ok(())
 }
 
 /// The float kernel of OpenCV's `getGaussianKernelBitExact` (symmetric by
-/// construction, centre tap `1 / sum`).
-fn gaussian_kernel_bitexact(ksize: usize, sigma: f64) -> Result<Vec<f64>> {
+/// construction, centre tap `1 / sum`), into `out`.
+fn gaussian_kernel_bitexact_into(ksize: usize, sigma: f64, out: &mut Vec<f64>) -> Result<()> {
+    out.clear();
     if let Some(t) = gaussian_table(ksize, sigma)? {
-        return Ok(t.to_vec());
+        out.extend_from_slice(t);
+        return Ok(());
     }
     // OpenCV's bit-exact form of the same default (equal in exact
     // arithmetic, not always in floating point: kept as OpenCV writes it).
@@ -147,24 +179,25 @@ fn gaussian_kernel_bitexact(ksize: usize, sigma: f64) -> Result<Vec<f64>> {
     };
     let scale2 = -0.125 / (sigma * sigma);
     let n2 = (ksize - 1) / 2;
-    let mut vals = Vec::with_capacity(n2);
+    out.resize(ksize, 0.0);
+    // The unnormalised taps go to the left half first, then are scaled.
     let mut sum = 0.0;
     let mut x = 1 - ksize as i64;
-    for _ in 0..n2 {
+    for v in out.iter_mut().take(n2) {
         let t = ((x * x) as f64 * scale2).exp();
-        vals.push(t);
+        *v = t;
         sum += t;
         x += 2;
     }
     sum = sum * 2.0 + 1.0;
     let mul = 1.0 / sum;
-    let mut out = vec![0.0; ksize];
-    for (i, v) in vals.iter().enumerate() {
-        out[i] = v * mul;
-        out[ksize - 1 - i] = v * mul;
+    for i in 0..n2 {
+        let v = out[i] * mul;
+        out[i] = v;
+        out[ksize - 1 - i] = v;
     }
     out[n2] = mul;
-    Ok(out)
+    Ok(())
 }
 
 /// The 1-D kernel of derivative order `order` and size `ksize` used by

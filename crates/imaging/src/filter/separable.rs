@@ -20,6 +20,7 @@ use rayon::prelude::*;
 /// Images with at least this many pixels are processed with rayon.
 pub(crate) const PAR_MIN_PIXELS: usize = 1 << 15;
 
+use crate::scratch::{RowList, refill};
 pub(crate) use crate::simd::dispatch_avx2;
 
 /// Runs `f(scratch, y, channels of dst row y)` for every row, in parallel for
@@ -39,6 +40,26 @@ pub(crate) fn for_each_row<D: Pixel, S>(
             f(&mut s, y, channels_mut(row));
         }
     }
+}
+
+/// [`for_each_row`] with per-task scratch taken from the thread's pool
+/// ([`crate::scratch::Pooled`]) rather than made afresh: `fit` sizes it for
+/// this call (no allocation once its capacity suffices), so a streaming
+/// caller allocates nothing per frame in steady state.
+pub(crate) fn for_each_row_pooled<D: Pixel, S: Default + Send + 'static>(
+    dst: ImageMut<'_, D>,
+    fit: impl Fn(&mut S) + Sync + Send,
+    f: impl Fn(&mut S, usize, &mut [D::Channel]) + Sync + Send,
+) {
+    for_each_row(
+        dst,
+        || {
+            let mut s = crate::scratch::Pooled::<S>::take();
+            fit(&mut s);
+            s
+        },
+        |s, y, row| f(s, y, row),
+    );
 }
 
 /// The source rows `y - r ..= y + r` (as channel slices), `None` where the
@@ -247,17 +268,14 @@ pub fn sep_filter_into<P: Pixel<Channel = f32>>(
     let rx = check_kernel(kx, "kx")?;
     let ry = check_kernel(ky, "ky")?;
     let (w, cn) = (src.width(), P::CHANNELS);
-    for_each_row(
+    for_each_row_pooled(
         dst,
-        || {
-            (
-                Vec::with_capacity(2 * ry + 1),
-                vec![0.0f32; (w + 2 * rx) * cn],
-            )
-        },
+        |(_, buf): &mut (RowList<f32>, Vec<f32>)| refill(buf, (w + 2 * rx) * cn, 0.0),
         |(rows, buf), y, out| {
-            gather_rows(src, y, ry, border, rows);
-            vert_f32(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
+            rows.with(|rows| {
+                gather_rows(src, y, ry, border, rows);
+                vert_f32(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
+            });
             fill_padding(buf, w, cn, rx, border);
             horiz_f32(buf, kx, cn, out);
         },
@@ -326,22 +344,24 @@ pub fn sep_filter_u8_fixed_into<P: Pixel<Channel = u8>>(
             ));
         }
     }
-    let kx32: Vec<u32> = kx.iter().map(|&v| v as u32).collect();
+    let mut kx32 = crate::scratch::Pooled::<Vec<u32>>::take();
+    kx32.clear();
+    kx32.extend(kx.iter().map(|&v| v as u32));
+    let kx32 = &kx32[..];
     let (w, cn) = (src.width(), P::CHANNELS);
-    for_each_row(
+    for_each_row_pooled(
         dst,
-        || {
-            (
-                Vec::with_capacity(2 * ry + 1),
-                vec![0u16; (w + 2 * rx) * cn],
-                vec![0u32; w * cn],
-            )
+        |(_, buf, acc): &mut (RowList<u8>, Vec<u16>, Vec<u32>)| {
+            refill(buf, (w + 2 * rx) * cn, 0);
+            refill(acc, w * cn, 0);
         },
         |(rows, buf, acc), y, out| {
-            gather_rows(src, y, ry, border, rows);
-            vert_u8(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
+            rows.with(|rows| {
+                gather_rows(src, y, ry, border, rows);
+                vert_u8(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
+            });
             fill_padding(buf, w, cn, rx, border);
-            horiz_u16(buf, &kx32, cn, acc, out);
+            horiz_u16(buf, kx32, cn, acc, out);
         },
     );
     Ok(())
@@ -414,16 +434,23 @@ pub fn sep_filter_i16_into<P: Pixel<Channel = u8>, Q: Pixel<Channel = i16>>(
     let (w, cn) = (src.width(), P::CHANNELS);
     let pw = (w + 2 * rx) * cn;
     if 255 * l1(kx) * l1(ky) <= i16::MAX as i64 {
-        let kx16: Vec<i16> = kx.iter().map(|&v| v as i16).collect();
-        let ky16: Vec<i16> = ky.iter().map(|&v| v as i16).collect();
-        for_each_row(
+        let mut k16 = crate::scratch::Pooled::<(Vec<i16>, Vec<i16>)>::take();
+        let (kx16, ky16) = &mut *k16;
+        kx16.clear();
+        kx16.extend(kx.iter().map(|&v| v as i16));
+        ky16.clear();
+        ky16.extend(ky.iter().map(|&v| v as i16));
+        let (kx16, ky16) = (&kx16[..], &ky16[..]);
+        for_each_row_pooled(
             dst,
-            || (Vec::with_capacity(2 * ry + 1), vec![0i16; pw]),
+            |(_, buf): &mut (RowList<u8>, Vec<i16>)| refill(buf, pw, 0),
             |(rows, buf), y, out| {
-                gather_rows(src, y, ry, border, rows);
-                vert_i16(rows, &ky16, &mut buf[rx * cn..(rx + w) * cn]);
+                rows.with(|rows| {
+                    gather_rows(src, y, ry, border, rows);
+                    vert_i16(rows, ky16, &mut buf[rx * cn..(rx + w) * cn]);
+                });
                 fill_padding(buf, w, cn, rx, border);
-                horiz_i16(buf, &kx16, cn, out);
+                horiz_i16(buf, kx16, cn, out);
             },
         );
     } else {
@@ -433,18 +460,17 @@ pub fn sep_filter_i16_into<P: Pixel<Channel = u8>, Q: Pixel<Channel = i16>>(
                 "kernel sums too large for 32-bit accumulation",
             ));
         }
-        for_each_row(
+        for_each_row_pooled(
             dst,
-            || {
-                (
-                    Vec::with_capacity(2 * ry + 1),
-                    vec![0i32; pw],
-                    vec![0i32; w * cn],
-                )
+            |(_, buf, acc): &mut (RowList<u8>, Vec<i32>, Vec<i32>)| {
+                refill(buf, pw, 0);
+                refill(acc, w * cn, 0);
             },
             |(rows, buf, acc), y, out| {
-                gather_rows(src, y, ry, border, rows);
-                vert_i32(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
+                rows.with(|rows| {
+                    gather_rows(src, y, ry, border, rows);
+                    vert_i32(rows, ky, &mut buf[rx * cn..(rx + w) * cn]);
+                });
                 fill_padding(buf, w, cn, rx, border);
                 horiz_i32(buf, kx, cn, acc, out);
             },

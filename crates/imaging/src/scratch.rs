@@ -1,0 +1,130 @@
+//! Per-thread scratch kept across calls, so that row kernels run with no
+//! allocation per call in steady state.
+//!
+//! The row-parallel kernels need a few row buffers per rayon task. Making
+//! them afresh on every call costs an allocation per task per call, which a
+//! streaming user pays on every frame. Instead each thread keeps the
+//! buffers it used last in a small pool keyed by type: a task takes one
+//! ([`Pooled::take`]), resizes it to the call (no allocation once the
+//! capacity is there) and gives it back when dropped. Only the first calls,
+//! or a larger frame, allocate.
+//!
+//! Row lists borrow the image (`Option<&'a [T]>` per tap), so they cannot
+//! live in a `'static` pool as such: [`RowList`] keeps the allocation as an
+//! empty `'static` list and lends it out with the image's lifetime for one
+//! row at a time.
+
+use std::any::Any;
+use std::cell::RefCell;
+use std::ops::{Deref, DerefMut};
+
+thread_local! {
+    static POOL: RefCell<Vec<Box<dyn Any + Send>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// A value of type `S` taken from this thread's pool (or made with
+/// `Default` when the pool has none), returned to the pool of the thread
+/// that drops it.
+#[derive(Debug)]
+pub(crate) struct Pooled<S: Send + 'static>(Option<Box<S>>);
+
+impl<S: Default + Send + 'static> Pooled<S> {
+    /// Takes an `S` from this thread's pool, or makes one.
+    pub(crate) fn take() -> Self {
+        let found = POOL
+            .try_with(|p| {
+                let mut p = p.borrow_mut();
+                let i = p.iter().position(|b| b.is::<S>())?;
+                p.swap_remove(i).downcast::<S>().ok()
+            })
+            .ok()
+            .flatten();
+        Pooled(Some(found.unwrap_or_default()))
+    }
+}
+
+impl<S: Send + 'static> Drop for Pooled<S> {
+    fn drop(&mut self) {
+        if let Some(b) = self.0.take() {
+            // During thread exit the pool may be gone: then the value is dropped.
+            let _ = POOL.try_with(|p| p.borrow_mut().push(b));
+        }
+    }
+}
+
+impl<S: Send + 'static> Deref for Pooled<S> {
+    type Target = S;
+    fn deref(&self) -> &S {
+        self.0.as_deref().expect("present until dropped")
+    }
+}
+
+impl<S: Send + 'static> DerefMut for Pooled<S> {
+    fn deref_mut(&mut self) -> &mut S {
+        self.0.as_deref_mut().expect("present until dropped")
+    }
+}
+
+/// Resizes `v` to `n` copies of `fill`, reusing its allocation.
+#[inline]
+pub(crate) fn refill<T: Copy>(v: &mut Vec<T>, n: usize, fill: T) {
+    v.clear();
+    v.resize(n, fill);
+}
+
+/// A reusable list of borrowed rows (see the module doc).
+#[derive(Debug, Default)]
+pub(crate) struct RowList<T: 'static>(Vec<Option<&'static [T]>>);
+
+impl<T: 'static> RowList<T> {
+    /// Runs `f` with the list lent out as `Vec<Option<&'a [T]>>` (empty on
+    /// entry); the allocation comes back afterwards, emptied.
+    #[inline]
+    pub(crate) fn with<'a, R>(&mut self, f: impl FnOnce(&mut Vec<Option<&'a [T]>>) -> R) -> R {
+        // `Vec` is covariant: a list of `'static` borrows is a list of `'a` ones.
+        let mut v: Vec<Option<&'a [T]>> = std::mem::take(&mut self.0);
+        v.clear();
+        let r = f(&mut v);
+        v.clear();
+        // An empty list holds no borrow; collecting it maps no element and
+        // reuses the allocation in place (same layout), so no allocation.
+        self.0 = v.into_iter().map(|_| None).collect();
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pooled_value_is_reused_by_the_next_take_on_the_thread() {
+        let ptr = {
+            let mut a = Pooled::<Vec<u32>>::take();
+            refill(&mut a, 1000, 7);
+            a.as_ptr()
+        };
+        let b = Pooled::<Vec<u32>>::take();
+        assert_eq!(b.as_ptr(), ptr);
+        assert!(b.capacity() >= 1000);
+        // Two live at once: the second is a new value.
+        let c = Pooled::<Vec<u32>>::take();
+        assert_ne!(c.as_ptr(), ptr);
+    }
+
+    #[test]
+    fn a_row_list_keeps_its_allocation() {
+        let data = [1u8, 2, 3, 4];
+        let mut list = RowList::<u8>::default();
+        let n = list.with(|v| {
+            v.extend([Some(&data[..2]), None, Some(&data[2..])]);
+            v.len()
+        });
+        assert_eq!(n, 3);
+        let cap = list.0.capacity();
+        assert!(cap >= 3 && list.0.is_empty());
+        list.with(|v| {
+            assert!(v.is_empty() && v.capacity() == cap);
+        });
+    }
+}
