@@ -259,7 +259,7 @@ fn kernel_cases() -> Vec<Case> {
                     &p,
                 )?)
             }))
-        })
+        }),
         case("filter gaussian_blur_f32_into sigma 1.5", || {
             let mut d = img::<f32>();
             let p = GaussianParams::new(1.5);
@@ -270,7 +270,7 @@ fn kernel_cases() -> Vec<Case> {
                     &p,
                 )?)
             }))
-        })
+        }),
         case("filter box_filter_into 5x5", || {
             let mut d = img::<u8>();
             Ok(Box::new(move |f: &Frames, t| {
@@ -517,7 +517,7 @@ fn kernel_cases() -> Vec<Case> {
             Ok(Box::new(move |f: &Frames, t| {
                 Ok(seg.felzenszwalb_into(f.rgb[t].as_ref(), &p, &mut out)?)
             }))
-        })
+        }),
         case("warp warp_into similarity bilinear", || {
             let mut d = img::<u8>();
             let s = imaging::warp::Similarity::about(W as f64 / 2.0, H as f64 / 2.0, 1.1, 0.1);
