@@ -343,6 +343,13 @@ impl<'a, P: Pixel> ImageRef<'a, P> {
     pub fn is_contiguous(&self) -> bool {
         self.stride == self.width || self.height == 1
     }
+    /// The pixel buffer of the view from its first pixel: exactly
+    /// `(height - 1) * stride + width` pixels, pixel `(x, y)` at `y * stride + x`
+    /// (for kernels that index rows by offset, e.g. gathers).
+    #[inline]
+    pub(crate) fn buffer(&self) -> &'a [P] {
+        &self.data[..(self.height - 1) * self.stride + self.width]
+    }
     /// Row `y` (length `width`); it outlives the view. Panics if `y >= height`.
     #[inline]
     pub fn row(&self, y: usize) -> &'a [P] {

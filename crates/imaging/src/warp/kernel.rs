@@ -6,11 +6,21 @@
 //! blended in `f32` as `t = v00 + a (v10 - v00)`, `b = v01 + a (v11 - v01)`,
 //! `t + b' (b - t)`, then rounded (ties to even) and saturated for integer
 //! channels. Nearest neighbour takes integer positions.
+//!
+//! A row is processed in chunks of [`CHUNK`] pixels whose positions live in
+//! stack arrays ([`CoordSource`] fills them), so the kernels allocate nothing.
+//! One-channel `u8` bilinear, the hot case of flow warping and of
+//! `warpAffine`-style use, has an AVX2 build: 8 pixels at a time, positions
+//! split with `vroundps`, taps fetched with two `vpgatherdd` (4 bytes at the
+//! top-left tap of each row: the two taps of that row), blended with the same
+//! `f32` operations in the same order (no FMA) and rounded ties-to-even as
+//! the portable code, so both produce identical bytes.
 
-use super::WarpBorder;
+use super::{CoordSource, WarpBorder};
 use crate::border::Border;
 use crate::image::ImageRef;
 use crate::pixel::{Pixel, channels, channels_mut};
+use crate::sample::Interpolation;
 use crate::sample::{Channel, cubic_weights, floor_i32};
 
 /// Float positions are clamped to +-FAR so integer conversions stay exact
@@ -64,6 +74,42 @@ fn constant<P: Pixel>(border: &WarpBorder<P>) -> P {
     match border {
         WarpBorder::Constant(p) => *p,
         _ => P::default(),
+    }
+}
+
+/// Pixels per chunk of the row kernels (positions in stack arrays).
+pub(crate) const CHUNK: usize = 64;
+
+/// Computes one output row `y` of a warp: positions from `coords`, chunk by
+/// chunk, then the interpolation kernel.
+pub(crate) fn row<P: Pixel, G: CoordSource>(
+    src: ImageRef<'_, P>,
+    coords: &G,
+    y: usize,
+    out: &mut [P],
+    interp: Interpolation,
+    border: &WarpBorder<P>,
+) where
+    P::Channel: Channel,
+{
+    match interp {
+        Interpolation::Nearest => {
+            let mut buf = [[0i32; 2]; CHUNK];
+            for (i, oc) in out.chunks_mut(CHUNK).enumerate() {
+                let b = &mut buf[..oc.len()];
+                coords.nearest(y, i * CHUNK, b);
+                row_nearest(src, b, oc, border);
+            }
+        }
+        Interpolation::Bilinear => row_linear(src, coords, y, out, border),
+        Interpolation::Bicubic { a } => {
+            let (mut xs, mut ys) = ([0f32; CHUNK], [0f32; CHUNK]);
+            for (i, oc) in out.chunks_mut(CHUNK).enumerate() {
+                let n = oc.len();
+                coords.float(y, i * CHUNK, &mut xs[..n], &mut ys[..n]);
+                row_cubic_float(src, &xs[..n], &ys[..n], oc, border, a);
+            }
+        }
     }
 }
 
@@ -138,10 +184,12 @@ fn cubic_blend<P: Pixel>(
     }
 }
 
-/// Bilinear from exact float positions (float channels).
-pub(crate) fn row_linear_float<P: Pixel>(
+/// Bilinear row: picks the one-channel `u8` AVX2 build, the one-channel
+/// loop (compiled for AVX2 where available) or the multi-channel loop.
+fn row_linear<P: Pixel, G: CoordSource>(
     src: ImageRef<'_, P>,
-    coords: &[[f32; 2]],
+    coords: &G,
+    y: usize,
     out: &mut [P],
     border: &WarpBorder<P>,
 ) where
@@ -149,35 +197,55 @@ pub(crate) fn row_linear_float<P: Pixel>(
 {
     if P::CHANNELS == 1 {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            unsafe { row_linear_gray_avx2(src, coords, out, border) };
-            return;
+        if crate::sample::use_avx2() {
+            if let Some((s8, b8)) = as_gray_u8(src, border) {
+                let o8: &mut [u8] = bytemuck::cast_slice_mut(channels_mut(out));
+                // SAFETY: `use_avx2` checked that the CPU has AVX2.
+                return unsafe { avx2::row_linear_u8(s8, coords, y, o8, &b8) };
+            }
+            // SAFETY: as above.
+            return unsafe { avx2::row_linear_gray(src, coords, y, out, border) };
         }
-        return row_linear_gray(src, coords, out, border);
+        return row_linear_gray(src, coords, y, out, border);
     }
-    row_linear_multi(src, coords, out, border)
+    let (mut xs, mut ys) = ([0f32; CHUNK], [0f32; CHUNK]);
+    for (i, oc) in out.chunks_mut(CHUNK).enumerate() {
+        let n = oc.len();
+        coords.float(y, i * CHUNK, &mut xs[..n], &mut ys[..n]);
+        row_linear_multi(src, &xs[..n], &ys[..n], oc, border);
+    }
 }
 
-/// [`row_linear_gray`] compiled for AVX2 (8-wide position and blend passes);
-/// same operations, so the same results.
+/// `src` and `border` seen as one-channel `u8` when `P` is `u8`.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn row_linear_gray_avx2<P: Pixel>(
-    src: ImageRef<'_, P>,
-    coords: &[[f32; 2]],
-    out: &mut [P],
+fn as_gray_u8<'a, P: Pixel>(
+    src: ImageRef<'a, P>,
     border: &WarpBorder<P>,
-) where
+) -> Option<(ImageRef<'a, u8>, WarpBorder<u8>)>
+where
     P::Channel: Channel,
 {
-    row_linear_gray(src, coords, out, border)
+    if P::CHANNELS != 1 || !P::Channel::FIXED_POINT || size_of::<P::Channel>() != 1 {
+        return None;
+    }
+    // FIXED_POINT one-byte channels are `u8`: the bytes are the values.
+    let bytes: &[u8] = bytemuck::cast_slice(channels(src.buffer()));
+    let s8 = ImageRef::from_slice(bytes, src.width(), src.height(), src.stride()).ok()?;
+    let b8 = match border {
+        WarpBorder::Constant(p) => {
+            WarpBorder::Constant(bytemuck::cast_slice::<P, u8>(std::slice::from_ref(p))[0])
+        }
+        WarpBorder::Replicate => WarpBorder::Replicate,
+        WarpBorder::Reflect101 => WarpBorder::Reflect101,
+    };
+    Some((s8, b8))
 }
 
 /// The per-pixel bilinear loop for any channel count.
 fn row_linear_multi<P: Pixel>(
     src: ImageRef<'_, P>,
-    coords: &[[f32; 2]],
+    xs: &[f32],
+    ys: &[f32],
     out: &mut [P],
     border: &WarpBorder<P>,
 ) where
@@ -188,7 +256,7 @@ fn row_linear_multi<P: Pixel>(
     let cval = constant(border);
     let cv = channels(std::slice::from_ref(&cval));
     let oc = channels_mut(out);
-    for (o, &[x, y]) in oc.chunks_exact_mut(cn).zip(coords) {
+    for ((o, &x), &y) in oc.chunks_exact_mut(cn).zip(xs).zip(ys) {
         let (ix, iy) = (floor_i32(x), floor_i32(y));
         let (a, b) = (x - ix as f32, y - iy as f32);
         if ix >= 0 && iy >= 0 && ix < w - 1 && iy < h - 1 {
@@ -232,42 +300,63 @@ fn small_to_i32(v: f32) -> i32 {
     ((v + MAGIC).to_bits() as i32) - 0x4B40_0000
 }
 
-/// The whole pixel buffer of a view: `(h - 1) * stride + w` pixels from the
-/// first pixel, so pixel `(x, y)` is at `y * stride + x`.
-fn whole<'a, P: Pixel>(src: ImageRef<'a, P>) -> &'a [P] {
-    let len = (src.height() - 1) * src.stride() + src.width();
-    let first = src.row(0);
-    // SAFETY: an `ImageRef` is built (`from_slice`, `view`) only over a slice
-    // holding at least `(h - 1) * stride + w` pixels starting at its first
-    // pixel, all borrowed for `'a`; rows are sub-slices of that one slice.
-    unsafe { std::slice::from_raw_parts(first.as_ptr(), len) }
+/// One bilinear one-channel pixel at sanitised `(x, y)` through the border
+/// rule: the same operations as the chunk loops, for their edge pixels.
+#[inline]
+fn pixel_linear_gray<P: Pixel>(
+    src: ImageRef<'_, P>,
+    cv: &[P::Channel],
+    x: f32,
+    y: f32,
+    border: &WarpBorder<P>,
+) -> P::Channel
+where
+    P::Channel: Channel,
+{
+    let (fx, fy) = (floor_small(x), floor_small(y));
+    let (ix, iy) = (small_to_i32(fx) as i64, small_to_i32(fy) as i64);
+    let (a, b) = (x - fx, y - fy);
+    let p00 = tap(src, cv, ix, iy, border)[0].to_f32();
+    let p10 = tap(src, cv, ix + 1, iy, border)[0].to_f32();
+    let p01 = tap(src, cv, ix, iy + 1, border)[0].to_f32();
+    let p11 = tap(src, cv, ix + 1, iy + 1, border)[0].to_f32();
+    let top = p00 + a * (p10 - p00);
+    let bot = p01 + a * (p11 - p01);
+    P::Channel::from_f32(top + b * (bot - top))
 }
 
-/// One-channel bilinear in three passes over chunks of the row, so the
-/// position split and the blend vectorise and only the gather is scalar:
-/// (1) `floor` and fractions, (2) gather the four taps (border taps through
-/// the border rule), (3) blend, round and store. Same arithmetic as the
-/// multi-channel loop, so results are identical.
+/// One-channel bilinear row, chunk by chunk, in three passes over each chunk
+/// so the position split and the blend vectorise and only the gather is
+/// scalar: (1) `floor` and fractions, (2) gather the four taps (border taps
+/// through the border rule), (3) blend, round and store. Same arithmetic as
+/// the multi-channel loop, so results are identical.
 #[inline(always)]
-fn row_linear_gray<P: Pixel>(
+fn row_linear_gray<P: Pixel, G: CoordSource>(
     src: ImageRef<'_, P>,
-    coords: &[[f32; 2]],
+    coords: &G,
+    y: usize,
     out: &mut [P],
     border: &WarpBorder<P>,
 ) where
     P::Channel: Channel,
 {
-    const N: usize = 64;
+    const N: usize = CHUNK;
     let (w, h) = (src.width() as i32, src.height() as i32);
     let cval = constant(border);
     let cv = channels(std::slice::from_ref(&cval));
-    let oc = channels_mut(out);
-    let data = channels(whole(src));
+    let data = channels(src.buffer());
     let stride = src.stride();
+    let (mut xs, mut ys) = ([0f32; N], [0f32; N]);
     if data.len() >= u32::MAX as usize {
         // Offsets would not fit the u32 fast path: use the general loop.
-        return row_linear_multi(src, coords, out, border);
+        for (i, oo) in out.chunks_mut(N).enumerate() {
+            let n = oo.len();
+            coords.float(y, i * N, &mut xs[..n], &mut ys[..n]);
+            row_linear_multi(src, &xs[..n], &ys[..n], oo, border);
+        }
+        return;
     }
+    let oc = channels_mut(out);
     let mut off = [0u32; N];
     let mut ok = [false; N];
     let mut ix = [0i32; N];
@@ -280,10 +369,12 @@ fn row_linear_gray<P: Pixel>(
     let mut v10 = [zero; N];
     let mut v01 = [zero; N];
     let mut v11 = [zero; N];
-    for (cc, oo) in coords.chunks(N).zip(oc.chunks_mut(N)) {
-        let n = cc.len();
-        for ((((&[x, y], xi), yi), a), b) in cc
+    for (ci, oo) in oc.chunks_mut(N).enumerate() {
+        let n = oo.len();
+        coords.float(y, ci * N, &mut xs[..n], &mut ys[..n]);
+        for (((((&x, &y), xi), yi), a), b) in xs[..n]
             .iter()
+            .zip(&ys[..n])
             .zip(&mut ix[..n])
             .zip(&mut iy[..n])
             .zip(&mut fa[..n])
@@ -316,17 +407,15 @@ fn row_linear_gray<P: Pixel>(
         for i in 0..n {
             if ok[i] {
                 let o = off[i] as usize;
-                debug_assert!(o + stride + 1 < data.len());
-                // SAFETY: `ok[i]` means 0 <= x < w - 1 and 0 <= y < h - 1, so
-                // the largest index o + stride + 1 = (y + 1) stride + x + 1 is
-                // at most (h - 1) stride + w - 1 < data.len() (and fits u32,
-                // checked when entering the function).
-                unsafe {
-                    v00[i] = *data.get_unchecked(o);
-                    v10[i] = *data.get_unchecked(o + 1);
-                    v01[i] = *data.get_unchecked(o + stride);
-                    v11[i] = *data.get_unchecked(o + stride + 1);
-                }
+                // `ok[i]` means 0 <= x < w - 1 and 0 <= y < h - 1, so the largest
+                // index o + stride + 1 = (y + 1) stride + x + 1 is at most
+                // (h - 1) stride + w - 1 < data.len(): the optimiser sees the
+                // four loads through one bounds check.
+                let r = &data[o..o + stride + 2];
+                v00[i] = r[0];
+                v10[i] = r[1];
+                v01[i] = r[stride];
+                v11[i] = r[stride + 1];
             } else {
                 let (x, y) = (ix[i] as i64, iy[i] as i64);
                 v00[i] = tap(src, cv, x, y, border)[0];
@@ -345,10 +434,172 @@ fn row_linear_gray<P: Pixel>(
     }
 }
 
+/// The AVX2 builds of the bilinear rows.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::*;
+    use std::arch::x86_64::*;
+
+    /// [`super::row_linear_gray`] compiled for AVX2 (8-wide position and
+    /// blend passes); same operations, so the same results.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn row_linear_gray<P: Pixel, G: CoordSource>(
+        src: ImageRef<'_, P>,
+        coords: &G,
+        y: usize,
+        out: &mut [P],
+        border: &WarpBorder<P>,
+    ) where
+        P::Channel: Channel,
+    {
+        super::row_linear_gray(src, coords, y, out, border)
+    }
+
+    /// One-channel `u8` bilinear, 8 pixels per step: floor and fractions in
+    /// `f32` vectors, an interior test, two 4-byte gathers per 8 pixels
+    /// (bytes `v00 v10` of the top row and `v01 v11` of the bottom row in the
+    /// low half of each lane), the blend `t + b (u - t)` with
+    /// `t = v00 + a (v10 - v00)`, `u = v01 + a (v11 - v01)` as separate
+    /// multiplies and adds, rounding ties-to-even (`vcvtps2dq` in the default
+    /// rounding mode) and saturation. Lanes outside the interior (their
+    /// gathers are masked off) and the last `< 8` pixels go through
+    /// [`pixel_linear_gray`]: the same operations, so the output equals the
+    /// portable loop's.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn row_linear_u8<G: CoordSource>(
+        src: ImageRef<'_, u8>,
+        coords: &G,
+        y: usize,
+        out: &mut [u8],
+        border: &WarpBorder<u8>,
+    ) {
+        let data = src.buffer();
+        let stride = src.stride();
+        let (w, h) = (src.width(), src.height());
+        // The gathers read bytes o..o + 4 and o + stride..o + stride + 4.
+        let Some(lim) = data.len().checked_sub(stride + 4) else {
+            return super::row_linear_gray(src, coords, y, out, border);
+        };
+        if data.len() > i32::MAX as usize {
+            return super::row_linear_gray(src, coords, y, out, border);
+        }
+        let cval = constant(border);
+        let (mut xs, mut ys) = ([0f32; CHUNK], [0f32; CHUNK]);
+        let wm1 = _mm256_set1_epi32(w as i32 - 1);
+        let hm1 = _mm256_set1_epi32(h as i32 - 1);
+        let vlim = _mm256_set1_epi32(lim as i32 + 1);
+        let vstride = _mm256_set1_epi32(stride as i32);
+        let neg1 = _mm256_set1_epi32(-1);
+        let bytes = _mm256_set1_epi32(0xFF);
+        let zero = _mm256_setzero_ps();
+        let top = _mm256_set1_ps(255.0);
+        let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
+        for (ci, oc) in out.chunks_mut(CHUNK).enumerate() {
+            let n = oc.len();
+            coords.float(y, ci * CHUNK, &mut xs[..n], &mut ys[..n]);
+            let mut i = 0;
+            while i + 8 <= n {
+                // SAFETY: i + 8 <= n <= CHUNK, so both 8-float loads are in bounds.
+                let (x, yv) = unsafe {
+                    (
+                        _mm256_loadu_ps(xs.as_ptr().add(i)),
+                        _mm256_loadu_ps(ys.as_ptr().add(i)),
+                    )
+                };
+                let (fx, fy) = (_mm256_floor_ps(x), _mm256_floor_ps(yv));
+                let (ix, iy) = (_mm256_cvtps_epi32(fx), _mm256_cvtps_epi32(fy));
+                let (a, b) = (_mm256_sub_ps(x, fx), _mm256_sub_ps(yv, fy));
+                let off = _mm256_add_epi32(_mm256_mullo_epi32(iy, vstride), ix);
+                // 0 <= ix < w - 1, 0 <= iy < h - 1, off <= lim.
+                let inside = _mm256_and_si256(
+                    _mm256_and_si256(_mm256_cmpgt_epi32(ix, neg1), _mm256_cmpgt_epi32(wm1, ix)),
+                    _mm256_and_si256(
+                        _mm256_and_si256(_mm256_cmpgt_epi32(iy, neg1), _mm256_cmpgt_epi32(hm1, iy)),
+                        _mm256_cmpgt_epi32(vlim, off),
+                    ),
+                );
+                let mask = _mm256_movemask_ps(_mm256_castsi256_ps(inside));
+                if mask == 0 {
+                    // No lane reads the interior: e.g. a constant border around a warp.
+                    for k in i..i + 8 {
+                        oc[k] = edge_pixel_u8(src, cval, xs[k], ys[k], border);
+                    }
+                    i += 8;
+                    continue;
+                }
+                let (g0, g1) = {
+                    // SAFETY: the gathers read only lanes whose `inside` bit is set
+                    // (masked lanes keep 0 and touch no memory); for those
+                    // 0 <= off and off + stride + 4 <= data.len() (off <= lim), so
+                    // both read only bytes of `data` (gathers need no alignment).
+                    unsafe {
+                        let base = data.as_ptr() as *const i32;
+                        let z = _mm256_setzero_si256();
+                        (
+                            _mm256_mask_i32gather_epi32::<1>(z, base, off, inside),
+                            _mm256_mask_i32gather_epi32::<1>(
+                                z,
+                                base,
+                                _mm256_add_epi32(off, vstride),
+                                inside,
+                            ),
+                        )
+                    }
+                };
+                let p00 = _mm256_cvtepi32_ps(_mm256_and_si256(g0, bytes));
+                let p10 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<8>(g0), bytes));
+                let p01 = _mm256_cvtepi32_ps(_mm256_and_si256(g1, bytes));
+                let p11 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<8>(g1), bytes));
+                let t = _mm256_add_ps(p00, _mm256_mul_ps(a, _mm256_sub_ps(p10, p00)));
+                let u = _mm256_add_ps(p01, _mm256_mul_ps(a, _mm256_sub_ps(p11, p01)));
+                let r = _mm256_add_ps(t, _mm256_mul_ps(b, _mm256_sub_ps(u, t)));
+                let r = _mm256_cvtps_epi32(_mm256_min_ps(_mm256_max_ps(r, zero), top));
+                // 8 i32 in 0..=255 -> 8 bytes: after the two packs, lane 0
+                // holds r0..r3 in its low dword and lane 1 r4..r7.
+                let p = _mm256_packus_epi16(_mm256_packus_epi32(r, r), _mm256_setzero_si256());
+                let p = _mm256_permutevar8x32_epi32(p, order);
+                let v = _mm256_extract_epi64::<0>(p) as u64;
+                oc[i..i + 8].copy_from_slice(&v.to_le_bytes());
+                if mask != 0xFF {
+                    // Lanes at or beyond the edge: the border rule, one by one.
+                    for k in (0..8).filter(|k| mask & (1 << k) == 0) {
+                        oc[i + k] = edge_pixel_u8(src, cval, xs[i + k], ys[i + k], border);
+                    }
+                }
+                i += 8;
+            }
+            for k in i..n {
+                oc[k] = edge_pixel_u8(src, cval, xs[k], ys[k], border);
+            }
+        }
+    }
+
+    /// [`pixel_linear_gray`] with a shortcut for a constant border: a position
+    /// whose four taps all fall outside blends four copies of the constant,
+    /// which gives the constant exactly.
+    #[inline]
+    fn edge_pixel_u8(
+        src: ImageRef<'_, u8>,
+        cval: u8,
+        x: f32,
+        y: f32,
+        border: &WarpBorder<u8>,
+    ) -> u8 {
+        if let WarpBorder::Constant(_) = border {
+            let (w, h) = (src.width() as f32, src.height() as f32);
+            if !(x >= -1.0 && x < w && y >= -1.0 && y < h) {
+                return cval;
+            }
+        }
+        pixel_linear_gray(src, std::slice::from_ref(&cval), x, y, border)
+    }
+}
+
 /// Bicubic from exact float positions.
 pub(crate) fn row_cubic_float<P: Pixel>(
     src: ImageRef<'_, P>,
-    coords: &[[f32; 2]],
+    xs: &[f32],
+    ys: &[f32],
     out: &mut [P],
     border: &WarpBorder<P>,
     a: f32,
@@ -360,7 +611,7 @@ pub(crate) fn row_cubic_float<P: Pixel>(
     let cval = constant(border);
     let cv = channels(std::slice::from_ref(&cval));
     let oc = channels_mut(out);
-    for (o, &[x, y]) in oc.chunks_exact_mut(cn).zip(coords) {
+    for ((o, &x), &y) in oc.chunks_exact_mut(cn).zip(xs).zip(ys) {
         let (ix, iy) = (floor_i32(x), floor_i32(y));
         let wx = cubic_weights(x - ix as f32, a);
         let wy = cubic_weights(y - iy as f32, a);
@@ -397,37 +648,161 @@ mod tests {
         }
     }
 
-    #[test]
-    fn gray_fast_path_equals_general_loop() {
-        let big = Image::<u8>::from_fn(40, 30, |x, y| ((x * 73 + y * 151) % 251) as u8).unwrap();
-        let src = big.view(Rect::new(3, 2, 33, 21)).unwrap();
-        let mut s = 99u32;
-        let coords: Vec<[f32; 2]> = (0..150)
-            .map(|_| {
-                s = s.wrapping_mul(1664525).wrapping_add(1013904223);
-                let x = (s >> 8) as f32 / (1 << 24) as f32 * 40.0 - 4.0;
-                s = s.wrapping_mul(1664525).wrapping_add(1013904223);
-                let y = (s >> 8) as f32 / (1 << 24) as f32 * 28.0 - 4.0;
-                [sanitize(x), sanitize(y)]
-            })
-            .chain(
-                [[f32::NAN, 1.0], [1e30, -1e30], [32.0, 20.0], [0.0, 0.0]]
-                    .map(|[x, y]| [sanitize(x), sanitize(y)]),
-            )
-            .collect();
-        for border in [
-            WarpBorder::Constant(7),
-            WarpBorder::Replicate,
-            WarpBorder::Reflect101,
-        ] {
-            let mut a = vec![0u8; coords.len()];
-            let mut b = vec![0u8; coords.len()];
-            row_linear_float(src, &coords, &mut a, &border);
-            row_linear_multi(src, &coords, &mut b, &border);
-            assert_eq!(a, b);
-            let mut c = vec![0u8; coords.len()];
-            row_linear_gray(src, &coords, &mut c, &border);
-            assert_eq!(a, c);
+    /// Positions of row 0 from a list (sanitised as the real sources do).
+    struct List(Vec<[f32; 2]>);
+
+    impl CoordSource for List {
+        fn nearest(&self, _: usize, x0: usize, out: &mut [[i32; 2]]) {
+            for (o, p) in out.iter_mut().zip(&self.0[x0..]) {
+                *o = [floor_i32(sanitize(p[0])), floor_i32(sanitize(p[1]))];
+            }
         }
+        fn float(&self, _: usize, x0: usize, xs: &mut [f32], ys: &mut [f32]) {
+            for ((ox, oy), p) in xs.iter_mut().zip(ys.iter_mut()).zip(&self.0[x0..]) {
+                *ox = sanitize(p[0]);
+                *oy = sanitize(p[1]);
+            }
+        }
+    }
+
+    fn positions(n: usize, w: f32, h: f32, seed: u32) -> Vec<[f32; 2]> {
+        let mut s = seed;
+        let mut rnd = || {
+            s = s.wrapping_mul(1664525).wrapping_add(1013904223);
+            (s >> 8) as f32 / (1 << 24) as f32
+        };
+        let mut v: Vec<[f32; 2]> = (0..n)
+            .map(|_| [rnd() * (w + 6.0) - 3.0, rnd() * (h + 6.0) - 3.0])
+            .collect();
+        // Specials: NaN, huge, exact edges, -0.0, the last interior cell.
+        let specials = [
+            [f32::NAN, 1.0],
+            [1e30, -1e30],
+            [w - 1.0, h - 1.0],
+            [0.0, 0.0],
+            [-0.0, 0.5],
+            [w - 1.5, h - 1.5],
+            [w - 2.0, h - 2.0],
+            [-1.0, -1.0],
+        ];
+        for (k, p) in specials.into_iter().enumerate() {
+            if k * 7 < v.len() {
+                v[k * 7] = p;
+            }
+        }
+        v
+    }
+
+    /// Straight from the definition, in f64 (the plain reference).
+    fn plain(src: ImageRef<'_, u8>, p: [f32; 2], border: &WarpBorder<u8>) -> u8 {
+        let cv = [constant(border)];
+        let (x, y) = (sanitize(p[0]) as f64, sanitize(p[1]) as f64);
+        let (ix, iy) = (x.floor(), y.floor());
+        let (a, b) = (x - ix, y - iy);
+        let (ix, iy) = (ix as i64, iy as i64);
+        let t = |dx, dy| tap(src, &cv, ix + dx, iy + dy, border)[0] as f64;
+        let v = (1.0 - a) * (1.0 - b) * t(0, 0)
+            + a * (1.0 - b) * t(1, 0)
+            + (1.0 - a) * b * t(0, 1)
+            + a * b * t(1, 1);
+        v.round_ties_even() as u8
+    }
+
+    #[test]
+    fn every_bilinear_path_equals_the_general_loop_and_the_definition() {
+        let big = Image::<u8>::from_fn(40, 30, |x, y| ((x * 73 + y * 151) % 251) as u8).unwrap();
+        let views = [
+            big.view(Rect::new(3, 2, 33, 21)).unwrap(), // stride > width
+            big.view(Rect::new(39, 29, 1, 1)).unwrap(), // 1x1 at the buffer's end
+            big.view(Rect::new(0, 0, 2, 2)).unwrap(),
+            big.view(Rect::new(5, 3, 1, 9)).unwrap(),
+            big.view(Rect::new(5, 3, 11, 1)).unwrap(),
+            big.view(Rect::new(30, 20, 10, 10)).unwrap(), // ends at the buffer's end
+            big.as_ref(),
+        ];
+        for (vi, src) in views.into_iter().enumerate() {
+            let (w, h) = (src.width() as f32, src.height() as f32);
+            for n in [0, 1, 7, 8, 9, 63, 64, 65, 150] {
+                let list = List(positions(n, w, h, 99 + n as u32 + 1000 * vi as u32));
+                let (xs, ys): (Vec<f32>, Vec<f32>) = list
+                    .0
+                    .iter()
+                    .map(|p| (sanitize(p[0]), sanitize(p[1])))
+                    .unzip();
+                for border in [
+                    WarpBorder::Constant(7),
+                    WarpBorder::Replicate,
+                    WarpBorder::Reflect101,
+                ] {
+                    let mut general = vec![0u8; n];
+                    row_linear_multi(src, &xs, &ys, &mut general, &border);
+                    let mut auto = vec![0u8; n];
+                    row(src, &list, 0, &mut auto, Interpolation::Bilinear, &border);
+                    assert_eq!(auto, general, "view {vi}, n {n}, {border:?}");
+                    let mut portable = vec![0u8; n];
+                    crate::sample::with_portable(|| {
+                        row(
+                            src,
+                            &list,
+                            0,
+                            &mut portable,
+                            Interpolation::Bilinear,
+                            &border,
+                        )
+                    });
+                    assert_eq!(portable, general, "view {vi}, n {n}, {border:?}");
+                    #[cfg(target_arch = "x86_64")]
+                    if std::arch::is_x86_feature_detected!("avx2") {
+                        let mut v = vec![0u8; n];
+                        // SAFETY: the CPU has AVX2 (checked just above).
+                        unsafe { avx2::row_linear_u8(src, &list, 0, &mut v, &border) };
+                        assert_eq!(v, general, "avx2 u8: view {vi}, n {n}, {border:?}");
+                        let mut g = vec![0u8; n];
+                        // SAFETY: as above.
+                        unsafe { avx2::row_linear_gray(src, &list, 0, &mut g, &border) };
+                        assert_eq!(g, general, "avx2 gray: view {vi}, n {n}, {border:?}");
+                    }
+                    // f32 blending vs f64: a rounding tie may flip, nothing more.
+                    let mut flips = 0;
+                    for (p, &g) in list.0.iter().zip(&general) {
+                        let d = (plain(src, *p, &border) as i32 - g as i32).abs();
+                        assert!(d <= 1, "view {vi}, {p:?}, {border:?}");
+                        flips += d as usize;
+                    }
+                    assert!(flips * 20 <= n.max(20), "view {vi}: {flips} of {n}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn float_images_take_the_same_path_results() {
+        let big =
+            Image::<f32>::from_fn(20, 15, |x, y| ((x * 37 + y * 11) % 97) as f32 * 0.5).unwrap();
+        let src = big.view(Rect::new(2, 1, 17, 13)).unwrap();
+        let list = List(positions(100, 17.0, 13.0, 5));
+        let (xs, ys): (Vec<f32>, Vec<f32>) = list
+            .0
+            .iter()
+            .map(|p| (sanitize(p[0]), sanitize(p[1])))
+            .unzip();
+        let border = WarpBorder::Constant(-1.0);
+        let mut general = vec![0f32; 100];
+        row_linear_multi(src, &xs, &ys, &mut general, &border);
+        let mut auto = vec![0f32; 100];
+        row(src, &list, 0, &mut auto, Interpolation::Bilinear, &border);
+        let mut portable = vec![0f32; 100];
+        crate::sample::with_portable(|| {
+            row(
+                src,
+                &list,
+                0,
+                &mut portable,
+                Interpolation::Bilinear,
+                &border,
+            )
+        });
+        assert_eq!(auto, general);
+        assert_eq!(portable, general);
     }
 }

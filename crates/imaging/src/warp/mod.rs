@@ -60,12 +60,14 @@ impl<P: Default> Default for WarpBorder<P> {
     }
 }
 
-/// Source positions of one destination row, in the two formats of the kernels.
+/// Source positions of the pixels `x0..x0 + n` of one destination row, in
+/// the two formats of the kernels (filled chunk by chunk into stack arrays).
 pub(crate) trait CoordSource: Sync {
-    /// Nearest integer positions (OpenCV's rounding).
-    fn nearest(&self, y: usize, out: &mut [[i32; 2]]);
-    /// Exact float positions (sanitised: finite, within +-1e7).
-    fn float(&self, y: usize, out: &mut [[f32; 2]]);
+    /// Nearest integer positions (OpenCV's rounding) into `out` (`n = out.len()`).
+    fn nearest(&self, y: usize, x0: usize, out: &mut [[i32; 2]]);
+    /// Exact float positions, sanitised (finite, within +-FAR), into `xs`
+    /// and `ys` (`n = xs.len() = ys.len()`).
+    fn float(&self, y: usize, x0: usize, xs: &mut [f32], ys: &mut [f32]);
 }
 
 /// Below this many output pixels, rows run sequentially: thread wake-ups
@@ -73,14 +75,14 @@ pub(crate) trait CoordSource: Sync {
 pub(crate) const PAR_MIN_PIXELS: usize = 1 << 15;
 
 /// Calls `f(scratch, (y, row))` for every row of `dst`: in parallel with one
-/// scratch per rayon task when the image is large, else sequentially with
-/// one scratch. Each row is written by one call, so results are the same.
+/// scratch per rayon task when the image is large and the pool has more than
+/// one thread, else sequentially with one scratch. Each row is written by one call, so results are the same.
 pub(crate) fn for_each_row<P: Pixel, T>(
     mut dst: ImageMut<'_, P>,
     init: impl Fn() -> T + Sync + Send,
     f: impl Fn(&mut T, (usize, &mut [P])) + Sync + Send,
 ) {
-    if dst.width() * dst.height() < PAR_MIN_PIXELS {
+    if dst.width() * dst.height() < PAR_MIN_PIXELS || rayon::current_num_threads() == 1 {
         let mut t = init();
         for (y, row) in dst.rows_mut().enumerate() {
             f(&mut t, (y, row));
@@ -109,24 +111,16 @@ where
             "bicubic `a` must be finite",
         ));
     }
-    let w = dst.width();
+    if dst.width() > i32::MAX as usize {
+        return Err(ImagingError::param(
+            "dst",
+            "width must be below 2^31 (positions are computed from i32 columns)",
+        ));
+    }
     for_each_row(
         dst,
-        || (vec![[0i32; 2]; w], vec![[0f32; 2]; w]),
-        |(ibuf, fbuf), (y, out)| match interp {
-            Interpolation::Nearest => {
-                coords.nearest(y, ibuf);
-                kernel::row_nearest(src, ibuf, out, &border);
-            }
-            Interpolation::Bilinear => {
-                coords.float(y, fbuf);
-                kernel::row_linear_float(src, fbuf, out, &border);
-            }
-            Interpolation::Bicubic { a } => {
-                coords.float(y, fbuf);
-                kernel::row_cubic_float(src, fbuf, out, &border, a);
-            }
-        },
+        || (),
+        |_, (y, out)| kernel::row(src, coords, y, out, interp, &border),
     );
     Ok(())
 }
@@ -148,55 +142,39 @@ fn round_i32(v: f64) -> i32 {
 /// Inverse affine map (dst -> src); nearest uses OpenCV's fixed-point increments.
 struct AffineCoords {
     m: [[f64; 3]; 2],
-    // Per-column `m00 x`, `m10 x` in f64 for the float path.
-    ax: Vec<f64>,
-    bx: Vec<f64>,
-    // Per-column OpenCV increments `round(m00 x 1024)`, `round(m10 x 1024)`.
-    adelta: Vec<i32>,
-    bdelta: Vec<i32>,
 }
 
 const AB_BITS: u32 = 10;
 const AB_SCALE: f64 = (1 << AB_BITS) as f64;
 
-impl AffineCoords {
-    fn new(m: [[f64; 3]; 2], width: usize) -> Self {
-        let adelta = (0..width)
-            .map(|x| round_i32(m[0][0] * x as f64 * AB_SCALE))
-            .collect();
-        let bdelta = (0..width)
-            .map(|x| round_i32(m[1][0] * x as f64 * AB_SCALE))
-            .collect();
-        let ax = (0..width).map(|x| m[0][0] * x as f64).collect();
-        let bx = (0..width).map(|x| m[1][0] * x as f64).collect();
-        AffineCoords {
-            m,
-            ax,
-            bx,
-            adelta,
-            bdelta,
-        }
-    }
-}
-
 impl CoordSource for AffineCoords {
-    fn nearest(&self, y: usize, out: &mut [[i32; 2]]) {
+    fn nearest(&self, y: usize, x0: usize, out: &mut [[i32; 2]]) {
         let m = &self.m;
         let shift = AB_BITS;
         let round_delta = 1i32 << (shift - 1);
         let y = y as f64;
-        let x0 = round_i32((m[0][1] * y + m[0][2]) * AB_SCALE).wrapping_add(round_delta);
-        let y0 = round_i32((m[1][1] * y + m[1][2]) * AB_SCALE).wrapping_add(round_delta);
-        for ((o, &a), &b) in out.iter_mut().zip(&self.adelta).zip(&self.bdelta) {
-            *o = [x0.wrapping_add(a) >> shift, y0.wrapping_add(b) >> shift];
+        let bx = round_i32((m[0][1] * y + m[0][2]) * AB_SCALE).wrapping_add(round_delta);
+        let by = round_i32((m[1][1] * y + m[1][2]) * AB_SCALE).wrapping_add(round_delta);
+        for (i, o) in out.iter_mut().enumerate() {
+            // OpenCV's per-column increments `round(m00 x 1024)`, `round(m10 x 1024)`.
+            let x = (x0 + i) as i32 as f64;
+            let (a, b) = (
+                round_i32(m[0][0] * x * AB_SCALE),
+                round_i32(m[1][0] * x * AB_SCALE),
+            );
+            *o = [bx.wrapping_add(a) >> shift, by.wrapping_add(b) >> shift];
         }
     }
-    fn float(&self, y: usize, out: &mut [[f32; 2]]) {
+    #[inline(always)]
+    fn float(&self, y: usize, x0: usize, xs: &mut [f32], ys: &mut [f32]) {
         let m = &self.m;
         let y = y as f64;
         let (bx, by) = (m[0][1] * y + m[0][2], m[1][1] * y + m[1][2]);
-        for ((o, &ax), &ay) in out.iter_mut().zip(&self.ax).zip(&self.bx) {
-            *o = [sanitize((ax + bx) as f32), sanitize((ay + by) as f32)];
+        // `x0 + i` fits i32 (`run` checks the width); i32 -> f64 vectorises.
+        for (i, (ox, oy)) in xs.iter_mut().zip(ys.iter_mut()).enumerate() {
+            let x = (x0 + i) as i32 as f64;
+            *ox = sanitize((m[0][0] * x + bx) as f32);
+            *oy = sanitize((m[1][0] * x + by) as f32);
         }
     }
 }
@@ -207,42 +185,40 @@ struct PerspectiveCoords {
 }
 
 impl CoordSource for PerspectiveCoords {
-    fn nearest(&self, y: usize, out: &mut [[i32; 2]]) {
+    fn nearest(&self, y: usize, x0: usize, out: &mut [[i32; 2]]) {
         let m = &self.m;
         let y = y as f64;
-        let scale = 1.0;
-        let (x0, y0, w0) = (
+        let (bx, by, bw) = (
             m[0][1] * y + m[0][2],
             m[1][1] * y + m[1][2],
             m[2][1] * y + m[2][2],
         );
         let lim = |v: f64| v.clamp(i32::MIN as f64, i32::MAX as f64);
-        for (x, o) in out.iter_mut().enumerate() {
-            let x = x as f64;
-            let w = w0 + m[2][0] * x;
-            let w = if w != 0.0 { scale / w } else { 0.0 };
+        for (i, o) in out.iter_mut().enumerate() {
+            let x = (x0 + i) as i32 as f64;
+            let w = bw + m[2][0] * x;
+            let w = if w != 0.0 { 1.0 / w } else { 0.0 };
             *o = [
-                round_i32(lim((x0 + m[0][0] * x) * w)),
-                round_i32(lim((y0 + m[1][0] * x) * w)),
+                round_i32(lim((bx + m[0][0] * x) * w)),
+                round_i32(lim((by + m[1][0] * x) * w)),
             ];
         }
     }
-    fn float(&self, y: usize, out: &mut [[f32; 2]]) {
+    #[inline(always)]
+    fn float(&self, y: usize, x0: usize, xs: &mut [f32], ys: &mut [f32]) {
         let m = &self.m;
         let y = y as f64;
-        let (x0, y0, w0) = (
+        let (bx, by, bw) = (
             m[0][1] * y + m[0][2],
             m[1][1] * y + m[1][2],
             m[2][1] * y + m[2][2],
         );
-        for (x, o) in out.iter_mut().enumerate() {
-            let x = x as f64;
-            let w = w0 + m[2][0] * x;
+        for (i, (ox, oy)) in xs.iter_mut().zip(ys.iter_mut()).enumerate() {
+            let x = (x0 + i) as i32 as f64;
+            let w = bw + m[2][0] * x;
             let w = if w != 0.0 { 1.0 / w } else { f64::NAN };
-            *o = [
-                sanitize(((x0 + m[0][0] * x) * w) as f32),
-                sanitize(((y0 + m[1][0] * x) * w) as f32),
-            ];
+            *ox = sanitize(((bx + m[0][0] * x) * w) as f32);
+            *oy = sanitize(((by + m[1][0] * x) * w) as f32);
         }
     }
 }
@@ -271,10 +247,7 @@ where
         ));
     }
     match inverse.to_affine() {
-        Some(a) => {
-            let c = AffineCoords::new(a.m, dst.width());
-            run(src, dst, &c, interp, border)
-        }
+        Some(a) => run(src, dst, &AffineCoords { m: a.m }, interp, border),
         None => run(src, dst, &PerspectiveCoords { m: h.m }, interp, border),
     }
 }
@@ -406,6 +379,18 @@ mod tests {
                     WarpBorder::Constant(9),
                 )
                 .unwrap();
+                let mut portable = Image::new(w + 1, h).unwrap();
+                crate::sample::with_portable(|| {
+                    warp_inverse_into(
+                        v,
+                        portable.as_mut(),
+                        m,
+                        Interpolation::Bilinear,
+                        WarpBorder::Constant(9),
+                    )
+                })
+                .unwrap();
+                assert_eq!(portable, dst, "{w}x{h}: portable vs dispatched");
                 let r = reference::warp_inverse_bilinear_u8(v, (w + 1, h), m, 9);
                 // f32 positions and blending vs f64: a rounding tie may flip, nothing more.
                 let diff: Vec<i32> = dst

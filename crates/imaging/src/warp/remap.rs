@@ -25,14 +25,22 @@ struct SplitMaps<'a> {
 }
 
 impl CoordSource for SplitMaps<'_> {
-    fn nearest(&self, y: usize, out: &mut [[i32; 2]]) {
-        for ((o, &x), &y) in out.iter_mut().zip(self.mx.row(y)).zip(self.my.row(y)) {
+    fn nearest(&self, y: usize, x0: usize, out: &mut [[i32; 2]]) {
+        let n = out.len();
+        let (mx, my) = (&self.mx.row(y)[x0..x0 + n], &self.my.row(y)[x0..x0 + n]);
+        for ((o, &x), &y) in out.iter_mut().zip(mx).zip(my) {
             *o = [fix(x), fix(y)];
         }
     }
-    fn float(&self, y: usize, out: &mut [[f32; 2]]) {
-        for ((o, &x), &y) in out.iter_mut().zip(self.mx.row(y)).zip(self.my.row(y)) {
-            *o = [sanitize(x), sanitize(y)];
+    #[inline(always)]
+    fn float(&self, y: usize, x0: usize, xs: &mut [f32], ys: &mut [f32]) {
+        let n = xs.len();
+        let (mx, my) = (&self.mx.row(y)[x0..x0 + n], &self.my.row(y)[x0..x0 + n]);
+        for (o, &x) in xs.iter_mut().zip(mx) {
+            *o = sanitize(x);
+        }
+        for (o, &y) in ys.iter_mut().zip(my) {
+            *o = sanitize(y);
         }
     }
 }
@@ -42,14 +50,18 @@ struct PairMap<'a> {
 }
 
 impl CoordSource for PairMap<'_> {
-    fn nearest(&self, y: usize, out: &mut [[i32; 2]]) {
-        for (o, &[x, y]) in out.iter_mut().zip(self.m.row(y)) {
+    fn nearest(&self, y: usize, x0: usize, out: &mut [[i32; 2]]) {
+        let m = &self.m.row(y)[x0..x0 + out.len()];
+        for (o, &[x, y]) in out.iter_mut().zip(m) {
             *o = [fix(x), fix(y)];
         }
     }
-    fn float(&self, y: usize, out: &mut [[f32; 2]]) {
-        for (o, &[x, y]) in out.iter_mut().zip(self.m.row(y)) {
-            *o = [sanitize(x), sanitize(y)];
+    #[inline(always)]
+    fn float(&self, y: usize, x0: usize, xs: &mut [f32], ys: &mut [f32]) {
+        let m = &self.m.row(y)[x0..x0 + xs.len()];
+        for ((ox, oy), &[x, y]) in xs.iter_mut().zip(ys.iter_mut()).zip(m) {
+            *ox = sanitize(x);
+            *oy = sanitize(y);
         }
     }
 }
