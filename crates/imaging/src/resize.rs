@@ -8,10 +8,22 @@
 //! `(1-a)(1-b) I(sx,sy) + a(1-b) I(sx+1,sy) + (1-a)b I(sx,sy+1) + ab I(sx+1,sy+1)`.
 //!
 //! `u8` channels use OpenCV's fixed point: weights quantised to 1/2048
-//! (`INTER_RESIZE_COEF_BITS = 11`), horizontal sums in `i32`, vertical blend
-//! rounded as `(b0 r0 + b1 r1 + 2^21) >> 22`: within one level of `cv2.resize`
-//! (OpenCV's SIMD path rounds its intermediate differently). Float channels use
-//! `f32` weights. Rows run in parallel, each row by one task.
+//! (`INTER_RESIZE_COEF_BITS = 11`), horizontal sums `r = a0 p0 + a1 p1` in
+//! `i32`, and the vertical blend rounded as OpenCV's SIMD loop
+//! (`VResizeLinearVec_32s8u`) does: `t_k = ((r_k >> 4) b_k) >> 16`,
+//! `out = (t_0 + t_1 + 2) >> 2`, at most one level from the exact blend.
+//! OpenCV rounds the last few columns of a row that its vectors do not
+//! cover as `(b0 r0 + b1 r1 + 2^21) >> 22`; we use the vector rule
+//! everywhere, so rows whose width is a multiple of 16 (e.g. 960) equal
+//! `cv2.resize`, and others may differ by one level in a few pixels (the
+//! agreement check of `cargo xtask compare` and `tests/opencv_geometry.rs`
+//! measure it).
+//! An exact 2x reduction is the mean of each 2x2 block rounded half up,
+//! `(p00 + p10 + p01 + p11 + 2) >> 2`, which is what the weights above give
+//! (all four are 1/2) and what OpenCV computes there (`INTER_LINEAR` at
+//! scale 1/2 runs its `INTER_AREA` fast path); it has its own loop (AVX2
+//! where available). Float channels use `f32` weights. Rows run in
+//! parallel, each row by one task.
 
 use crate::error::Result;
 use crate::image::{Image, ImageMut, ImageRef};
@@ -77,6 +89,180 @@ impl<T: Copy> RowCache<T> {
     }
 }
 
+/// OpenCV's vertical blend of two horizontal sums, as its SIMD loop rounds:
+/// `(((r0 >> 4) b0) >> 16 + ((r1 >> 4) b1) >> 16 + 2) >> 2`, saturated.
+#[inline(always)]
+fn vblend_simd(r0: i32, r1: i32, b0: i32, b1: i32) -> u8 {
+    // `r >> 4` fits i16 (|r| <= 255 * 2048 / 16 < 2^15): OpenCV's `v_pack`
+    // does not saturate here.
+    let t = (((r0 >> 4) * b0) >> 16) + (((r1 >> 4) * b1) >> 16);
+    ((t + 2) >> 2).clamp(0, 255) as u8
+}
+
+/// Eight consecutive output columns of the one-channel horizontal pass
+/// whose taps lie in the 16 source bytes from `base`: a byte shuffle puts
+/// each column's pair side by side and one `vpmaddwd` forms the eight sums.
+#[cfg(target_arch = "x86_64")]
+struct HGroup {
+    base: usize,
+    /// Whether the group fits (else its columns take the scalar loop).
+    fits: bool,
+    shuf: [u8; 16],
+    w: [i16; 16],
+}
+
+/// The [`HGroup`]s of a row of `pairs` (column offset, weights), for a
+/// source row of `sw` bytes.
+#[cfg(target_arch = "x86_64")]
+fn hgroups(pairs: &[(usize, [i32; 2])], sw: usize) -> Vec<HGroup> {
+    pairs
+        .chunks_exact(8)
+        .map(|g| {
+            let base = g[0].0;
+            let fits = g.iter().all(|&(o, _)| o >= base && o + 1 < base + 16) && base + 16 <= sw;
+            let mut shuf = [0u8; 16];
+            let mut w = [0i16; 16];
+            if fits {
+                for (k, &(o, [w0, w1])) in g.iter().enumerate() {
+                    shuf[2 * k] = (o - base) as u8;
+                    shuf[2 * k + 1] = (o - base + 1) as u8;
+                    w[2 * k] = w0 as i16;
+                    w[2 * k + 1] = w1 as i16;
+                }
+            }
+            HGroup {
+                base,
+                fits,
+                shuf,
+                w,
+            }
+        })
+        .collect()
+}
+
+/// The one-channel horizontal pass with AVX2: per [`HGroup`], a 16-byte
+/// load, `pshufb`, widening to 16-bit and `vpmaddwd` give the eight exact
+/// sums `p0 w0 + p1 w1` (the scalar loop's integers); columns of groups that
+/// do not fit, and the last `< 8`, take the scalar loop.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn hpass_gray_avx2(r: &[u8], groups: &[HGroup], pairs: &[(usize, [i32; 2])], buf: &mut [i32]) {
+    use std::arch::x86_64::*;
+    let scalar = |b: &mut [i32], p: &[(usize, [i32; 2])]| {
+        for (b, &(o, [w0, w1])) in b.iter_mut().zip(p) {
+            let q = &r[o..o + 2];
+            *b = q[0] as i32 * w0 + q[1] as i32 * w1;
+        }
+    };
+    for (k, g) in groups.iter().enumerate() {
+        let out = &mut buf[8 * k..8 * k + 8];
+        if !g.fits {
+            scalar(out, &pairs[8 * k..8 * k + 8]);
+            continue;
+        }
+        let src = &r[g.base..g.base + 16];
+        // SAFETY: `src`, `shuf` hold 16 bytes, `w` 32 bytes; `out` holds 8 i32.
+        unsafe {
+            let v = _mm_loadu_si128(src.as_ptr() as *const __m128i);
+            let sh = _mm_loadu_si128(g.shuf.as_ptr() as *const __m128i);
+            let px = _mm256_cvtepu8_epi16(_mm_shuffle_epi8(v, sh));
+            let w = _mm256_loadu_si256(g.w.as_ptr() as *const __m256i);
+            _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, _mm256_madd_epi16(px, w));
+        }
+    }
+    let done = 8 * groups.len();
+    scalar(&mut buf[done..], &pairs[done..]);
+}
+
+/// The vertical pass of one `u8` output row ([`vblend_simd`] per channel),
+/// compiled for AVX2 where available (same integer operations, so the same
+/// bytes).
+fn vpass(b0: &[i32], b1: &[i32], out: &mut [u8], w0: i32, w1: i32) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::sample::use_avx2() {
+        // SAFETY: `use_avx2` checked that the CPU has AVX2.
+        return unsafe { vpass_avx2(b0, b1, out, w0, w1) };
+    }
+    vpass_portable(b0, b1, out, w0, w1)
+}
+
+/// Portable [`vpass`].
+#[inline(always)]
+fn vpass_portable(b0: &[i32], b1: &[i32], out: &mut [u8], w0: i32, w1: i32) {
+    for ((o, &r0), &r1) in out.iter_mut().zip(b0).zip(b1) {
+        *o = vblend_simd(r0, r1, w0, w1);
+    }
+}
+
+/// [`vpass_portable`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn vpass_avx2(b0: &[i32], b1: &[i32], out: &mut [u8], w0: i32, w1: i32) {
+    vpass_portable(b0, b1, out, w0, w1)
+}
+
+/// The exact 2x reduction of one output row: `(a + b + c + d + 2) >> 2` per
+/// channel over each 2x2 block of source rows `r0`, `r1`.
+fn half_row(r0: &[u8], r1: &[u8], out: &mut [u8], cn: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if cn == 1 && crate::sample::use_avx2() {
+        // SAFETY: `use_avx2` checked that the CPU has AVX2.
+        return unsafe { half_row_gray_avx2(r0, r1, out) };
+    }
+    half_row_portable(r0, r1, out, cn)
+}
+
+/// Portable [`half_row`].
+fn half_row_portable(r0: &[u8], r1: &[u8], out: &mut [u8], cn: usize) {
+    let (a, b) = (&r0[..2 * out.len()], &r1[..2 * out.len()]);
+    for ((o, a), b) in out
+        .chunks_exact_mut(cn)
+        .zip(a.chunks_exact(2 * cn))
+        .zip(b.chunks_exact(2 * cn))
+    {
+        for c in 0..cn {
+            let s = a[c] as u16 + a[cn + c] as u16 + b[c] as u16 + b[cn + c] as u16;
+            o[c] = ((s + 2) >> 2) as u8;
+        }
+    }
+}
+
+/// [`half_row`] for one channel with AVX2: 32 source bytes of each row per
+/// step, pair sums with `vpmaddubsw` (weights 1), `(s + 2) >> 2`, packed.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn half_row_gray_avx2(r0: &[u8], r1: &[u8], out: &mut [u8]) {
+    use std::arch::x86_64::*;
+    let n = out.len();
+    let ones = _mm256_set1_epi8(1);
+    let two = _mm256_set1_epi16(2);
+    let mut x = 0;
+    while x + 16 <= n {
+        let (a, b) = (&r0[2 * x..2 * x + 32], &r1[2 * x..2 * x + 32]);
+        // SAFETY: `a` and `b` hold 32 bytes each (sliced just above).
+        let (va, vb) = unsafe {
+            (
+                _mm256_loadu_si256(a.as_ptr() as *const __m256i),
+                _mm256_loadu_si256(b.as_ptr() as *const __m256i),
+            )
+        };
+        let s = _mm256_add_epi16(
+            _mm256_maddubs_epi16(va, ones),
+            _mm256_maddubs_epi16(vb, ones),
+        );
+        let s = _mm256_srli_epi16::<2>(_mm256_add_epi16(s, two));
+        // 16 u16 in 0..=255 -> 16 bytes, in order.
+        let p = _mm256_permute4x64_epi64::<0b1000>(_mm256_packus_epi16(s, s));
+        let v = _mm256_castsi256_si128(p);
+        let mut bytes = [0u8; 16];
+        // SAFETY: 16-byte store into a 16-byte array.
+        unsafe { _mm_storeu_si128(bytes.as_mut_ptr() as *mut __m128i, v) };
+        out[x..x + 16].copy_from_slice(&bytes);
+        x += 16;
+    }
+    half_row_portable(&r0[2 * x..], &r1[2 * x..], &mut out[x..], 1);
+}
+
 /// Resizes `src` into `dst` (any size) bilinearly, as `cv2.resize(src, (dw, dh),
 /// interpolation=cv2.INTER_LINEAR)`.
 ///
@@ -105,6 +291,19 @@ where
         .iter()
         .map(|&(s, _)| (s * cn, (s + 1).min(sw - 1) * cn))
         .collect();
+    if P::Channel::FIXED_POINT && size_of::<P::Channel>() == 1 && sw == 2 * dw && sh == 2 * dh {
+        // FIXED_POINT one-byte channels are `u8`.
+        crate::warp::for_each_row(
+            dst.rb(),
+            || (),
+            |_, (y, out)| {
+                let r0: &[u8] = bytemuck::cast_slice(channels(src.row(2 * y)));
+                let r1: &[u8] = bytemuck::cast_slice(channels(src.row(2 * y + 1)));
+                half_row(r0, r1, bytemuck::cast_slice_mut(channels_mut(out)), cn);
+            },
+        );
+        return Ok(());
+    }
     if P::Channel::FIXED_POINT {
         let xw: Vec<[i32; 2]> = xt
             .iter()
@@ -114,8 +313,44 @@ where
                 [a0, a1]
             })
             .collect();
+        // One channel: the pair (o, o + 1) for every column, moving an edge
+        // column's zero-weight tap inside (p[w-2] * 0 + p[w-1] * 2048 is the
+        // same sum), so each column is one two-byte read.
+        let pairs: Vec<(usize, [i32; 2])> = if cn == 1 && sw >= 2 {
+            xofs.iter()
+                .zip(&xw)
+                .map(|(&(o0, o1), &[w0, w1])| {
+                    if o0 + 1 == sw {
+                        debug_assert!(o1 == o0 && w1 == 0);
+                        (o0 - 1, [0, w0])
+                    } else {
+                        (o0, [w0, w1])
+                    }
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        #[cfg(target_arch = "x86_64")]
+        let groups = if crate::sample::use_avx2() {
+            hgroups(&pairs, sw)
+        } else {
+            Vec::new()
+        };
         let hpass = |row: &[P], buf: &mut [i32]| {
             let r = channels(row);
+            #[cfg(target_arch = "x86_64")]
+            if !groups.is_empty() {
+                // SAFETY: `groups` is non-empty only when `use_avx2` held.
+                return unsafe { hpass_gray_avx2(bytemuck::cast_slice(r), &groups, &pairs, buf) };
+            }
+            if !pairs.is_empty() {
+                for (b, &(o, [w0, w1])) in buf.iter_mut().zip(&pairs) {
+                    let p = &r[o..o + 2];
+                    *b = p[0].to_i32() * w0 + p[1].to_i32() * w1;
+                }
+                return;
+            }
             for ((b, &(o0, o1)), w) in buf.chunks_exact_mut(cn).zip(&xofs).zip(&xw) {
                 for c in 0..cn {
                     b[c] = r[o0 + c].to_i32() * w[0] + r[o1 + c].to_i32() * w[1];
@@ -130,10 +365,14 @@ where
                 let wy1 = (fy * COEF_SCALE).round_ties_even() as i32;
                 let wy0 = ((1.0 - fy) * COEF_SCALE).round_ties_even() as i32;
                 let (b0, b1) = cache.rows(sy, (sy + 1).min(sh - 1), |i, b| hpass(src.row(i), b));
-                for ((o, &r0), &r1) in channels_mut(out).iter_mut().zip(b0.iter()).zip(b1.iter()) {
-                    // |r| <= 255 * 2048 and wy0 + wy1 = 2048: the sum stays below 2^31.
-                    let v = (r0 * wy0 + r1 * wy1 + (1 << 21)) >> 22;
-                    *o = P::Channel::from_i32(v);
+                let oc = channels_mut(out);
+                if size_of::<P::Channel>() == 1 {
+                    // FIXED_POINT one-byte channels are `u8`.
+                    vpass(b0, b1, bytemuck::cast_slice_mut(oc), wy0, wy1);
+                } else {
+                    for ((o, &r0), &r1) in oc.iter_mut().zip(b0.iter()).zip(b1.iter()) {
+                        *o = P::Channel::from_i32(vblend_simd(r0, r1, wy0, wy1) as i32);
+                    }
                 }
             },
         );
@@ -188,8 +427,19 @@ mod tests {
         let big = Image::<u8>::from_fn(40, 30, |x, y| ((x * 37 + y * 91) % 256) as u8).unwrap();
         let v = big.view(Rect::new(3, 2, 29, 17)).unwrap();
         let vf = v.map(|p| p as f32);
-        for &(dw, dh) in &[(1, 1), (13, 40), (58, 34), (7, 3), (29, 17)] {
+        for &(dw, dh) in &[
+            (1, 1),
+            (13, 40),
+            (58, 34),
+            (7, 3),
+            (29, 17),
+            (43, 25),
+            (20, 9),
+            (87, 5),
+        ] {
             let a = resize_bilinear(v, dw, dh).unwrap();
+            let portable = crate::sample::with_portable(|| resize_bilinear(v, dw, dh)).unwrap();
+            assert_eq!(a, portable, "{dw}x{dh}: dispatched vs portable");
             let b = resize_bilinear(vf.as_ref(), dw, dh).unwrap();
             for (p, q) in a.as_slice().iter().zip(b.as_slice()) {
                 assert!((*p as f32 - q).abs() <= 1.0, "{dw}x{dh}: {p} vs {q}");
@@ -197,6 +447,32 @@ mod tests {
         }
         // Same size is the identity.
         assert_eq!(resize_bilinear(v, 29, 17).unwrap(), v.to_image());
+    }
+
+    #[test]
+    fn exact_half_is_the_rounded_block_mean_on_every_path() {
+        let big =
+            Image::<u8>::from_fn(90, 20, |x, y| ((x * 97 + y * 31 + x * y) % 256) as u8).unwrap();
+        let rgb = big.map(|p| [p, 255 - p, p / 3]);
+        for &(x0, w, h) in &[(1, 2, 2), (3, 66, 18), (0, 90, 18), (5, 34, 4), (7, 78, 6)] {
+            let v = big.view(Rect::new(x0, 1, w, h)).unwrap();
+            let want = Image::<u8>::from_fn(w / 2, h / 2, |x, y| {
+                let s: u32 = [(0, 0), (1, 0), (0, 1), (1, 1)]
+                    .iter()
+                    .map(|&(dx, dy)| v.get(2 * x + dx, 2 * y + dy) as u32)
+                    .sum();
+                ((s + 2) / 4) as u8
+            })
+            .unwrap();
+            let fast = resize_bilinear(v, w / 2, h / 2).unwrap();
+            let portable =
+                crate::sample::with_portable(|| resize_bilinear(v, w / 2, h / 2)).unwrap();
+            assert_eq!(fast, want, "{w}x{h}");
+            assert_eq!(portable, want, "{w}x{h}");
+            let rv = rgb.view(Rect::new(x0, 1, w, h)).unwrap();
+            let r = resize_bilinear(rv, w / 2, h / 2).unwrap();
+            assert_eq!(r.map(|p| p[0]), want, "{w}x{h} rgb");
+        }
     }
 
     #[test]

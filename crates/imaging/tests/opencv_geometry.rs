@@ -3,7 +3,8 @@
 //! Expected outputs were recorded by `tests/fixtures/geometry/make.py` with
 //! OpenCV (version in the fixture's `cv2_version`, 5.1.0) on a 31x23 image that
 //! is half noise, half smooth. Pyramids, warps, remaps and integrals must be
-//! identical; resize within one level (OpenCV's SIMD rounding differs).
+//! identical; resize within one level in under 1% of the pixels (OpenCV's
+//! scalar tail columns round differently from its vectors).
 
 use imaging::integral::{IntegralImage, integral};
 use imaging::pyramid::{pyr_down, pyr_up};
@@ -232,8 +233,13 @@ fn all_cases_match_opencv() {
             "resize" => {
                 let want = to_u8(c);
                 let got = resize_bilinear(src.as_ref(), want.width(), want.height()).unwrap();
-                let (m, _) = diff_u8(&got, &want);
-                check!(m <= 1, "{name}: max {m}");
+                let (m, n) = diff_u8(&got, &want);
+                // OpenCV's vector rounding everywhere; its scalar tail columns
+                // round differently: one level, in under 1% of the pixels.
+                check!(
+                    m <= 1 && n * 100 <= want.as_slice().len(),
+                    "{name}: max {m}, {n} differ"
+                );
             }
             "resize_f32" => {
                 let want = to_f32(c);
