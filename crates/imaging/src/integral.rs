@@ -20,50 +20,174 @@ use crate::image::{Image, ImageMut, ImageRef};
 
 /// Sum table of a `u8` image into `sum` (`(w + 1) x (h + 1)`), as `cv2.integral(src)`.
 ///
+/// Row `y + 1` is the running sum of source row `y` plus row `y` of the
+/// table, written straight into the output (nothing allocated); with AVX2
+/// the running sum takes 8 pixels a step (an in-register prefix sum).
+///
 /// # Errors
 /// [`ImagingError::SizeMismatch`](crate::ImagingError::SizeMismatch) if `sum` is not `(w + 1, h + 1)`.
 pub fn integral_into(src: ImageRef<'_, u8>, mut sum: ImageMut<'_, u32>) -> Result<()> {
     let (w, h) = src.dims();
     sum.expect_dims((w + 1, h + 1), "integral sum")?;
-    sum.row_mut(0).fill(0);
-    let mut prev = vec![0u32; w + 1];
-    for y in 0..h {
-        let s = src.row(y);
-        let out = sum.row_mut(y + 1);
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = crate::sample::use_avx2();
+    let mut rows = sum.rows_mut();
+    let Some(mut prev) = rows.next() else {
+        return Ok(());
+    };
+    prev.fill(0);
+    for (y, out) in rows.enumerate() {
         out[0] = 0;
-        let mut acc = 0u32;
-        for ((o, &p), &u) in out[1..].iter_mut().zip(s).zip(&prev[1..]) {
-            acc = acc.wrapping_add(p as u32);
-            *o = acc.wrapping_add(u);
+        let (s, o, p) = (src.row(y), &mut out[1..], &prev[1..]);
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: `use_avx2` checked that the CPU has AVX2.
+            unsafe { simd::sum_row(s, p, o) };
+            prev = out;
+            continue;
         }
-        prev.copy_from_slice(out);
+        sum_row(s, p, o);
+        prev = out;
     }
     Ok(())
 }
 
+/// `out[x] = prev[x] + sum_{x' <= x} s[x']` (wrapping), the portable loop.
+fn sum_row(s: &[u8], prev: &[u32], out: &mut [u32]) {
+    let mut acc = 0u32;
+    for ((o, &p), &u) in out.iter_mut().zip(s).zip(prev) {
+        acc = acc.wrapping_add(p as u32);
+        *o = acc.wrapping_add(u);
+    }
+}
+
+/// `out[x] = prev[x] + sum_{x' <= x} s[x']^2`, the portable loop (`f64`
+/// holds these integers exactly).
+fn sq_row(s: &[u8], prev: &[f64], out: &mut [f64]) {
+    let mut acc = 0f64;
+    for ((o, &p), &u) in out.iter_mut().zip(s).zip(prev) {
+        acc += (p as i32 * p as i32) as f64;
+        *o = acc + u;
+    }
+}
+
 /// Squared-sum table of a `u8` image into `sq` (`(w + 1) x (h + 1)`), as the
-/// `sqsum` output of `cv2.integral2` (`f64`, exact integers).
+/// `sqsum` output of `cv2.integral2` (`f64`, exact integers). With AVX2 the
+/// running sum of squares is an integer prefix sum, 8 pixels a step, then
+/// converted (exact: a row's sum of squares is below 2^31 for rows up to
+/// 33,025 pixels; wider rows take the portable loop).
 ///
 /// # Errors
 /// As [`integral_into`].
 pub fn integral_sq_into(src: ImageRef<'_, u8>, mut sq: ImageMut<'_, f64>) -> Result<()> {
     let (w, h) = src.dims();
     sq.expect_dims((w + 1, h + 1), "integral sq")?;
-    sq.row_mut(0).fill(0.0);
-    let mut prev = vec![0f64; w + 1];
-    for y in 0..h {
-        let s = src.row(y);
-        let out = sq.row_mut(y + 1);
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = crate::sample::use_avx2() && w <= (i32::MAX as usize) / (255 * 255);
+    let mut rows = sq.rows_mut();
+    let Some(mut prev) = rows.next() else {
+        return Ok(());
+    };
+    prev.fill(0.0);
+    for (y, out) in rows.enumerate() {
         out[0] = 0.0;
-        // Integers below 2^53 add exactly in f64; `i32 -> f64` is one instruction.
-        let mut acc = 0f64;
-        for ((o, &p), &u) in out[1..].iter_mut().zip(s).zip(&prev[1..]) {
+        let (s, o, p) = (src.row(y), &mut out[1..], &prev[1..]);
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: `use_avx2` checked that the CPU has AVX2.
+            unsafe { simd::sq_row(s, p, o) };
+            prev = out;
+            continue;
+        }
+        sq_row(s, p, o);
+        prev = out;
+    }
+    Ok(())
+}
+
+/// AVX2 rows of the tables: the running sum of 8 pixels as an in-register
+/// prefix sum (two in-lane byte shifts and a cross-lane add), plus the
+/// carry of the previous step, plus the row above. Integer sums are exact,
+/// so the results equal the portable loops'.
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use std::arch::x86_64::*;
+
+    /// Inclusive prefix sum of 8 `i32` lanes.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn prefix8(v: __m256i) -> __m256i {
+        let v = _mm256_add_epi32(v, _mm256_slli_si256::<4>(v));
+        let v = _mm256_add_epi32(v, _mm256_slli_si256::<8>(v));
+        // Lane 1 += last element of lane 0.
+        let low = _mm256_permute2x128_si256::<0x08>(v, v);
+        _mm256_add_epi32(v, _mm256_shuffle_epi32::<0xFF>(low))
+    }
+
+    /// The first 8 bytes of `s` as `i32` lanes.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn load8(s: &[u8]) -> __m256i {
+        let b: [u8; 8] = s[..8].try_into().unwrap_or([0; 8]);
+        _mm256_cvtepu8_epi32(_mm_set_epi64x(0, i64::from_le_bytes(b)))
+    }
+
+    /// [`super::sum_row`] with AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn sum_row(s: &[u8], prev: &[u32], out: &mut [u32]) {
+        let n = out.len();
+        let mut carry = _mm256_setzero_si256();
+        let last = _mm256_set1_epi32(7);
+        let mut x = 0;
+        while x + 8 <= n {
+            let v = _mm256_add_epi32(prefix8(load8(&s[x..])), carry);
+            let (p, o) = (&prev[x..x + 8], &mut out[x..x + 8]);
+            // SAFETY: `p` and `o` hold 8 u32 each (sliced just above).
+            unsafe {
+                let u = _mm256_loadu_si256(p.as_ptr() as *const __m256i);
+                _mm256_storeu_si256(o.as_mut_ptr() as *mut __m256i, _mm256_add_epi32(v, u));
+            }
+            carry = _mm256_permutevar8x32_epi32(v, last);
+            x += 8;
+        }
+        let mut acc = _mm256_cvtsi256_si32(carry) as u32;
+        for ((o, &p), &u) in out[x..].iter_mut().zip(&s[x..]).zip(&prev[x..]) {
+            acc = acc.wrapping_add(p as u32);
+            *o = acc.wrapping_add(u);
+        }
+    }
+
+    /// [`super::sq_row`] with AVX2 (row sums of squares below 2^31: the caller checks the width).
+    #[target_feature(enable = "avx2")]
+    pub(super) fn sq_row(s: &[u8], prev: &[f64], out: &mut [f64]) {
+        let n = out.len();
+        let mut carry = _mm256_setzero_si256();
+        let last = _mm256_set1_epi32(7);
+        let mut x = 0;
+        while x + 8 <= n {
+            let q = load8(&s[x..]);
+            let v = _mm256_add_epi32(prefix8(_mm256_mullo_epi32(q, q)), carry);
+            let lo = _mm256_cvtepi32_pd(_mm256_castsi256_si128(v));
+            let hi = _mm256_cvtepi32_pd(_mm256_extracti128_si256::<1>(v));
+            let (p, o) = (&prev[x..x + 8], &mut out[x..x + 8]);
+            // SAFETY: `p` and `o` hold 8 f64 each (sliced just above).
+            unsafe {
+                let (u0, u1) = (
+                    _mm256_loadu_pd(p.as_ptr()),
+                    _mm256_loadu_pd(p.as_ptr().add(4)),
+                );
+                _mm256_storeu_pd(o.as_mut_ptr(), _mm256_add_pd(lo, u0));
+                _mm256_storeu_pd(o.as_mut_ptr().add(4), _mm256_add_pd(hi, u1));
+            }
+            carry = _mm256_permutevar8x32_epi32(v, last);
+            x += 8;
+        }
+        let mut acc = _mm256_cvtsi256_si32(carry) as f64;
+        for ((o, &p), &u) in out[x..].iter_mut().zip(&s[x..]).zip(&prev[x..]) {
             acc += (p as i32 * p as i32) as f64;
             *o = acc + u;
         }
-        prev.copy_from_slice(out);
     }
-    Ok(())
 }
 
 /// Sum and squared-sum tables of an `f32` image, accumulated in `f64`.
@@ -243,6 +367,53 @@ mod tests {
         ii.compute(a.as_ref()).unwrap();
         assert_eq!(ii.box_sum(Rect::new(0, 0, 2, 2)), Some(10));
         assert_eq!(ii.box_sum(Rect::new(1, 0, 2, 1)), None);
+    }
+
+    #[test]
+    fn every_path_equals_brute_force_on_views() {
+        let big = img(47, 13, 77);
+        for &(x0, w, h) in &[
+            (0, 1, 1),
+            (2, 7, 3),
+            (1, 8, 5),
+            (3, 9, 13 - 1),
+            (0, 47, 13),
+            (5, 33, 2),
+        ] {
+            let v = big.view(Rect::new(x0, 0, w, h)).unwrap();
+            let want_s = Image::<u32>::from_fn(w + 1, h + 1, |x, y| {
+                (0..y)
+                    .flat_map(|j| (0..x).map(move |i| (i, j)))
+                    .map(|(i, j)| v.get(i, j) as u32)
+                    .sum()
+            })
+            .unwrap();
+            let want_q = Image::<f64>::from_fn(w + 1, h + 1, |x, y| {
+                (0..y)
+                    .flat_map(|j| (0..x).map(move |i| (i, j)))
+                    .map(|(i, j)| (v.get(i, j) as f64).powi(2))
+                    .sum()
+            })
+            .unwrap();
+            for portable in [false, true] {
+                let go = || {
+                    let mut s = Image::<u32>::new(w + 1, h + 1).unwrap();
+                    let mut q = Image::<f64>::new(w + 1, h + 1).unwrap();
+                    s.fill(9);
+                    q.fill(9.0);
+                    integral_into(v, s.as_mut()).unwrap();
+                    integral_sq_into(v, q.as_mut()).unwrap();
+                    (s, q)
+                };
+                let (s, q) = if portable {
+                    crate::sample::with_portable(go)
+                } else {
+                    go()
+                };
+                assert_eq!(s, want_s, "{w}x{h} portable={portable}");
+                assert_eq!(q, want_q, "{w}x{h} portable={portable}");
+            }
+        }
     }
 
     proptest! {
