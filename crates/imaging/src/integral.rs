@@ -30,7 +30,7 @@ pub fn integral_into(src: ImageRef<'_, u8>, mut sum: ImageMut<'_, u32>) -> Resul
     let (w, h) = src.dims();
     sum.expect_dims((w + 1, h + 1), "integral sum")?;
     #[cfg(target_arch = "x86_64")]
-    let avx2 = crate::sample::use_avx2();
+    let avx2 = crate::simd::avx2();
     let mut rows = sum.rows_mut();
     let Some(mut prev) = rows.next() else {
         return Ok(());
@@ -41,7 +41,7 @@ pub fn integral_into(src: ImageRef<'_, u8>, mut sum: ImageMut<'_, u32>) -> Resul
         let (s, o, p) = (src.row(y), &mut out[1..], &prev[1..]);
         #[cfg(target_arch = "x86_64")]
         if avx2 {
-            // SAFETY: `use_avx2` checked that the CPU has AVX2.
+            // SAFETY: `simd::avx2()` checked that the CPU has AVX2.
             unsafe { simd::sum_row(s, p, o) };
             prev = out;
             continue;
@@ -83,7 +83,7 @@ pub fn integral_sq_into(src: ImageRef<'_, u8>, mut sq: ImageMut<'_, f64>) -> Res
     let (w, h) = src.dims();
     sq.expect_dims((w + 1, h + 1), "integral sq")?;
     #[cfg(target_arch = "x86_64")]
-    let avx2 = crate::sample::use_avx2() && w <= (i32::MAX as usize) / (255 * 255);
+    let avx2 = crate::simd::avx2() && w <= (i32::MAX as usize) / (255 * 255);
     let mut rows = sq.rows_mut();
     let Some(mut prev) = rows.next() else {
         return Ok(());
@@ -94,7 +94,7 @@ pub fn integral_sq_into(src: ImageRef<'_, u8>, mut sq: ImageMut<'_, f64>) -> Res
         let (s, o, p) = (src.row(y), &mut out[1..], &prev[1..]);
         #[cfg(target_arch = "x86_64")]
         if avx2 {
-            // SAFETY: `use_avx2` checked that the CPU has AVX2.
+            // SAFETY: `simd::avx2()` checked that the CPU has AVX2.
             unsafe { simd::sq_row(s, p, o) };
             prev = out;
             continue;
@@ -406,7 +406,7 @@ mod tests {
                     (s, q)
                 };
                 let (s, q) = if portable {
-                    crate::sample::with_portable(go)
+                    crate::simd::with_portable(go)
                 } else {
                     go()
                 };

@@ -179,8 +179,8 @@ fn hpass_gray_avx2(r: &[u8], groups: &[HGroup], pairs: &[(usize, [i32; 2])], buf
 /// bytes).
 fn vpass(b0: &[i32], b1: &[i32], out: &mut [u8], w0: i32, w1: i32) {
     #[cfg(target_arch = "x86_64")]
-    if crate::sample::use_avx2() {
-        // SAFETY: `use_avx2` checked that the CPU has AVX2.
+    if crate::simd::avx2() {
+        // SAFETY: `simd::avx2()` checked that the CPU has AVX2.
         return unsafe { vpass_avx2(b0, b1, out, w0, w1) };
     }
     vpass_portable(b0, b1, out, w0, w1)
@@ -205,8 +205,8 @@ fn vpass_avx2(b0: &[i32], b1: &[i32], out: &mut [u8], w0: i32, w1: i32) {
 /// channel over each 2x2 block of source rows `r0`, `r1`.
 fn half_row(r0: &[u8], r1: &[u8], out: &mut [u8], cn: usize) {
     #[cfg(target_arch = "x86_64")]
-    if cn == 1 && crate::sample::use_avx2() {
-        // SAFETY: `use_avx2` checked that the CPU has AVX2.
+    if cn == 1 && crate::simd::avx2() {
+        // SAFETY: `simd::avx2()` checked that the CPU has AVX2.
         return unsafe { half_row_gray_avx2(r0, r1, out) };
     }
     half_row_portable(r0, r1, out, cn)
@@ -332,7 +332,7 @@ where
             Vec::new()
         };
         #[cfg(target_arch = "x86_64")]
-        let groups = if crate::sample::use_avx2() {
+        let groups = if crate::simd::avx2() {
             hgroups(&pairs, sw)
         } else {
             Vec::new()
@@ -341,7 +341,7 @@ where
             let r = channels(row);
             #[cfg(target_arch = "x86_64")]
             if !groups.is_empty() {
-                // SAFETY: `groups` is non-empty only when `use_avx2` held.
+                // SAFETY: `groups` is non-empty only when `simd::avx2()` held.
                 return unsafe { hpass_gray_avx2(bytemuck::cast_slice(r), &groups, &pairs, buf) };
             }
             if !pairs.is_empty() {
@@ -438,7 +438,7 @@ mod tests {
             (87, 5),
         ] {
             let a = resize_bilinear(v, dw, dh).unwrap();
-            let portable = crate::sample::with_portable(|| resize_bilinear(v, dw, dh)).unwrap();
+            let portable = crate::simd::with_portable(|| resize_bilinear(v, dw, dh)).unwrap();
             assert_eq!(a, portable, "{dw}x{dh}: dispatched vs portable");
             let b = resize_bilinear(vf.as_ref(), dw, dh).unwrap();
             for (p, q) in a.as_slice().iter().zip(b.as_slice()) {
@@ -465,8 +465,7 @@ mod tests {
             })
             .unwrap();
             let fast = resize_bilinear(v, w / 2, h / 2).unwrap();
-            let portable =
-                crate::sample::with_portable(|| resize_bilinear(v, w / 2, h / 2)).unwrap();
+            let portable = crate::simd::with_portable(|| resize_bilinear(v, w / 2, h / 2)).unwrap();
             assert_eq!(fast, want, "{w}x{h}");
             assert_eq!(portable, want, "{w}x{h}");
             let rv = rgb.view(Rect::new(x0, 1, w, h)).unwrap();

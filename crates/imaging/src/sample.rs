@@ -42,35 +42,6 @@ pub trait Channel: bytemuck::Pod + Default + Send + Sync + 'static {
     fn from_i32(v: i32) -> Self;
 }
 
-#[cfg(test)]
-thread_local! {
-    static FORCE_PORTABLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Runs `f` with the SIMD paths of the geometry kernels (warp, remap,
-/// resize, integral) switched off on this thread, so tests exercise the
-/// portable code on every machine. Kernels called on small images run on
-/// the calling thread; rayon workers are not affected.
-#[cfg(test)]
-pub(crate) fn with_portable<R>(f: impl FnOnce() -> R) -> R {
-    let old = FORCE_PORTABLE.with(|c| c.replace(true));
-    let r = f();
-    FORCE_PORTABLE.with(|c| c.set(old));
-    r
-}
-
-/// Whether the AVX2 builds of the geometry kernels may run: the CPU has AVX2
-/// (and, in tests, [`with_portable`] is not in force).
-#[cfg(target_arch = "x86_64")]
-#[inline]
-pub(crate) fn use_avx2() -> bool {
-    #[cfg(test)]
-    if FORCE_PORTABLE.with(|c| c.get()) {
-        return false;
-    }
-    std::arch::is_x86_feature_detected!("avx2")
-}
-
 /// `round_ties_even(v)` for `|v| < 2^22` without a libm call: adding and
 /// subtracting `1.5 * 2^23` rounds in the FPU's default (ties-to-even) mode.
 /// On baseline x86-64 `f32::round_ties_even` is a function call, 10x slower.

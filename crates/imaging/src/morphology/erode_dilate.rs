@@ -522,7 +522,7 @@ fn rect_pass<T: MorphPixel, O: Reduce<T>>(
         return rect_pass_tall::<T, O>(src, dst, (kw, kh, ax, ay), pool, tall);
     }
     #[cfg(target_arch = "x86_64")]
-    let avx2 = std::is_x86_feature_detected!("avx2");
+    let avx2 = crate::simd::avx2();
     for_rows(
         dst,
         w * h * (kw + kh),
@@ -766,7 +766,7 @@ fn mask_pass<T: MorphPixel, O: Reduce<T>>(
     let (w, h) = src.dims();
     let kw = plan.width;
     #[cfg(target_arch = "x86_64")]
-    let avx2 = std::is_x86_feature_detected!("avx2");
+    let avx2 = crate::simd::avx2();
     for_rows(
         dst,
         w * h * plan.cost(),
@@ -948,42 +948,45 @@ mod tests {
     }
 
     #[test]
-    fn optimised_kernels_match_the_reference() {
-        let sizes = [
-            (1, 1),
-            (1, 17),
-            (19, 1),
-            (23, 17),
-            (40, 9),
-            (7, 41),
-            (90, 3),
-        ];
-        let mut seed = 1;
-        for &(w, h) in &sizes {
-            seed += 1;
-            let big = noise(w + 5, h + 3, seed);
-            // A view with stride != width.
-            let src = big.view(Rect::new(2, 1, w, h)).unwrap();
-            let srcf = src.map(|v| f32::from(v) - 100.0);
-            for e in elements() {
-                for it in [0, 1, 2, 3] {
-                    let got = erode(src, &e, it).unwrap();
-                    assert_eq!(
-                        got,
-                        morph_reference(src, &e, it, true),
-                        "erode {w}x{h} {e:?} x{it}"
-                    );
-                    let got = dilate(src, &e, it).unwrap();
-                    assert_eq!(
-                        got,
-                        morph_reference(src, &e, it, false),
-                        "dilate {w}x{h} {e:?} x{it}"
-                    );
-                    if it == 2 {
-                        let got = erode(srcf.as_ref(), &e, it).unwrap();
-                        assert_eq!(got, morph_reference(srcf.as_ref(), &e, it, true));
-                        let got = dilate(srcf.as_ref(), &e, it).unwrap();
-                        assert_eq!(got, morph_reference(srcf.as_ref(), &e, it, false));
+    fn optimised_kernels_match_the_reference_on_every_path() {
+        for path in crate::simd::paths() {
+            let _pinned = crate::simd::force(path);
+            let sizes = [
+                (1, 1),
+                (1, 17),
+                (19, 1),
+                (23, 17),
+                (40, 9),
+                (7, 41),
+                (90, 3),
+            ];
+            let mut seed = 1;
+            for &(w, h) in &sizes {
+                seed += 1;
+                let big = noise(w + 5, h + 3, seed);
+                // A view with stride != width.
+                let src = big.view(Rect::new(2, 1, w, h)).unwrap();
+                let srcf = src.map(|v| f32::from(v) - 100.0);
+                for e in elements() {
+                    for it in [0, 1, 2, 3] {
+                        let got = erode(src, &e, it).unwrap();
+                        assert_eq!(
+                            got,
+                            morph_reference(src, &e, it, true),
+                            "erode {w}x{h} {e:?} x{it}"
+                        );
+                        let got = dilate(src, &e, it).unwrap();
+                        assert_eq!(
+                            got,
+                            morph_reference(src, &e, it, false),
+                            "dilate {w}x{h} {e:?} x{it}"
+                        );
+                        if it == 2 {
+                            let got = erode(srcf.as_ref(), &e, it).unwrap();
+                            assert_eq!(got, morph_reference(srcf.as_ref(), &e, it, true));
+                            let got = dilate(srcf.as_ref(), &e, it).unwrap();
+                            assert_eq!(got, morph_reference(srcf.as_ref(), &e, it, false));
+                        }
                     }
                 }
             }

@@ -106,6 +106,13 @@ pub fn force(path: Path) -> SimdGuard {
     SimdGuard { _lock: lock }
 }
 
+/// Runs `f` with the portable path pinned (see [`force`]).
+#[cfg(any(test, feature = "reference"))]
+pub fn with_portable<R>(f: impl FnOnce() -> R) -> R {
+    let _pinned = force(Path::Portable);
+    f()
+}
+
 /// Keeps a path pinned (see [`force`]); dropping it restores automatic dispatch.
 #[cfg(any(test, feature = "reference"))]
 #[derive(Debug)]

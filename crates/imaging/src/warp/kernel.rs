@@ -197,10 +197,10 @@ fn row_linear<P: Pixel, G: CoordSource>(
 {
     if P::CHANNELS == 1 {
         #[cfg(target_arch = "x86_64")]
-        if crate::sample::use_avx2() {
+        if crate::simd::avx2() {
             if let Some((s8, b8)) = as_gray_u8(src, border) {
                 let o8: &mut [u8] = bytemuck::cast_slice_mut(channels_mut(out));
-                // SAFETY: `use_avx2` checked that the CPU has AVX2.
+                // SAFETY: `simd::avx2()` checked that the CPU has AVX2.
                 return unsafe { avx2::row_linear_u8(s8, coords, y, o8, &b8) };
             }
             // SAFETY: as above.
@@ -740,7 +740,7 @@ mod tests {
                     row(src, &list, 0, &mut auto, Interpolation::Bilinear, &border);
                     assert_eq!(auto, general, "view {vi}, n {n}, {border:?}");
                     let mut portable = vec![0u8; n];
-                    crate::sample::with_portable(|| {
+                    crate::simd::with_portable(|| {
                         row(
                             src,
                             &list,
@@ -752,7 +752,7 @@ mod tests {
                     });
                     assert_eq!(portable, general, "view {vi}, n {n}, {border:?}");
                     #[cfg(target_arch = "x86_64")]
-                    if std::arch::is_x86_feature_detected!("avx2") {
+                    if crate::simd::avx2_available() {
                         let mut v = vec![0u8; n];
                         // SAFETY: the CPU has AVX2 (checked just above).
                         unsafe { avx2::row_linear_u8(src, &list, 0, &mut v, &border) };
@@ -792,7 +792,7 @@ mod tests {
         let mut auto = vec![0f32; 100];
         row(src, &list, 0, &mut auto, Interpolation::Bilinear, &border);
         let mut portable = vec![0f32; 100];
-        crate::sample::with_portable(|| {
+        crate::simd::with_portable(|| {
             row(
                 src,
                 &list,

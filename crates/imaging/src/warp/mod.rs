@@ -380,7 +380,7 @@ mod tests {
                 )
                 .unwrap();
                 let mut portable = Image::new(w + 1, h).unwrap();
-                crate::sample::with_portable(|| {
+                crate::simd::with_portable(|| {
                     warp_inverse_into(
                         v,
                         portable.as_mut(),
