@@ -57,14 +57,25 @@ pub fn sobel_into(
     sep_filter_i16_into(src, dst, &kx, &ky, border)
 }
 
-/// One row of the direct 3x3 first-order Sobel: `d/dx` is the vertical
+/// One row of the direct 3x3 first-order Sobel from the source rows
+/// `r = [y - 1, y, y + 1]` (after the border rule): `d/dx` is the vertical
 /// `[1 2 1]` sum into the padded `buf` then `buf[x+1] - buf[x-1]`; `d/dy` is
-/// `r2 - r0` then the horizontal `[1 2 1]` sum. All in `i16` (at most
-/// `4 * 255`, no saturation needed); the one-pixel padding of `buf` is set
-/// by the border rule (the vertical pass is column-wise, so this equals
-/// padding the image).
+/// `r2 - r0` then the horizontal `[1 2 1]` sum. Each pass is one loop over
+/// whole rows that the compiler vectorises in `i16` (16 pixels per AVX2
+/// step; `buf` stays in L1, and a fused single pass reading the three rows
+/// at `x - 1` and `x + 1` measured about 10% slower: six widening loads per
+/// 16 pixels instead of five). The one-pixel padding of `buf` comes from
+/// the border columns found once per call (`pads1`; zero outside for
+/// [`Border::Zero`]); the vertical pass is column-wise, so this equals
+/// padding the image. All sums fit `i16` (at most `4 * 255`).
 #[inline(always)]
-fn sobel3_row_impl(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, border: Border, out: &mut [i16]) {
+fn sobel3_row_impl(
+    r: [&[u8]; 3],
+    buf: &mut [i16],
+    is_dx: bool,
+    pads: (Option<usize>, Option<usize>),
+    out: &mut [i16],
+) {
     let w = out.len();
     let [r0, r1, r2] = r.map(|r| &r[..w]);
     let buf = &mut buf[..w + 2];
@@ -80,7 +91,9 @@ fn sobel3_row_impl(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, border: Border, 
             }
         }
     }
-    crate::filter::median::pad_edges(buf, w, 1, 1, border);
+    let pad = |i: Option<usize>, buf: &[i16]| i.map_or(0, |i| buf[i + 1]);
+    buf[0] = pad(pads.0, buf);
+    buf[w + 1] = pad(pads.1, buf);
     let (b0, b1, b2) = (&buf[..w], &buf[1..w + 1], &buf[2..w + 2]);
     if is_dx {
         for ((o, &p), &n) in out.iter_mut().zip(b0).zip(b2) {
@@ -93,12 +106,16 @@ fn sobel3_row_impl(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, border: Border, 
     }
 }
 isa_fn! {
-    fn sobel3_row(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, border: Border, out: &mut [i16])
+    fn sobel3_row(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, pads: (Option<usize>, Option<usize>), out: &mut [i16])
         => avx2: sobel3_row_impl, portable: sobel3_row_impl
 }
 
 /// The 3x3 first-order Sobel (`is_dx`: `d/dx`, else `d/dy`) row by row,
-/// parallel over rows for large images.
+/// parallel over rows for large images, with one `w + 2` row buffer per
+/// task (and, for [`Border::Zero`] only, one zero row for the rows
+/// outside). The border rows and columns are resolved once per call
+/// (`pads1`, and interior rows skip `Border::index`), which is what
+/// remained of the per-row overhead.
 pub(crate) fn sobel3_first(
     isa: Isa,
     src: ImageRef<'_, u8>,
@@ -107,18 +124,27 @@ pub(crate) fn sobel3_first(
     border: Border,
 ) {
     let (w, h) = src.dims();
-    let zero = vec![0u8; w];
+    let zero = if border == Border::Zero {
+        vec![0u8; w]
+    } else {
+        Vec::new()
+    };
     let row = |y: isize| match border.index(y, h) {
         Some(i) => src.row(i),
         None => &zero[..],
     };
+    let pads = crate::filter::median::pads1(border, w);
     for_each_row(
         dst,
         || vec![0i16; w + 2],
         |buf, y, out| {
-            let y = y as isize;
-            let r = [row(y - 1), row(y), row(y + 1)];
-            sobel3_row(isa, r, buf, is_dx, border, out);
+            let r = if y >= 1 && y + 1 < h {
+                [src.row(y - 1), src.row(y), src.row(y + 1)]
+            } else {
+                let y = y as isize;
+                [row(y - 1), row(y), row(y + 1)]
+            };
+            sobel3_row(isa, r, buf, is_dx, pads, out);
         },
     );
 }
@@ -666,7 +692,25 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (seed >> 56) as u8
         };
-        for &(w, h) in &[(1, 1), (1, 9), (9, 1), (2, 2), (37, 13), (70, 4)] {
+        let pools: Vec<_> = [1, 2]
+            .map(|t| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .unwrap()
+            })
+            .into();
+        let sizes = [
+            (1, 1),
+            (1, 9),
+            (9, 1),
+            (2, 2),
+            (3, 5),
+            (37, 13),
+            (70, 4),
+            (203, 170),
+        ];
+        for &(w, h) in &sizes {
             let big = Image::<u8>::from_fn(w + 3, h + 2, |_, _| rnd()).unwrap();
             let view = big.view(Rect::new(2, 1, w, h)).unwrap();
             for b in [
@@ -679,10 +723,19 @@ mod tests {
                     (1, 0, [-1.0, 0.0, 1.0], [1.0, 2.0, 1.0]),
                     (0, 1, [1.0, 2.0, 1.0], [-1.0, 0.0, 1.0]),
                 ] {
-                    let out = sobel(view, dx, dy, 3, b).unwrap();
                     let want = sep_sum(view, &kx, &ky, b, |v| v as f64);
+                    let out = sobel(view, dx, dy, 3, b).unwrap();
                     let got: Vec<f64> = out.as_slice().iter().map(|&v| v as f64).collect();
                     assert_eq!(got, want, "{w}x{h} d({dx},{dy}) {b:?}");
+                    // Every build, one and two threads.
+                    for isa in Isa::all() {
+                        for pool in &pools {
+                            let mut out = Image::<i16>::zeros_like(view);
+                            pool.install(|| sobel3_first(isa, view, out.as_mut(), dx == 1, b));
+                            let got: Vec<f64> = out.as_slice().iter().map(|&v| v as f64).collect();
+                            assert_eq!(got, want, "{w}x{h} d({dx},{dy}) {b:?} {isa:?}");
+                        }
+                    }
                 }
             }
         }

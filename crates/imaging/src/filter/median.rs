@@ -256,6 +256,21 @@ pub(crate) fn pad_edges<T: Copy + Default>(
     }
 }
 
+/// The source pixels of the one-pixel padding, `Border::index(-1, w)` and
+/// `Border::index(w, w)` (none for `w = 0`), written out so the 3x3 kernels do not
+/// call the general mapping for every row (that per-row overhead was a
+/// measurable part of a 640-pixel row).
+#[inline(always)]
+pub(crate) fn pads1(border: Border, w: usize) -> (Option<usize>, Option<usize>) {
+    match border {
+        _ if w == 0 => (None, None),
+        Border::Replicate | Border::Reflect => (Some(0), Some(w - 1)),
+        Border::Reflect101 if w == 1 => (Some(0), Some(0)),
+        Border::Reflect101 => (Some(1), Some(w - 2)),
+        Border::Zero => (None, None),
+    }
+}
+
 #[inline(always)]
 fn med3<T: MedianChannel>(a: T, b: T, c: T) -> T {
     T::mx(T::mn(a, b), T::mn(T::mx(a, b), c))
@@ -295,8 +310,12 @@ fn median3_impl<T: MedianChannel>(
         *h = T::mx(mx, c);
         *m = T::mx(mn, T::mn(mx, c));
     }
+    let (left, right) = pads1(border, w);
     for b in [&mut *lo, &mut *mi, &mut *hi] {
-        pad_edges(b, w, cn, 1, border);
+        for c in 0..cn {
+            b[c] = left.map_or(T::default(), |s| b[(1 + s) * cn + c]);
+            b[(w + 1) * cn + c] = right.map_or(T::default(), |s| b[(1 + s) * cn + c]);
+        }
     }
     let (l0, l1, l2) = (&lo[..n], &lo[cn..cn + n], &lo[2 * cn..2 * cn + n]);
     let (m0, m1, m2) = (&mi[..n], &mi[cn..cn + n], &mi[2 * cn..2 * cn + n]);
@@ -467,7 +486,11 @@ where
             dst,
             || std::array::from_fn::<_, 3, _>(|_| vec![zero; pw]),
             |tmp, y, out| {
-                let rows = std::array::from_fn(|d| row(y, d));
+                let rows = if y >= 1 && y + 1 < h {
+                    std::array::from_fn(|d| channels(src.row(y + d - 1)))
+                } else {
+                    std::array::from_fn(|d| row(y, d))
+                };
                 P::Channel::median3_row(isa, rows, cn, border, tmp, out)
             },
         ),
@@ -577,6 +600,24 @@ pub mod reference {
 mod tests {
     use super::*;
     use crate::geometry::Rect;
+
+    #[test]
+    fn pads1_is_the_border_rule() {
+        for b in [
+            Border::Replicate,
+            Border::Reflect101,
+            Border::Reflect,
+            Border::Zero,
+        ] {
+            for w in 1..6 {
+                assert_eq!(
+                    pads1(b, w),
+                    (b.index(-1, w), b.index(w as isize, w)),
+                    "{b:?} {w}"
+                );
+            }
+        }
+    }
 
     fn lcg(seed: &mut u64) -> u32 {
         *seed = seed
