@@ -215,12 +215,7 @@ fn detector_cases() -> Vec<Case> {
                     Ok(())
                 }))
             });
-            match name {
-                "moving-edges" => c.known(
-                    "its Sobel, imaging::edges::sobel_into (edges/derivative.rs:97-100, per call)",
-                ),
-                _ => c,
-            }
+            c
         })
         .collect()
 }
@@ -320,8 +315,7 @@ fn kernel_cases() -> Vec<Case> {
                     Border::Reflect101,
                 )?)
             }))
-        })
-        .known("edges/derivative.rs:97-100 (zero row, per-task buffers) and the separable filter"),
+        }),
         case("edges sobel_f32_into dy 3x3", || {
             let mut d = img::<f32>();
             Ok(Box::new(move |f: &Frames, t| {
@@ -346,8 +340,7 @@ fn kernel_cases() -> Vec<Case> {
                     Border::Reflect101,
                 )?)
             }))
-        })
-        .known("edges/derivative.rs (kernel Vecs) and the separable filter"),
+        }),
         case("pyramid pyr_down_into + pyr_up_into", || {
             let (dw, dh) = pyramid::pyr_down_size(W, H);
             let mut down = Image::<u8>::new(dw, dh)?;

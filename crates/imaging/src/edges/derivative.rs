@@ -6,9 +6,12 @@
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
 use crate::filter::kernel::deriv_kernel;
-use crate::filter::separable::{for_each_row, pad_row, sep_filter_i16_into, sep_filter_into};
+use crate::filter::separable::{
+    for_each_row_pooled, pad_row, sep_filter_i16_into, sep_filter_into,
+};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
+use crate::scratch::{Pooled, refill};
 use crate::simd::isa::{Isa, isa_fn};
 
 fn sobel_kernels(dx: usize, dy: usize, ksize: usize) -> Result<(Vec<i32>, Vec<i32>)> {
@@ -48,12 +51,13 @@ pub fn sobel_into(
     ksize: usize,
     border: Border,
 ) -> Result<()> {
-    let (kx, ky) = sobel_kernels(dx, dy, ksize)?;
     if ksize == 3 && dx + dy == 1 {
+        // The direct kernel needs no tap vectors: nothing allocated per call.
         dst.expect_dims(src.dims(), "sobel destination")?;
         sobel3_first(Isa::detect(), src, dst, dx == 1, border);
         return Ok(());
     }
+    let (kx, ky) = sobel_kernels(dx, dy, ksize)?;
     sep_filter_i16_into(src, dst, &kx, &ky, border)
 }
 
@@ -134,9 +138,9 @@ pub(crate) fn sobel3_first(
         None => &zero[..],
     };
     let pads = crate::filter::median::pads1(border, w);
-    for_each_row(
+    for_each_row_pooled(
         dst,
-        || vec![0i16; w + 2],
+        |buf: &mut Vec<i16>| refill(buf, w + 2, 0),
         |buf, y, out| {
             let r = if y >= 1 && y + 1 < h {
                 [src.row(y - 1), src.row(y), src.row(y + 1)]
@@ -505,22 +509,22 @@ fn lap_kernel(ksize: usize) -> Result<[[i32; 3]; 3]> {
 }
 
 /// 3x3 correlation over rows padded by one pixel.
-fn filter3x3<T: Pixel<Channel = T> + Copy + Default, U: Pixel<Channel = U>>(
+fn filter3x3<T: Pixel<Channel = T> + Copy + Default + Send + 'static, U: Pixel<Channel = U>>(
     src: ImageRef<'_, T>,
     dst: ImageMut<'_, U>,
     border: Border,
     f: impl Fn([&[T]; 3], &mut [U]) + Sync + Send,
 ) {
     let (w, h) = src.dims();
-    let zero = vec![T::default(); w];
-    for_each_row(
+    let mut zero = Pooled::<Vec<T>>::take();
+    refill(&mut zero, w, T::default());
+    let zero = &zero[..];
+    for_each_row_pooled(
         dst,
-        || {
-            [
-                vec![T::default(); w + 2],
-                vec![T::default(); w + 2],
-                vec![T::default(); w + 2],
-            ]
+        |bufs: &mut [Vec<T>; 3]| {
+            for b in bufs.iter_mut() {
+                refill(b, w + 2, T::default());
+            }
         },
         |bufs, y, out| {
             for (j, b) in bufs.iter_mut().enumerate() {
