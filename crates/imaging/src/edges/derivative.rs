@@ -530,7 +530,7 @@ fn filter3x3<T: Pixel<Channel = T> + Copy + Default + Send + 'static, U: Pixel<C
             for (j, b) in bufs.iter_mut().enumerate() {
                 let row = match border.index(y as isize + j as isize - 1, h) {
                     Some(i) => src.row(i),
-                    None => &zero[..],
+                    None => zero,
                 };
                 pad_row(row, b, 1, 1, border);
             }
