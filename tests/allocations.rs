@@ -203,7 +203,7 @@ fn detector_cases() -> Vec<Case> {
         .iter()
         .map(|m| {
             let name = m.name;
-            let c = case(&format!("detect {name} + postprocess + blobs"), move || {
+            case(&format!("detect {name} + postprocess + blobs"), move || {
                 let detector = registry::by_name(name, &[])?;
                 let stage = PostProcess::new(PostParams::default())?;
                 let mut pipe = Pipeline::new(detector, stage);
@@ -214,8 +214,7 @@ fn detector_cases() -> Vec<Case> {
                     pipe.stage.blobs_into(mask.as_ref(), &mut blobs)?;
                     Ok(())
                 }))
-            });
-            c
+            })
         })
         .collect()
 }
