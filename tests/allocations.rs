@@ -288,8 +288,7 @@ fn kernel_cases() -> Vec<Case> {
                     Border::Replicate,
                 )?)
             }))
-        })
-        .known("filter/median.rs:350-360 (per-call and per-task row buffers)"),
+        }),
         case("filter median_blur_into 7", || {
             let mut d = img::<u8>();
             Ok(Box::new(move |f: &Frames, t| {

@@ -11,11 +11,12 @@
 //!   G. Y. Tang, "A fast two-dimensional median filtering algorithm", 1979),
 //!   O(k) per pixel; larger floats sort each window (O(k^2 log k)).
 
-use super::separable::{for_each_row, pad_row};
+use super::separable::{for_each_row, for_each_row_pooled, pad_row};
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
 use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::{Pixel, channels};
+use crate::scratch::{Pooled, refill};
 use crate::simd::isa::{Isa, isa_fn};
 use sealed::Sealed as _;
 
@@ -471,20 +472,22 @@ where
     let r = ksize / 2;
     let n = w * cn;
     let pw = (w + 2 * r) * cn;
-    let zero_row = vec![P::Channel::default(); n];
+    let mut zero_row = Pooled::<Vec<P::Channel>>::take();
+    refill(&mut zero_row, n, P::Channel::default());
+    let zero_row = &zero_row[..];
     // Source row `y + d - r` after the border rule (zeros outside for `Zero`).
     let row = |y: usize, d: usize| -> &[P::Channel] {
         match border.index(y as isize + d as isize - r as isize, h) {
             Some(i) => channels(src.row(i)),
-            None => &zero_row[..],
+            None => zero_row,
         }
     };
     let zero = P::Channel::default();
     match ksize {
         1 => for_each_row(dst, || (), |_, y, out| out.copy_from_slice(row(y, 0))),
-        3 => for_each_row(
+        3 => for_each_row_pooled(
             dst,
-            || std::array::from_fn::<_, 3, _>(|_| vec![zero; pw]),
+            |tmp: &mut [Vec<P::Channel>; 3]| tmp.iter_mut().for_each(|t| refill(t, pw, zero)),
             |tmp, y, out| {
                 let rows = if y >= 1 && y + 1 < h {
                     std::array::from_fn(|d| channels(src.row(y + d - 1)))
@@ -494,9 +497,9 @@ where
                 P::Channel::median3_row(isa, rows, cn, border, tmp, out)
             },
         ),
-        5 if P::Channel::HAS_MEDIAN5 => for_each_row(
+        5 if P::Channel::HAS_MEDIAN5 => for_each_row_pooled(
             dst,
-            || std::array::from_fn::<_, 5, _>(|_| vec![zero; pw]),
+            |cols: &mut [Vec<P::Channel>; 5]| cols.iter_mut().for_each(|c| refill(c, pw, zero)),
             |cols, y, out| {
                 let rows = std::array::from_fn(|d| row(y, d));
                 P::Channel::median5_row(isa, rows, cn, border, cols, out);
