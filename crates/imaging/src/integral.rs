@@ -54,21 +54,87 @@ pub fn integral_into(src: ImageRef<'_, u8>, mut sum: ImageMut<'_, u32>) -> Resul
 
 /// `out[x] = prev[x] + sum_{x' <= x} s[x']` (wrapping), the portable loop.
 fn sum_row(s: &[u8], prev: &[u32], out: &mut [u32]) {
-    let mut acc = 0u32;
-    for ((o, &p), &u) in out.iter_mut().zip(s).zip(prev) {
-        acc = acc.wrapping_add(p as u32);
-        *o = acc.wrapping_add(u);
+    sum_row_from(0, s, prev, out);
+}
+
+/// [`sum_row`] with the running sum starting at `acc`.
+fn sum_row_from(mut acc: u32, s: &[u8], prev: &[u32], out: &mut [u32]) {
+    for ((o, &u), &p) in out.iter_mut().zip(s).zip(prev) {
+        acc = acc.wrapping_add(u as u32);
+        *o = acc.wrapping_add(p);
     }
 }
 
 /// `out[x] = prev[x] + sum_{x' <= x} s[x']^2`, the portable loop (`f64`
 /// holds these integers exactly).
 fn sq_row(s: &[u8], prev: &[f64], out: &mut [f64]) {
-    let mut acc = 0f64;
-    for ((o, &p), &u) in out.iter_mut().zip(s).zip(prev) {
-        acc += (p as i32 * p as i32) as f64;
-        *o = acc + u;
+    sq_row_from(0.0, s, prev, out);
+}
+
+/// [`sq_row`] with the running sum starting at `acc`.
+fn sq_row_from(mut acc: f64, s: &[u8], prev: &[f64], out: &mut [f64]) {
+    for ((o, &u), &p) in out.iter_mut().zip(s).zip(prev) {
+        acc += (u as i32 * u as i32) as f64;
+        *o = acc + p;
     }
+}
+
+/// [`sum_row`] and [`sq_row`] in one pass over `s`.
+fn both_row(s: &[u8], (ps, os): (&[u32], &mut [u32]), (pq, oq): (&[f64], &mut [f64])) {
+    let (mut a, mut b) = (0u32, 0u32);
+    let it = os.iter_mut().zip(oq.iter_mut()).zip(s).zip(ps).zip(pq);
+    for ((((o, q), &u), &p), &r) in it {
+        a = a.wrapping_add(u as u32);
+        // Exact: the caller keeps rows under 33,025 pixels (sums below 2^31).
+        b = b.wrapping_add(u as u32 * u as u32);
+        *o = a.wrapping_add(p);
+        *q = b as f64 + r;
+    }
+}
+
+/// Sum and squared-sum tables of a `u8` image in one pass over it, as
+/// `cv2.integral2(src, sdepth=CV_32S, sqdepth=CV_64F)`: the same tables
+/// as [`integral_into`] and [`integral_sq_into`].
+///
+/// # Errors
+/// As [`integral_into`], for either table.
+pub fn integral2_into(
+    src: ImageRef<'_, u8>,
+    mut sum: ImageMut<'_, u32>,
+    mut sq: ImageMut<'_, f64>,
+) -> Result<()> {
+    let (w, h) = src.dims();
+    sum.expect_dims((w + 1, h + 1), "integral sum")?;
+    sq.expect_dims((w + 1, h + 1), "integral sq")?;
+    if w > (i32::MAX as usize) / (255 * 255) {
+        integral_into(src, sum)?;
+        return integral_sq_into(src, sq);
+    }
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = crate::simd::avx2();
+    let (mut rs, mut rq) = (sum.rows_mut(), sq.rows_mut());
+    let (Some(mut ps), Some(mut pq)) = (rs.next(), rq.next()) else {
+        return Ok(());
+    };
+    ps.fill(0);
+    pq.fill(0.0);
+    for (y, (os, oq)) in rs.zip(rq).enumerate() {
+        os[0] = 0;
+        oq[0] = 0.0;
+        let s = src.row(y);
+        let a = (&ps[1..], &mut os[1..]);
+        let b = (&pq[1..], &mut oq[1..]);
+        #[cfg(target_arch = "x86_64")]
+        if avx2 {
+            // SAFETY: `simd::avx2()` checked that the CPU has AVX2.
+            unsafe { simd::both_row(s, a, b) };
+            (ps, pq) = (os, oq);
+            continue;
+        }
+        both_row(s, a, b);
+        (ps, pq) = (os, oq);
+    }
+    Ok(())
 }
 
 /// Squared-sum table of a `u8` image into `sq` (`(w + 1) x (h + 1)`), as the
@@ -107,8 +173,10 @@ pub fn integral_sq_into(src: ImageRef<'_, u8>, mut sq: ImageMut<'_, f64>) -> Res
 
 /// AVX2 rows of the tables: the running sum of 8 pixels as an in-register
 /// prefix sum (two in-lane byte shifts and a cross-lane add), plus the
-/// carry of the previous step, plus the row above. Integer sums are exact,
-/// so the results equal the portable loops'.
+/// carry of the previous steps, plus the row above. The carry advances by
+/// the block total (one add per 8 pixels on the loop-carried chain, the
+/// prefix sums of successive blocks are independent). Integer sums are
+/// exact, so the results equal the portable loops'.
 #[cfg(target_arch = "x86_64")]
 mod simd {
     use std::arch::x86_64::*;
@@ -124,12 +192,69 @@ mod simd {
         _mm256_add_epi32(v, _mm256_shuffle_epi32::<0xFF>(low))
     }
 
-    /// The first 8 bytes of `s` as `i32` lanes.
+    /// Bytes `x..x + 16` of `s` as two vectors of 8 `i32` lanes (`x + 16 <= s.len()`).
     #[target_feature(enable = "avx2")]
     #[inline]
-    fn load8(s: &[u8]) -> __m256i {
-        let b: [u8; 8] = s[..8].try_into().unwrap_or([0; 8]);
-        _mm256_cvtepu8_epi32(_mm_set_epi64x(0, i64::from_le_bytes(b)))
+    fn load16(s: &[u8], x: usize) -> (__m256i, __m256i) {
+        let b = &s[x..x + 16];
+        // SAFETY: `b` holds 16 bytes.
+        let v = unsafe { _mm_loadu_si128(b.as_ptr() as *const __m128i) };
+        (
+            _mm256_cvtepu8_epi32(v),
+            _mm256_cvtepu8_epi32(_mm_unpackhi_epi64(v, v)),
+        )
+    }
+
+    /// Squares of 8 `i32` lanes below 256 (one 16-bit multiply: the
+    /// products fit the low halves, the high halves are 0 * 0).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn square(q: __m256i) -> __m256i {
+        _mm256_mullo_epi16(q, q)
+    }
+
+    /// Stores `v + prev[x..x + 8]` to `out[x..x + 8]`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn store_sum(v: __m256i, prev: &[u32], out: &mut [u32], x: usize) {
+        let (p, o) = (&prev[x..x + 8], &mut out[x..x + 8]);
+        // SAFETY: `p` and `o` hold 8 u32 each (sliced just above).
+        unsafe {
+            let u = _mm256_loadu_si256(p.as_ptr() as *const __m256i);
+            _mm256_storeu_si256(o.as_mut_ptr() as *mut __m256i, _mm256_add_epi32(v, u));
+        }
+    }
+
+    /// Stores `f64(v) + prev[x..x + 8]` to `out[x..x + 8]`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn store_sq(v: __m256i, prev: &[f64], out: &mut [f64], x: usize) {
+        let lo = _mm256_cvtepi32_pd(_mm256_castsi256_si128(v));
+        let hi = _mm256_cvtepi32_pd(_mm256_extracti128_si256::<1>(v));
+        let (p, o) = (&prev[x..x + 8], &mut out[x..x + 8]);
+        // SAFETY: `p` and `o` hold 8 f64 each (sliced just above).
+        unsafe {
+            let (u0, u1) = (
+                _mm256_loadu_pd(p.as_ptr()),
+                _mm256_loadu_pd(p.as_ptr().add(4)),
+            );
+            _mm256_storeu_pd(o.as_mut_ptr(), _mm256_add_pd(lo, u0));
+            _mm256_storeu_pd(o.as_mut_ptr().add(4), _mm256_add_pd(hi, u1));
+        }
+    }
+
+    /// Prefix sums of two successive 8-lane blocks plus `carry`; advances `carry`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn step16(a: __m256i, b: __m256i, carry: &mut __m256i) -> (__m256i, __m256i) {
+        let last = _mm256_set1_epi32(7);
+        let (a, b) = (prefix8(a), prefix8(b));
+        let ta = _mm256_permutevar8x32_epi32(a, last);
+        let tb = _mm256_permutevar8x32_epi32(b, last);
+        let c0 = *carry;
+        let c1 = _mm256_add_epi32(c0, ta);
+        *carry = _mm256_add_epi32(c1, tb);
+        (_mm256_add_epi32(a, c0), _mm256_add_epi32(b, c1))
     }
 
     /// [`super::sum_row`] with AVX2.
@@ -137,24 +262,16 @@ mod simd {
     pub(super) fn sum_row(s: &[u8], prev: &[u32], out: &mut [u32]) {
         let n = out.len();
         let mut carry = _mm256_setzero_si256();
-        let last = _mm256_set1_epi32(7);
         let mut x = 0;
-        while x + 8 <= n {
-            let v = _mm256_add_epi32(prefix8(load8(&s[x..])), carry);
-            let (p, o) = (&prev[x..x + 8], &mut out[x..x + 8]);
-            // SAFETY: `p` and `o` hold 8 u32 each (sliced just above).
-            unsafe {
-                let u = _mm256_loadu_si256(p.as_ptr() as *const __m256i);
-                _mm256_storeu_si256(o.as_mut_ptr() as *mut __m256i, _mm256_add_epi32(v, u));
-            }
-            carry = _mm256_permutevar8x32_epi32(v, last);
-            x += 8;
+        while x + 16 <= n {
+            let (a, b) = load16(s, x);
+            let (a, b) = step16(a, b, &mut carry);
+            store_sum(a, prev, out, x);
+            store_sum(b, prev, out, x + 8);
+            x += 16;
         }
-        let mut acc = _mm256_cvtsi256_si32(carry) as u32;
-        for ((o, &p), &u) in out[x..].iter_mut().zip(&s[x..]).zip(&prev[x..]) {
-            acc = acc.wrapping_add(p as u32);
-            *o = acc.wrapping_add(u);
-        }
+        let acc = _mm256_cvtsi256_si32(carry) as u32;
+        super::sum_row_from(acc, &s[x..n], &prev[x..], &mut out[x..]);
     }
 
     /// [`super::sq_row`] with AVX2 (row sums of squares below 2^31: the caller checks the width).
@@ -162,31 +279,42 @@ mod simd {
     pub(super) fn sq_row(s: &[u8], prev: &[f64], out: &mut [f64]) {
         let n = out.len();
         let mut carry = _mm256_setzero_si256();
-        let last = _mm256_set1_epi32(7);
         let mut x = 0;
-        while x + 8 <= n {
-            let q = load8(&s[x..]);
-            let v = _mm256_add_epi32(prefix8(_mm256_mullo_epi32(q, q)), carry);
-            let lo = _mm256_cvtepi32_pd(_mm256_castsi256_si128(v));
-            let hi = _mm256_cvtepi32_pd(_mm256_extracti128_si256::<1>(v));
-            let (p, o) = (&prev[x..x + 8], &mut out[x..x + 8]);
-            // SAFETY: `p` and `o` hold 8 f64 each (sliced just above).
-            unsafe {
-                let (u0, u1) = (
-                    _mm256_loadu_pd(p.as_ptr()),
-                    _mm256_loadu_pd(p.as_ptr().add(4)),
-                );
-                _mm256_storeu_pd(o.as_mut_ptr(), _mm256_add_pd(lo, u0));
-                _mm256_storeu_pd(o.as_mut_ptr().add(4), _mm256_add_pd(hi, u1));
-            }
-            carry = _mm256_permutevar8x32_epi32(v, last);
-            x += 8;
+        while x + 16 <= n {
+            let (a, b) = load16(s, x);
+            let (a, b) = step16(square(a), square(b), &mut carry);
+            store_sq(a, prev, out, x);
+            store_sq(b, prev, out, x + 8);
+            x += 16;
         }
-        let mut acc = _mm256_cvtsi256_si32(carry) as f64;
-        for ((o, &p), &u) in out[x..].iter_mut().zip(&s[x..]).zip(&prev[x..]) {
-            acc += (p as i32 * p as i32) as f64;
-            *o = acc + u;
+        let acc = _mm256_cvtsi256_si32(carry) as f64;
+        super::sq_row_from(acc, &s[x..n], &prev[x..], &mut out[x..]);
+    }
+
+    /// [`super::both_row`] with AVX2 (width checked as for [`sq_row`]).
+    #[target_feature(enable = "avx2")]
+    pub(super) fn both_row(
+        s: &[u8],
+        (ps, os): (&[u32], &mut [u32]),
+        (pq, oq): (&[f64], &mut [f64]),
+    ) {
+        let n = os.len();
+        let (mut cs, mut cq) = (_mm256_setzero_si256(), _mm256_setzero_si256());
+        let mut x = 0;
+        while x + 16 <= n {
+            let (a, b) = load16(s, x);
+            let (qa, qb) = step16(square(a), square(b), &mut cq);
+            let (a, b) = step16(a, b, &mut cs);
+            store_sum(a, ps, os, x);
+            store_sum(b, ps, os, x + 8);
+            store_sq(qa, pq, oq, x);
+            store_sq(qb, pq, oq, x + 8);
+            x += 16;
         }
+        let acc = _mm256_cvtsi256_si32(cs) as u32;
+        super::sum_row_from(acc, &s[x..n], &ps[x..], &mut os[x..]);
+        let acc = _mm256_cvtsi256_si32(cq) as f64;
+        super::sq_row_from(acc, &s[x..n], &pq[x..], &mut oq[x..]);
     }
 }
 
@@ -279,8 +407,7 @@ impl IntegralImage {
         let (w, h) = (src.width() + 1, src.height() + 1);
         self.sum.ensure_size(w, h)?;
         self.sq.ensure_size(w, h)?;
-        integral_into(src, self.sum.as_mut())?;
-        integral_sq_into(src, self.sq.as_mut())
+        integral2_into(src, self.sum.as_mut(), self.sq.as_mut())
     }
 
     /// The sum table (`(w + 1) x (h + 1)`).
@@ -403,6 +530,12 @@ mod tests {
                     q.fill(9.0);
                     integral_into(v, s.as_mut()).unwrap();
                     integral_sq_into(v, q.as_mut()).unwrap();
+                    let mut s2 = Image::<u32>::new(w + 1, h + 1).unwrap();
+                    let mut q2 = Image::<f64>::new(w + 1, h + 1).unwrap();
+                    s2.fill(7);
+                    q2.fill(7.0);
+                    integral2_into(v, s2.as_mut(), q2.as_mut()).unwrap();
+                    assert_eq!((&s, &q), (&s2, &q2), "integral2 {w}x{h}");
                     (s, q)
                 };
                 let (s, q) = if portable {
