@@ -530,8 +530,7 @@ fn kernel_cases() -> Vec<Case> {
                     imaging::warp::WarpBorder::Replicate,
                 )?)
             }))
-        })
-        .known("warp/mod.rs:115 (per-task rows) and :166-171 (coordinate tables per call)"),
+        }),
         case("warp remap_into bilinear", || {
             let mut d = img::<u8>();
             let mx = Image::<f32>::from_fn(W, H, |x, y| x as f32 + 0.3 + (y % 3) as f32)?;
@@ -546,8 +545,7 @@ fn kernel_cases() -> Vec<Case> {
                     imaging::warp::WarpBorder::Constant(0),
                 )?)
             }))
-        })
-        .known("warp/mod.rs:115 (per-task rows)"),
+        }),
         case("resize resize_bilinear_into 0.6x", || {
             let mut d = Image::<Rgb8>::new(W * 3 / 5, H * 3 / 5)?;
             Ok(Box::new(move |f: &Frames, t| {
@@ -563,8 +561,7 @@ fn kernel_cases() -> Vec<Case> {
             Ok(Box::new(move |f: &Frames, t| {
                 Ok(ii.compute(f.gray[t].as_ref())?)
             }))
-        })
-        .known("integral.rs:29 and :53 (`prev` rows per call)"),
+        }),
     ]
 }
 
