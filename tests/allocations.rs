@@ -328,6 +328,57 @@ fn kernel_cases() -> Vec<Case> {
             }))
         })
         .known("edges/derivative.rs:32 (kernel Vecs) and filter/separable.rs:275"),
+        case("edges Canny::detect_into 50/150", || {
+            let mut d = img::<u8>();
+            let mut canny =
+                imaging::edges::Canny::new(imaging::edges::CannyParams::new(50.0, 150.0));
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(canny.detect_into(f.gray[t].as_ref(), d.as_mut())?)
+            }))
+        }),
+        case("threshold hysteresis_threshold_into 60/120", || {
+            let mut d = img::<u8>();
+            let mut ws = imaging::threshold::HysteresisWorkspace::new();
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(imaging::threshold::hysteresis_threshold_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    60u8,
+                    120u8,
+                    &mut ws,
+                )?)
+            }))
+        }),
+        case("edges scharr_into, prewitt_into dx", || {
+            let mut d = img::<i16>();
+            Ok(Box::new(move |f: &Frames, t| {
+                imaging::edges::scharr_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    1,
+                    0,
+                    Border::Reflect101,
+                )?;
+                Ok(imaging::edges::prewitt_into(
+                    f.gray[t].as_ref(),
+                    d.as_mut(),
+                    1,
+                    0,
+                    Border::Reflect101,
+                )?)
+            }))
+        }),
+        case("edges roberts_into", || {
+            let (mut g1, mut g2) = (img::<i16>(), img::<i16>());
+            Ok(Box::new(move |f: &Frames, t| {
+                Ok(imaging::edges::roberts_into(
+                    f.gray[t].as_ref(),
+                    g1.as_mut(),
+                    g2.as_mut(),
+                    Border::Reflect101,
+                )?)
+            }))
+        }),
         case("edges laplacian_into 3", || {
             let mut d = img::<i16>();
             Ok(Box::new(move |f: &Frames, t| {
