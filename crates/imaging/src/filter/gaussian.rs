@@ -14,7 +14,7 @@ use crate::scratch::Pooled;
 /// Rules (OpenCV's): `sigma_y <= 0` means `sigma_y = sigma_x`; with no
 /// `ksize`, each size is derived from its sigma ([`gaussian_ksize`]); with a
 /// `ksize` and `sigma <= 0`, sigma is derived from the size
-/// ([`gaussian_kernel`]).
+/// ([`gaussian_kernel`](super::gaussian_kernel)).
 ///
 /// # Example
 /// ```
@@ -90,7 +90,7 @@ impl GaussianParams {
 
 /// Gaussian blur of an 8-bit image (gray or colour), bit-exact with OpenCV's
 /// 8-bit `GaussianBlur`: 1-D kernels in 8-bit fixed point
-/// ([`gaussian_kernel_fixed`]) and `dst = (sum kx ky src + 2^15) >> 16`.
+/// ([`gaussian_kernel_fixed`](super::gaussian_kernel_fixed)) and `dst = (sum kx ky src + 2^15) >> 16`.
 /// Output has the size of `src`.
 ///
 /// # Errors

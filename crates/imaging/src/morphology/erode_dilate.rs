@@ -130,7 +130,7 @@ impl<T: MorphPixel> Reduce<T> for MaxOp {
 /// repeated `iterations` times (0 copies `src`). Output size = input size.
 ///
 /// Allocates its row scratch on every call; a caller running it per frame
-/// keeps a [`MorphWorkspace`] and calls [`MorphWorkspace::erode_into`]
+/// keeps a [`MorphWorkspace`](super::MorphWorkspace) and calls [`MorphWorkspace::erode_into`](super::MorphWorkspace::erode_into)
 /// (same result, no allocation in steady state).
 ///
 /// # Errors
@@ -148,7 +148,7 @@ pub fn erode_into<T: MorphPixel>(
 /// Dilation: `dst(x, y) = max` of `src` over the element placed at `(x, y)`,
 /// repeated `iterations` times (0 copies `src`). Output size = input size.
 ///
-/// Allocates its row scratch on every call; see [`MorphWorkspace::dilate_into`].
+/// Allocates its row scratch on every call; see [`MorphWorkspace::dilate_into`](super::MorphWorkspace::dilate_into).
 ///
 /// # Errors
 /// As [`erode_into`].
