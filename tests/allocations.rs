@@ -399,15 +399,13 @@ fn kernel_cases() -> Vec<Case> {
                 pyramid::pyr_up_into(down.as_ref(), up.as_mut())?;
                 Ok(())
             }))
-        })
-        .known("pyramid.rs:141 and :220 (per-task row buffers)"),
+        }),
         case("pyramid GaussianPyramid::build 4 levels", || {
             let mut p = pyramid::GaussianPyramid::<u8>::new();
             Ok(Box::new(move |f: &Frames, t| {
                 Ok(p.build(f.gray[t].as_ref(), 4, 8)?)
             }))
-        })
-        .known("pyramid.rs:141 (pyr_down_into per-task row buffers)"),
+        }),
         case("morphology erode + dilate 5x5 square", move || {
             let (mut a, mut b) = (img::<u8>(), img::<u8>());
             let mut ws = MorphWorkspace::new();

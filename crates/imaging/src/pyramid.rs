@@ -39,7 +39,7 @@ mod sealed {
     /// The arithmetic of the 5-tap binomial kernel `[1 4 6 4 1]` per pixel type.
     pub trait PyramidTaps: Sized {
         /// Accumulator of the separable passes.
-        type Acc: Copy + Default + Send + Sync;
+        type Acc: Copy + Default + Send + Sync + 'static;
         /// Widens a pixel to the accumulator.
         fn acc(self) -> Self::Acc;
         /// `a + b + 6c + 4(d + e)` style taps: `k0 * (a + e) + 4 (b + d) + 6 c`.
@@ -136,9 +136,9 @@ pub fn pyr_down_into<P: PyramidPixel>(
     dst.expect_dims(pyr_down_size(w, h), "pyr_down dst")?;
     let dw = dst.width();
     // Padded vertical-pass row: index i + 2 holds column i, i in -2..w+2.
-    crate::warp::for_each_row(
+    crate::filter::separable::for_each_pixel_row_pooled(
         dst.rb(),
-        || vec![P::Acc::default(); w + 4],
+        |tmp: &mut Vec<P::Acc>| crate::scratch::refill(tmp, w + 4, P::Acc::default()),
         |tmp, (y, out)| {
             let rows: [&[P]; 5] =
                 std::array::from_fn(|k| src.row(reflect101(2 * y as isize + k as isize - 2, h)));
@@ -215,9 +215,9 @@ pub fn pyr_up_into<P: PyramidPixel>(src: ImageRef<'_, P>, mut dst: ImageMut<'_, 
             (i as usize).min(n - 1)
         }
     };
-    crate::warp::for_each_row(
+    crate::filter::separable::for_each_pixel_row_pooled(
         dst.rb(),
-        || vec![P::Acc::default(); w + 2],
+        |tmp: &mut Vec<P::Acc>| crate::scratch::refill(tmp, w + 2, P::Acc::default()),
         |tmp, (y, out)| {
             let sy = (y / 2) as isize;
             let mid = &mut tmp[1..w + 1];

@@ -229,34 +229,6 @@ fn huang_row(rows: &[Vec<u8>], k: usize, cn: usize, out: &mut [u8]) {
     }
 }
 
-/// Fills the `rx`-pixel padding on both sides of `buf` (`(w + 2 rx) cn`
-/// values, interior at `rx cn`) by the border rule, element by element (as
-/// `separable::fill_padding`, inlined: the kernels call it three or five
-/// times per row).
-#[inline(always)]
-pub(crate) fn pad_edges<T: Copy + Default>(
-    buf: &mut [T],
-    w: usize,
-    cn: usize,
-    rx: usize,
-    border: Border,
-) {
-    for p in 0..rx {
-        let left = p as isize - rx as isize;
-        let right = (w + p) as isize;
-        for (x, d) in [(left, p), (right, rx + w + p)] {
-            match border.index(x, w) {
-                Some(s) => {
-                    for c in 0..cn {
-                        buf[d * cn + c] = buf[(rx + s) * cn + c];
-                    }
-                }
-                None => buf[d * cn..(d + 1) * cn].fill(T::default()),
-            }
-        }
-    }
-}
-
 /// The source pixels of the one-pixel padding, `Border::index(-1, w)` and
 /// `Border::index(w, w)` (none for `w = 0`), written out so the 3x3 kernels do not
 /// call the general mapping for every row (that per-row overhead was a

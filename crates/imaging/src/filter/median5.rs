@@ -12,7 +12,7 @@
 //! need only the min or the max), run on 32 pixels at a time as min/max over
 //! byte lanes.
 
-use super::median::pad_edges;
+use super::separable::fill_padding;
 use crate::border::Border;
 use crate::simd::isa::isa_fn;
 
@@ -169,7 +169,7 @@ pub(crate) fn median5_row_impl<const L: usize>(
     let w = n / cn;
     sort_columns::<L>(rows, cols, 2 * cn, n);
     for c in cols.iter_mut() {
-        pad_edges(&mut c[..n + 4 * cn], w, cn, 2, border);
+        fill_padding(&mut c[..n + 4 * cn], w, cn, 2, border);
     }
     let c: [&[u8]; 5] = [&cols[0], &cols[1], &cols[2], &cols[3], &cols[4]];
     if n < L {

@@ -23,43 +23,62 @@ pub(crate) const PAR_MIN_PIXELS: usize = 1 << 15;
 use crate::scratch::{RowList, refill};
 pub(crate) use crate::simd::dispatch_avx2;
 
-/// Runs `f(scratch, y, channels of dst row y)` for every row, in parallel for
-/// large images; `init` makes one scratch per task.
-pub(crate) fn for_each_row<D: Pixel, S>(
-    mut dst: ImageMut<'_, D>,
+/// Calls `f(scratch, (y, row))` for every row of `dst`: in parallel (rows
+/// in chunks of at least 4, one `init()` scratch per rayon task) when the
+/// image is large and the pool has more than one thread, else sequentially
+/// with one scratch. Each row is written by one call, so the result does not
+/// depend on the thread count. The one row driver of the crate.
+pub(crate) fn for_each_pixel_row<P: Pixel, S>(
+    mut dst: ImageMut<'_, P>,
     init: impl Fn() -> S + Sync + Send,
-    f: impl Fn(&mut S, usize, &mut [D::Channel]) + Sync + Send,
+    f: impl Fn(&mut S, (usize, &mut [P])) + Sync + Send,
 ) {
     if dst.width() * dst.height() >= PAR_MIN_PIXELS && rayon::current_num_threads() > 1 {
-        dst.par_rows_mut()
-            .with_min_len(4)
-            .for_each_init(&init, |s, (y, row)| f(s, y, channels_mut(row)));
+        dst.par_rows_mut().with_min_len(4).for_each_init(init, f);
     } else {
         let mut s = init();
         for (y, row) in dst.rows_mut().enumerate() {
-            f(&mut s, y, channels_mut(row));
+            f(&mut s, (y, row));
         }
     }
 }
 
-/// [`for_each_row`] with per-task scratch taken from the thread's pool
+/// [`for_each_pixel_row`] with each row as channels: `f(scratch, y, row)`.
+pub(crate) fn for_each_row<D: Pixel, S>(
+    dst: ImageMut<'_, D>,
+    init: impl Fn() -> S + Sync + Send,
+    f: impl Fn(&mut S, usize, &mut [D::Channel]) + Sync + Send,
+) {
+    for_each_pixel_row(dst, init, |s, (y, row)| f(s, y, channels_mut(row)));
+}
+
+/// [`for_each_pixel_row`] with per-task scratch taken from the thread's pool
 /// ([`crate::scratch::Pooled`]) rather than made afresh: `fit` sizes it for
 /// this call (no allocation once its capacity suffices), so a streaming
 /// caller allocates nothing per frame in steady state.
-pub(crate) fn for_each_row_pooled<D: Pixel, S: Default + Send + 'static>(
-    dst: ImageMut<'_, D>,
+pub(crate) fn for_each_pixel_row_pooled<P: Pixel, S: Default + Send + 'static>(
+    dst: ImageMut<'_, P>,
     fit: impl Fn(&mut S) + Sync + Send,
-    f: impl Fn(&mut S, usize, &mut [D::Channel]) + Sync + Send,
+    f: impl Fn(&mut S, (usize, &mut [P])) + Sync + Send,
 ) {
-    for_each_row(
+    for_each_pixel_row(
         dst,
         || {
             let mut s = crate::scratch::Pooled::<S>::take();
             fit(&mut s);
             s
         },
-        |s, y, row| f(s, y, row),
+        |s, row| f(s, row),
     );
+}
+
+/// [`for_each_pixel_row_pooled`] with each row as channels.
+pub(crate) fn for_each_row_pooled<D: Pixel, S: Default + Send + 'static>(
+    dst: ImageMut<'_, D>,
+    fit: impl Fn(&mut S) + Sync + Send,
+    f: impl Fn(&mut S, usize, &mut [D::Channel]) + Sync + Send,
+) {
+    for_each_pixel_row_pooled(dst, fit, |s, (y, row)| f(s, y, channels_mut(row)));
 }
 
 /// The source rows `y - r ..= y + r` (as channel slices), `None` where the
@@ -80,8 +99,9 @@ pub(crate) fn gather_rows<'a, P: Pixel>(
 }
 
 /// Fills the `rx`-pixel padding of `buf` (length `(w + 2 rx) cn`, interior at
-/// `rx cn`) from the interior by the border rule.
-#[inline]
+/// `rx cn`) from the interior by the border rule. Always inlined: the row
+/// kernels call it once per row from inside their AVX2 builds.
+#[inline(always)]
 pub(crate) fn fill_padding<B: Copy + Default>(
     buf: &mut [B],
     w: usize,

@@ -37,7 +37,6 @@ use crate::image::{Image, ImageMut, ImageRef};
 use crate::pixel::Pixel;
 use crate::sample::{Channel, Interpolation};
 use kernel::sanitize;
-use rayon::prelude::*;
 
 /// What a warp reads for source positions outside the image.
 ///
@@ -70,27 +69,7 @@ pub(crate) trait CoordSource: Sync {
     fn float(&self, y: usize, x0: usize, xs: &mut [f32], ys: &mut [f32]);
 }
 
-/// Below this many output pixels, rows run sequentially: thread wake-ups
-/// would cost more than the work (small pyramid levels, small crops).
-pub(crate) const PAR_MIN_PIXELS: usize = 1 << 15;
-
-/// Calls `f(scratch, (y, row))` for every row of `dst`: in parallel with one
-/// scratch per rayon task when the image is large and the pool has more than
-/// one thread, else sequentially with one scratch. Each row is written by one call, so results are the same.
-pub(crate) fn for_each_row<P: Pixel, T>(
-    mut dst: ImageMut<'_, P>,
-    init: impl Fn() -> T + Sync + Send,
-    f: impl Fn(&mut T, (usize, &mut [P])) + Sync + Send,
-) {
-    if dst.width() * dst.height() < PAR_MIN_PIXELS || rayon::current_num_threads() == 1 {
-        let mut t = init();
-        for (y, row) in dst.rows_mut().enumerate() {
-            f(&mut t, (y, row));
-        }
-    } else {
-        dst.par_rows_mut().with_min_len(8).for_each_init(init, f);
-    }
-}
+pub(crate) use crate::filter::separable::for_each_pixel_row as for_each_row;
 
 /// Runs the row kernels over `dst`, in parallel.
 pub(crate) fn run<P: Pixel, G: CoordSource>(
