@@ -69,7 +69,7 @@ pub fn sobel_into(
 /// step; `buf` stays in L1, and a fused single pass reading the three rows
 /// at `x - 1` and `x + 1` measured about 10% slower: six widening loads per
 /// 16 pixels instead of five). The one-pixel padding of `buf` comes from
-/// the border columns found once per call (`pads1`; zero outside for
+/// the border columns found once per call (`Border::index`; zero outside for
 /// [`Border::Zero`]); the vertical pass is column-wise, so this equals
 /// padding the image. All sums fit `i16` (at most `4 * 255`).
 #[inline(always)]
@@ -118,7 +118,7 @@ isa_fn! {
 /// parallel over rows for large images, with one `w + 2` row buffer per
 /// task (and, for [`Border::Zero`] only, one zero row for the rows
 /// outside). The border rows and columns are resolved once per call
-/// (`pads1`, and interior rows skip `Border::index`), which is what
+/// (once, and interior rows skip `Border::index`), which is what
 /// remained of the per-row overhead.
 pub(crate) fn sobel3_first(
     isa: Isa,
@@ -137,7 +137,7 @@ pub(crate) fn sobel3_first(
         Some(i) => src.row(i),
         None => &zero[..],
     };
-    let pads = crate::filter::median::pads1(border, w);
+    let pads = (border.index(-1, w), border.index(w as isize, w));
     for_each_row_pooled(
         dst,
         |buf: &mut Vec<i16>| refill(buf, w + 2, 0),

@@ -229,21 +229,6 @@ fn huang_row(rows: &[Vec<u8>], k: usize, cn: usize, out: &mut [u8]) {
     }
 }
 
-/// The source pixels of the one-pixel padding, `Border::index(-1, w)` and
-/// `Border::index(w, w)` (none for `w = 0`), written out so the 3x3 kernels do not
-/// call the general mapping for every row (that per-row overhead was a
-/// measurable part of a 640-pixel row).
-#[inline(always)]
-pub(crate) fn pads1(border: Border, w: usize) -> (Option<usize>, Option<usize>) {
-    match border {
-        _ if w == 0 => (None, None),
-        Border::Replicate | Border::Reflect => (Some(0), Some(w - 1)),
-        Border::Reflect101 if w == 1 => (Some(0), Some(0)),
-        Border::Reflect101 => (Some(1), Some(w - 2)),
-        Border::Zero => (None, None),
-    }
-}
-
 #[inline(always)]
 fn med3<T: MedianChannel>(a: T, b: T, c: T) -> T {
     T::mx(T::mn(a, b), T::mn(T::mx(a, b), c))
@@ -283,7 +268,8 @@ fn median3_impl<T: MedianChannel>(
         *h = T::mx(mx, c);
         *m = T::mx(mn, T::mn(mx, c));
     }
-    let (left, right) = pads1(border, w);
+    // The padding sources, resolved once per call rather than per row.
+    let (left, right) = (border.index(-1, w), border.index(w as isize, w));
     for b in [&mut *lo, &mut *mi, &mut *hi] {
         for c in 0..cn {
             b[c] = left.map_or(T::default(), |s| b[(1 + s) * cn + c]);
@@ -575,24 +561,6 @@ pub mod reference {
 mod tests {
     use super::*;
     use crate::geometry::Rect;
-
-    #[test]
-    fn pads1_is_the_border_rule() {
-        for b in [
-            Border::Replicate,
-            Border::Reflect101,
-            Border::Reflect,
-            Border::Zero,
-        ] {
-            for w in 1..6 {
-                assert_eq!(
-                    pads1(b, w),
-                    (b.index(-1, w), b.index(w as isize, w)),
-                    "{b:?} {w}"
-                );
-            }
-        }
-    }
 
     fn lcg(seed: &mut u64) -> u32 {
         *seed = seed
