@@ -79,9 +79,19 @@ fn points_tracks_the_known_translation() {
         }
     }
     assert!(steps > 200, "{steps} steps checked");
-    // One trail image per frame, named by frame number.
-    let pngs = std::fs::read_dir(&viz).unwrap().count();
+    // One trail image per frame, named by frame number, and the animation.
+    let pngs = std::fs::read_dir(&viz)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "png")
+        })
+        .count();
     assert_eq!(pngs, 12);
+    assert!(viz.join("points.gif").exists());
     let first = *frames.iter().next().unwrap();
     assert!(viz.join(format!("{first:06}.png")).exists());
 }

@@ -75,6 +75,7 @@ fn recognize_track_then_eval_objects_scores_battery_2() {
         ]));
         assert!(line.contains("wrote 16 id masks (3 objects"), "{line}");
         assert!(out.join("00015.png").exists() && viz.join("00015.png").exists());
+        assert!(viz.join("recognize-track.gif").exists());
         let ids = formats::read_object_ids(out.join("00007.png")).unwrap();
         assert_eq!(ids.dims(), (160, 120));
         let s = eval(&out);

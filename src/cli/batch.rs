@@ -64,9 +64,12 @@ const MAX_DEPTH: usize = 4;
 const COMMANDS: &[(&str, &str)] = &[
     (
         "detect",
-        "bin%06d.png masks (CDnet results layout); --blobs NAME inside it",
+        "bin%06d.png masks (CDnet results layout); --blobs NAME and --viz NAME inside it",
     ),
-    ("flow", "one .flo per consecutive pair of frames"),
+    (
+        "flow",
+        "one .flo per consecutive pair of frames; --viz NAME inside it",
+    ),
     (
         "points",
         "points.csv (frame,track_id,x,y,status,error); --viz NAME inside it",
@@ -77,7 +80,7 @@ const COMMANDS: &[(&str, &str)] = &[
     ),
     (
         "mot",
-        "tracks.txt (MOTChallenge results); detections from the sequence's det/det.txt unless --detector or --detections is given",
+        "tracks.txt (MOTChallenge results); detections from the sequence's det/det.txt unless --detector or --detections is given; --viz NAME inside it",
     ),
 ];
 
@@ -260,8 +263,8 @@ struct Plan {
 /// Options whose value is an output path: placed in the sequence's folder.
 fn output_options(command: &str) -> &'static [&'static str] {
     match command {
-        "detect" => &["--blobs"],
-        "points" | "track" => &["--viz"],
+        "detect" => &["--blobs", "--viz"],
+        "flow" | "mot" | "points" | "track" => &["--viz"],
         _ => &[],
     }
 }

@@ -43,6 +43,10 @@ pub struct DetectArgs {
     /// Also write the blobs of every mask as CSV: `frame,blob,x,y,area,bx,by,bw,bh`.
     #[arg(long, value_name = "FILE")]
     blobs: Option<PathBuf>,
+    /// Annotated frames (`NNNNNN.png`: the mask over the frame, shadows,
+    /// blob boxes with ids, a legend) and all of them as `detect.gif`.
+    #[arg(long, value_name = "DIR")]
+    viz: Option<PathBuf>,
     #[command(flatten)]
     report: summary::ReportArgs,
 }
@@ -66,7 +70,7 @@ pub fn methods_help() -> String {
          `background` scene: mog2 0.988, sample-consensus 0.780).\n",
     );
     s.push_str(
-        "\nExamples:\n  pursuit detect --input cdnet/baseline/highway/input --method sample-consensus --out /tmp/highway\n  pursuit detect --input seq/ --method mog2 --set history=200 --raw --shadows --out masks/ --blobs blobs.csv",
+        "\nExamples:\n  pursuit detect --input cdnet/baseline/highway/input --method sample-consensus --out /tmp/highway\n  pursuit detect --input seq/ --method mog2 --set history=200 --raw --shadows --out masks/ --blobs blobs.csv\n  pursuit detect --input seq/ --method mog2 --out masks/ --viz /tmp/detect-viz",
     );
     s
 }
@@ -112,22 +116,37 @@ pub fn run(a: DetectArgs) -> Result<()> {
         None => None,
     };
     let (w, h) = src.dims();
-    let want_blobs = csv.is_some();
+    let want_viz = a.viz.is_some();
+    let want_blobs = csv.is_some() || want_viz;
+    let mut viz = match &a.viz {
+        Some(d) => Some(super::viz::VizOut::create(d, "detect", w, h)?),
+        None => None,
+    };
+    let title = format!("detect {}", a.method);
     let pb = a.report.bar(src.len_hint(), "detect");
     let mut blob_count = 0usize;
     // Model on this thread; decoding ahead and PNG/CSV writing behind.
     let stats = pipeline::run(
         src,
-        || Ok((Image::<u8>::new(w, h)?, Vec::<Blob>::new())),
-        |meta, frame, (mask, blobs)| {
+        || {
+            let copy = Image::<imaging::Rgb8>::new(
+                if want_viz { w } else { 1 },
+                if want_viz { h } else { 1 },
+            )?;
+            Ok((Image::<u8>::new(w, h)?, Vec::<Blob>::new(), copy))
+        },
+        |meta, frame, (mask, blobs, copy)| {
             pipe.apply(frame.into(), mask.as_mut())
                 .with_context(|| format!("frame {}", meta.name))?;
             if want_blobs {
                 pipe.stage.blobs_into(mask.as_ref(), blobs)?;
             }
+            if want_viz {
+                copy.as_mut_slice().copy_from_slice(frame.as_slice());
+            }
             Ok(())
         },
-        |meta, (mask, blobs)| {
+        |meta, (mask, blobs, copy)| {
             let number = meta.number_or_index();
             formats::write_cdnet_result(&a.out, number, mask.as_ref(), a.shadows)?;
             if let Some(f) = csv.as_mut() {
@@ -149,6 +168,10 @@ pub fn run(a: DetectArgs) -> Result<()> {
                 }
                 blob_count += blobs.len();
             }
+            if let Some(v) = viz.as_mut() {
+                super::viz::draw_detection(copy, mask.as_ref(), blobs, &title, number)?;
+                v.frame(number, copy)?;
+            }
             Ok(())
         },
         &pb,
@@ -157,6 +180,9 @@ pub fn run(a: DetectArgs) -> Result<()> {
     pb.finish_and_clear();
     if let Some(f) = csv {
         f.commit()?;
+    }
+    if let Some(v) = viz {
+        v.finish()?;
     }
     let n = stats.frames;
     if n == 0 {

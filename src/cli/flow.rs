@@ -35,8 +35,10 @@ pub struct FlowArgs {
     /// Output `.flo` (two frames) or folder (sequence).
     #[arg(long, value_name = "PATH")]
     out: Option<PathBuf>,
-    /// Also write the flow colour-coded (Middlebury wheel) as PNG (two frames).
-    #[arg(long, value_name = "FILE.png")]
+    /// Also write the flow colour-coded (Middlebury wheel) as PNG (two
+    /// frames); with --input a folder: per pair the first frame with flow
+    /// arrows beside the colour coding, a legend, and all pairs as `flow.gif`.
+    #[arg(long, value_name = "FILE.png|DIR")]
     viz: Option<PathBuf>,
     /// With --input: start each pair from the previous pair's flow.
     #[arg(long)]
@@ -72,7 +74,7 @@ pub fn methods_help() -> String {
         }
     }
     s.push_str(
-        "\nExamples:\n  pursuit flow frame10.png frame11.png --method tvl1 --out flow10.flo --viz flow10.png\n  pursuit flow a.png b.png --method farneback --set winsize=15 --out ab.flo\n  pursuit flow --input seq/ --method horn-schunck --out flows/\n  pursuit flow analyze flow10.flo",
+        "\nExamples:\n  pursuit flow frame10.png frame11.png --method tvl1 --out flow10.flo --viz flow10.png\n  pursuit flow a.png b.png --method farneback --set winsize=15 --out ab.flo\n  pursuit flow --input seq/ --method horn-schunck --out flows/ --viz /tmp/flow-viz\n  pursuit flow analyze flow10.flo",
     );
     s
 }
@@ -98,7 +100,14 @@ pub fn run(a: FlowArgs) -> Result<()> {
         bail!("--out is required (a .flo file, or a folder with --input)");
     };
     if let Some(seq) = &a.input {
-        return run_sequence(method.as_mut(), seq, out, a.warm, &a.report);
+        return run_sequence(
+            method.as_mut(),
+            seq,
+            out,
+            a.warm,
+            a.viz.as_deref(),
+            &a.report,
+        );
     }
     let (Some(f1), Some(f2)) = (&a.frame1, &a.frame2) else {
         bail!("give two frames (FRAME1 FRAME2) or --input SEQ");
@@ -128,6 +137,7 @@ fn run_sequence(
     seq: &Path,
     out: &Path,
     warm: bool,
+    viz_dir: Option<&Path>,
     report: &super::summary::ReportArgs,
 ) -> Result<()> {
     let src = formats::open_sequence(seq).with_context(|| format!("opening {}", seq.display()))?;
@@ -139,11 +149,23 @@ fn run_sequence(
     let mut frames = 0usize;
     let mut n = 0usize;
     let pb = report.bar(src.len_hint(), "flow");
+    let want_viz = viz_dir.is_some();
+    let mut viz = match viz_dir {
+        Some(d) => Some(super::viz::VizOut::create(d, "flow", 2 * w, h)?),
+        None => None,
+    };
+    let (vw, vh) = if want_viz { (w, h) } else { (1, 1) };
+    let mut prev_rgb = Image::<imaging::Rgb8>::new(vw, vh)?;
+    let (mut colour, mut panel) = (Image::new(vw, vh)?, Image::new(2 * vw, vh)?);
+    let title = format!("flow {}", method.name());
     // Flow on this thread; decoding ahead and .flo writing behind.
     let stats = super::pipeline::run(
         src,
-        || Ok((String::new(), FlowField::new(w, h)?, false)),
-        |meta, rgb, (stem, flow, has)| {
+        || {
+            let copy = Image::<imaging::Rgb8>::new(vw, vh)?;
+            Ok((String::new(), FlowField::new(w, h)?, false, copy))
+        },
+        |meta, rgb, (stem, flow, has, copy)| {
             imaging::color::rgb_to_gray_into(rgb.as_ref(), cur.as_mut())?;
             *has = frames > 0;
             if *has {
@@ -161,6 +183,12 @@ fn run_sequence(
                     last.as_mut_slice().copy_from_slice(flow.as_slice());
                 }
                 n += 1;
+                if want_viz {
+                    copy.as_mut_slice().copy_from_slice(prev_rgb.as_slice());
+                }
+            }
+            if want_viz {
+                prev_rgb.as_mut_slice().copy_from_slice(rgb.as_slice());
             }
             std::mem::swap(&mut prev, &mut cur);
             prev_name.clear();
@@ -168,9 +196,19 @@ fn run_sequence(
             frames += 1;
             Ok(())
         },
-        |_, (stem, flow, has)| {
+        |_, (stem, flow, has, copy)| {
             if *has {
                 formats::write_flo(out.join(format!("{stem}.flo")), flow.as_ref())?;
+                if let Some(v) = viz.as_mut() {
+                    super::viz::draw_flow(
+                        copy.as_ref(),
+                        flow.as_ref(),
+                        &mut colour,
+                        &mut panel,
+                        &format!("{title} {stem}"),
+                    )?;
+                    v.frame_named(stem, &panel)?;
+                }
             }
             Ok(())
         },
@@ -180,6 +218,9 @@ fn run_sequence(
     pb.finish_and_clear();
     if frames == 0 {
         bail!("{}: no frames", seq.display());
+    }
+    if let Some(v) = viz {
+        v.finish()?;
     }
     let line = format!(
         "wrote {n} flow fields ({w}x{h}) to {} in {:.1} s",

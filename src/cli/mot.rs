@@ -44,6 +44,11 @@ pub struct MotArgs {
     /// Output MOTChallenge result file.
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
+    /// Also draw every frame with its tracks (box and id in the track's
+    /// colour, the trail of the box's foot point, a legend) as
+    /// `DIR/%06d.png` and all frames as `DIR/mot.gif`.
+    #[arg(long, value_name = "DIR")]
+    viz: Option<PathBuf>,
     #[command(flatten)]
     report: super::summary::ReportArgs,
 }
@@ -59,7 +64,7 @@ pub fn trackers_help() -> String {
         s.push_str(&format!("  {k:<17} {d}\n"));
     }
     s.push_str(
-        "\nExamples:\n  pursuit mot --input MOT17/train/MOT17-04-FRCNN --detections MOT17/train/MOT17-04-FRCNN/det/det.txt --out result.txt\n  pursuit mot --input seq/img1 --detector mog2 --tracker sort --out result.txt\n  pursuit eval mot --result result.txt --gt MOT17/train/MOT17-04-FRCNN/gt/gt.txt",
+        "\nExamples:\n  pursuit mot --input MOT17/train/MOT17-04-FRCNN --detections MOT17/train/MOT17-04-FRCNN/det/det.txt --out result.txt\n  pursuit mot --input seq/img1 --detector mog2 --tracker sort --out result.txt --viz /tmp/mot-viz\n  pursuit eval mot --result result.txt --gt MOT17/train/MOT17-04-FRCNN/gt/gt.txt",
     );
     s
 }
@@ -183,6 +188,9 @@ pub fn run(a: MotArgs) -> Result<()> {
     formats::write_mot(&a.out, &records, MotLayout::Results)
         .with_context(|| format!("writing {}", a.out.display()))?;
     let secs = t.elapsed().as_secs_f64();
+    if let Some(d) = &a.viz {
+        draw_tracks(&frames_of(&a.input), &records, d, &a.tracker, &a.report)?;
+    }
     let ids: std::collections::BTreeSet<i64> = records.iter().map(|r| r.id).collect();
     let line = format!(
         "tracked {frames} frames ({source}, tracker {}): {} boxes, {} tracks -> {} in {secs:.2} s",
@@ -209,5 +217,74 @@ pub fn run(a: MotArgs) -> Result<()> {
             }),
         },
     )?;
+    Ok(())
+}
+
+/// Frames of trail drawn per track by `--viz`.
+const TRAIL: usize = 30;
+
+/// `--viz`: a second pass over the frames drawing each frame's records
+/// (a MOT result is known only once the whole sequence is tracked).
+fn draw_tracks(
+    seq: &Path,
+    records: &[MotRecord],
+    dir: &Path,
+    tracker: &str,
+    report: &super::summary::ReportArgs,
+) -> Result<()> {
+    use imaging::draw::{draw_box, draw_line, draw_text, palette_color};
+    use std::collections::{BTreeMap, HashMap, VecDeque};
+    let src = formats::open_sequence(seq)
+        .with_context(|| format!("--viz needs the frames: opening {}", seq.display()))?;
+    let (w, h) = src.dims();
+    let mut by_frame: BTreeMap<u32, Vec<&MotRecord>> = BTreeMap::new();
+    for r in records {
+        by_frame.entry(r.frame).or_default().push(r);
+    }
+    let mut viz = super::viz::VizOut::create(dir, "mot", w, h)?;
+    let mut trails: HashMap<i64, VecDeque<(i64, i64)>> = HashMap::new();
+    let pb = report.bar(src.len_hint(), "mot --viz");
+    super::pipeline::run(
+        src,
+        || Ok(Image::<imaging::Rgb8>::new(w, h)?),
+        |_, frame, copy| {
+            copy.as_mut_slice().copy_from_slice(frame.as_slice());
+            Ok(())
+        },
+        |meta, img| {
+            let number = meta.index as u32 + 1;
+            let now = by_frame.get(&number).map_or(&[][..], |v| v.as_slice());
+            trails.retain(|id, _| now.iter().any(|r| r.id == *id));
+            for r in now {
+                let c = palette_color(r.id.unsigned_abs() as u32);
+                let b = r.bbox; // 0-based in memory (1-based only in the file)
+                let foot = ((b.x + b.w / 2.0).round() as i64, (b.y + b.h).round() as i64);
+                let tr = trails.entry(r.id).or_default();
+                tr.push_back(foot);
+                if tr.len() > TRAIL {
+                    tr.pop_front();
+                }
+                for seg in tr.make_contiguous().windows(2) {
+                    draw_line(img.as_mut(), seg[0], seg[1], c, 1);
+                }
+                draw_box(img.as_mut(), b, c, 2);
+                let at = (b.x.round() as i64, b.y.round() as i64 - 9);
+                draw_text(img.as_mut(), at, &r.id.to_string(), c, 1, Some([0, 0, 0]));
+            }
+            super::viz::legend(
+                img.as_mut(),
+                &format!("mot {tracker}  frame {number}  {} tracks", now.len()),
+                &[
+                    ("box + id (colour = id)", palette_color(1)),
+                    ("foot trail", palette_color(2)),
+                ],
+            );
+            viz.frame(number as u64, img)
+        },
+        &pb,
+    )
+    .with_context(|| format!("reading {}", seq.display()))?;
+    pb.finish_and_clear();
+    viz.finish()?;
     Ok(())
 }

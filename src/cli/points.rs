@@ -33,7 +33,9 @@ pub struct PointsArgs {
     /// Output point-track CSV (`frame,track_id,x,y,status,error`).
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
-    /// Also draw every frame with its tracklet trails as `DIR/%06d.png`.
+    /// Also draw every frame with its tracklet trails (one colour per
+    /// tracklet id, a cross at the current point, a legend) as
+    /// `DIR/%06d.png`, and all frames as `DIR/points.gif`.
     #[arg(long, value_name = "DIR")]
     viz: Option<PathBuf>,
     #[command(flatten)]
@@ -64,9 +66,13 @@ pub fn run(a: PointsArgs) -> Result<()> {
     let mut klt = KltTracker::new(params)?;
     let src = formats::open_sequence(&a.input)
         .with_context(|| format!("opening {}", a.input.display()))?;
-    if let Some(d) = &a.viz {
-        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
-    }
+    let mut viz = match &a.viz {
+        Some(d) => {
+            let (w, h) = src.dims();
+            Some(super::viz::VizOut::create(d, "points", w, h)?)
+        }
+        None => None,
+    };
     let mut csv = PointTrackWriter::create(&a.out)?;
     let (w, h) = src.dims();
     let mut gray = Image::<u8>::new(w, h)?;
@@ -109,7 +115,7 @@ pub fn run(a: PointsArgs) -> Result<()> {
                     error: r.error,
                 })?;
             }
-            if let Some(dir) = &a.viz {
+            if let Some(v) = viz.as_mut() {
                 for r in records.iter() {
                     if r.tracked {
                         let tr = trails.entry(r.id).or_default();
@@ -131,7 +137,13 @@ pub fn run(a: PointsArgs) -> Result<()> {
                         draw_marker(frame.as_mut(), at(p), MarkerKind::Cross, 5, c, 1);
                     }
                 }
-                formats::save_png_rgb(dir.join(format!("{number:06}.png")), frame.as_ref())?;
+                let live = records.iter().filter(|r| r.tracked).count();
+                super::viz::legend(
+                    frame.as_mut(),
+                    &format!("points KLT  frame {number}  {live} tracked"),
+                    &[("trail (colour = id)", palette_color(1))],
+                );
+                v.frame(number, frame)?;
             }
             Ok(())
         },
@@ -144,6 +156,9 @@ pub fn run(a: PointsArgs) -> Result<()> {
         bail!("{}: no frames", a.input.display());
     }
     csv.finish()?;
+    if let Some(v) = viz {
+        v.finish()?;
+    }
     let kills = klt.kills();
     let secs = stats.seconds;
     let total = ended + klt.into_tracklets().len();

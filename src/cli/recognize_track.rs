@@ -43,7 +43,8 @@ pub struct RecognizeTrackArgs {
     /// Write DAVIS palette PNGs instead of gray id PNGs.
     #[arg(long)]
     palette: bool,
-    /// Also write the figure-18 colouring per frame here.
+    /// Also write the figure-18 colouring per frame here (PNG named like
+    /// the input frame, with a legend) and all frames as `recognize-track.gif`.
     #[arg(long, value_name = "DIR")]
     viz: Option<PathBuf>,
     /// Seed of the training.
@@ -138,10 +139,11 @@ pub fn run(a: RecognizeTrackArgs) -> Result<()> {
     let mut src =
         formats::open_sequence(&input).with_context(|| format!("opening {}", input.display()))?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    if let Some(d) = &a.viz {
-        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
-    }
     let (w, h) = src.dims();
+    let mut viz = match &a.viz {
+        Some(d) => Some(super::viz::VizOut::create(d, "recognize-track", w, h)?),
+        None => None,
+    };
     let mut frame = Image::new(w, h)?;
     let Some(meta) = src
         .next_into(&mut frame)
@@ -236,17 +238,28 @@ pub fn run(a: RecognizeTrackArgs) -> Result<()> {
         rt.step(frame.as_ref())
             .with_context(|| format!("frame {}", meta.name))?;
         write(&meta.name, rt.ids_image())?;
-        if let Some(d) = &a.viz {
+        if let Some(v) = viz.as_mut() {
             recognize_track::viz::figure18_into(frame.as_ref(), rt.labels(), &mut viz_img)?;
-            formats::save_png_rgb(
-                d.join(format!("{}.png", stem(&meta.name))),
-                viz_img.as_ref(),
-            )?;
+            let c = recognize_track::viz::COLOURS;
+            super::viz::legend(
+                viz_img.as_mut(),
+                &format!("recognize-track {}  {}", variant.name(), meta.name),
+                &[
+                    ("certain inside", c[1]),
+                    ("uncertain accepted", c[2]),
+                    ("uncertain rejected", c[3]),
+                    ("outside, probable", c[4]),
+                ],
+            );
+            v.frame_named(&stem(&meta.name), &viz_img)?;
         }
         frames += 1;
         pb.inc(1);
     }
     pb.finish_and_clear();
+    if let Some(v) = viz {
+        v.finish()?;
+    }
     let tm = rt.times();
     let secs = t.elapsed().as_secs_f64();
     println!(

@@ -38,8 +38,9 @@ pub struct TrackArgs {
     /// the tracker through occlusions (lost frames report the prediction).
     #[arg(long, value_name = "KIND", value_parser = ["kalman", "particle"])]
     filter: Option<String>,
-    /// Also write every frame with its box drawn as `DIR/%06d.png`
-    /// (green: tracking, yellow: uncertain, red: lost).
+    /// Also write every frame with its box and the trail of its centre
+    /// drawn as `DIR/%06d.png` (green: tracking, yellow: uncertain, red:
+    /// lost; a legend names the tracker) and all frames as `DIR/track.gif`.
     #[arg(long, value_name = "DIR")]
     viz: Option<PathBuf>,
     #[command(flatten)]
@@ -62,6 +63,9 @@ pub fn trackers_help() -> String {
     );
     s
 }
+
+/// Frames of box-centre trail drawn by `--viz`.
+const TRAIL: usize = 30;
 
 pub(super) fn parse_init(s: &str) -> Result<BoxF> {
     Ok(formats::parse_init_box(s, "--init")?)
@@ -88,10 +92,20 @@ pub fn run(a: TrackArgs) -> Result<()> {
     }
     let src = formats::open_sequence(&a.input)
         .with_context(|| format!("opening {}", a.input.display()))?;
-    if let Some(d) = &a.viz {
-        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
-    }
     let (w, h) = src.dims();
+    let mut viz = match &a.viz {
+        Some(d) => Some(super::viz::VizOut::create(d, "track", w, h)?),
+        None => None,
+    };
+    let title = format!(
+        "track {}{}",
+        a.tracker,
+        a.filter
+            .as_ref()
+            .map_or(String::new(), |f| format!(" + {f}"))
+    );
+    let mut trail: std::collections::VecDeque<(i64, i64)> =
+        std::collections::VecDeque::with_capacity(TRAIL + 1);
     let mut boxes: Vec<BoxF> = Vec::with_capacity(src.len_hint().unwrap_or(0));
     let pb = a.report.bar(src.len_hint(), "track");
     let mut lost = 0usize;
@@ -128,15 +142,36 @@ pub fn run(a: TrackArgs) -> Result<()> {
             Ok(())
         },
         |meta, (b, state, copy)| {
-            if let Some(d) = &a.viz {
+            if let Some(v) = viz.as_mut() {
+                const TRACKING: imaging::Rgb8 = [0, 255, 0];
+                const UNCERTAIN: imaging::Rgb8 = [255, 220, 0];
+                const LOST: imaging::Rgb8 = [255, 0, 0];
                 let colour = match state {
-                    appearance::TrackState::Tracking => [0, 255, 0],
-                    appearance::TrackState::Uncertain => [255, 220, 0],
-                    appearance::TrackState::Lost => [255, 0, 0],
+                    appearance::TrackState::Tracking => TRACKING,
+                    appearance::TrackState::Uncertain => UNCERTAIN,
+                    appearance::TrackState::Lost => LOST,
                 };
+                let (cx, cy) = b.center();
+                trail.push_back((cx.round() as i64, cy.round() as i64));
+                if trail.len() > TRAIL {
+                    trail.pop_front();
+                }
+                for seg in trail.make_contiguous().windows(2) {
+                    imaging::draw::draw_line(copy.as_mut(), seg[0], seg[1], [0, 200, 255], 1);
+                }
                 imaging::draw::draw_box(copy.as_mut(), *b, colour, 2);
-                let p = d.join(format!("{:06}.png", meta.index + 1));
-                formats::save_png_rgb(&p, copy.as_ref())?;
+                let number = meta.index as u64 + 1;
+                super::viz::legend(
+                    copy.as_mut(),
+                    &format!("{title}  frame {number}"),
+                    &[
+                        ("tracking", TRACKING),
+                        ("uncertain", UNCERTAIN),
+                        ("lost", LOST),
+                        ("trail", [0, 200, 255]),
+                    ],
+                );
+                v.frame(number, copy)?;
             }
             Ok(())
         },
@@ -148,6 +183,9 @@ pub fn run(a: TrackArgs) -> Result<()> {
         bail!("{} has no frames", a.input.display());
     }
     formats::write_otb(&a.out, &boxes)?;
+    if let Some(v) = viz {
+        v.finish()?;
+    }
     let line = format!(
         "wrote {} boxes ({}) to {} ({lost} frames lost; {:.1} fps tracking, {:.1} fps job)",
         boxes.len(),
