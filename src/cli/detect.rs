@@ -63,11 +63,12 @@ pub fn methods_help() -> String {
         }
     }
     s.push_str(
-        "\nChoosing a method: the default, sample-consensus, is the best here on both CDnet videos \
-         (F 0.736 on cameraJitter/traffic, 0.986 on baseline/highway; next best mog 0.708, median 0.822) \
-         and within 0.03 of the best on the one-object synthetic scenes. With a static camera and cast \
-         shadows use mog2, whose shadow label the post-processing makes background (synthetic \
-         `background` scene: mog2 0.988, sample-consensus 0.780).\n",
+        "\nChoosing a method: the default, sample-consensus, is at or near the best here on every \
+         scene measured (F, default post-processing): CDnet traffic 0.732 and highway 0.979 (mog2 \
+         0.504 / 0.797, OpenCV's best 0.720 / 0.971), synthetic battery-1a 0.982, battery-2 0.837, \
+         shadows scene `background` 0.971 (mog2 0.980, 0.835, 0.988): it labels cast shadows 127 \
+         (`--set shadows=false` to keep them foreground). mog2 is the choice for a static camera \
+         with deep shadows (its per-pixel variance fits them more tightly).\n",
     );
     s.push_str(
         "\nExamples:\n  pursuit detect --input cdnet/baseline/highway/input --method sample-consensus --out /tmp/highway\n  pursuit detect --input seq/ --method mog2 --set history=200 --raw --shadows --out masks/ --blobs blobs.csv\n  pursuit detect --input seq/ --method mog2 --out masks/ --viz /tmp/detect-viz",

@@ -214,9 +214,29 @@ const METHODS: &[MethodInfo] = &[
             ),
             ("fast_subsampling", "2", "phi during the fast start, >= 1"),
             (
+                "fast_start_still",
+                "true",
+                "fast start updates only pixels still since the previous frame",
+            ),
+            (
                 "edge_threshold",
                 "400",
                 "local contrast needed for neighbour matching",
+            ),
+            (
+                "shadows",
+                "true",
+                "label cast shadows 127 (colour input): darker copies of a sample",
+            ),
+            (
+                "shadow_tau",
+                "0.5",
+                "darkest shadow brightness ratio, (0, 1)",
+            ),
+            (
+                "shadow_radius",
+                "3",
+                "largest colour distortion of a shadow, L1",
             ),
             ("seed", "24301", "seed of the reproducible random choices"),
             (
@@ -505,7 +525,11 @@ fn sample_consensus_params(
         "neighbour_matching" => set(&mut p.neighbour_matching, v),
         "fast_start" => set(&mut p.fast_start, v),
         "fast_subsampling" => set(&mut p.fast_subsampling, v),
+        "fast_start_still" => set(&mut p.fast_start_still, v),
         "edge_threshold" => set(&mut p.edge_threshold, v),
+        "shadows" => set(&mut p.shadows, v),
+        "shadow_tau" => set(&mut p.shadow_tau, v),
+        "shadow_radius" => set(&mut p.shadow_radius, v),
         "seed" => set(&mut p.seed, v),
         _ => unreachable_key(),
     })?;

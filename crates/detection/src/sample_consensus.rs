@@ -25,12 +25,24 @@
 //! pixel writes only its own samples). During the first `fast_start`
 //! frames the self-update is blind and faster (see the parameter).
 //!
-//! Measured (one setting, `Default`): CDnet highway F 0.9694, traffic
-//! F 0.6801; OpenCV 5.1 MOG2 0.444 / 0.465, bgsegm MOG 0.261 / 0.6795,
-//! GSOC 0.966 on highway (the figures). The traffic margin over MOG
-//! is a tie in practice (0.0006). Randomness is a
-//! hash of (frame, x, y), so runs are reproducible and identical at any
-//! thread count.
+//! Two additions for a static camera: cast shadows are labelled
+//! [`crate::SHADOW`] (a darker, same-chromaticity copy of the pixel's own
+//! samples, see [`SampleConsensusParams::shadows`]), which the default
+//! post-processing makes background, and the fast start's blind update
+//! skips pixels that changed since the previous frame (an object moving
+//! through is not learnt; ghosts and still background are).
+//!
+//! Measured (one setting, `Default`; `pursuit detect` default + `pursuit
+//! eval masks`): CDnet highway F 0.979, traffic 0.732; synthetic
+//! `background` (cast shadows) 0.971, battery-1a 0.982, battery-2 0.837
+//! (MOG2 with the same post-processing: 0.797 / 0.504 / 0.988 / 0.980 /
+//! 0.835). Tuned on those five; validation (untouched while tuning):
+//! battery-1b 0.999, battery-1c 0.998, deforming 0.408 (MOG2 0.966, 0.961,
+//! 0.359). Before the shadow and stillness additions: highway 0.986,
+//! traffic 0.736, background 0.780, battery-2 0.787. OpenCV 5.1: MOG2
+//! 0.444 / 0.465 raw, bgsegm MOG 0.261 / 0.6795, GSOC 0.966 on highway.
+//! Randomness is a hash of (frame, x, y), so runs are reproducible and
+//! identical at any thread count.
 
 use crate::Detector;
 use crate::error::{Result, param};
@@ -71,6 +83,11 @@ pub struct SampleConsensusParams {
     pub fast_start: u32,
     /// phi during the fast start. Default 2.
     pub fast_subsampling: u32,
+    /// During the fast start, update blindly only pixels whose value is
+    /// within the matching radius of the previous frame's: a ghost (an
+    /// object in the first frame that has left) and a still background
+    /// are absorbed, an object moving across the pixel is not. Default true.
+    pub fast_start_still: bool,
     /// Neighbour matching applies only where the frame's local contrast
     /// (sum over channels of the central differences) is at least this:
     /// jitter creates false motion at edges, while the flat inside of an
@@ -78,6 +95,22 @@ pub struct SampleConsensusParams {
     /// strong edges: ungated, neighbour matching costs recall on objects
     /// close to the background colour, highway F 0.98 -> 0.80).
     pub edge_threshold: u32,
+    /// Label cast shadows 127 (colour input only): a pixel that matches
+    /// no sample but is, for at least `min_matches` of its own samples `s`,
+    /// a darker copy `a s` of one (brightness ratio `a = p.s / s.s`, the
+    /// least-squares fit, in `[shadow_tau, 1)`, and the colour distortion
+    /// `|p - a s|` (L1) under `shadow_radius`): the brightness/chromaticity
+    /// split of Horprasert et al. (ICCV FRAME-RATE workshop 1999) that
+    /// MOG2's shadow test also uses, applied per sample. Shadows are kept
+    /// out of the model update like foreground. Default true.
+    pub shadows: bool,
+    /// Darkest shadow, as a brightness ratio (MOG2's `tau`). Default 0.5.
+    pub shadow_tau: f32,
+    /// Largest colour distortion of a shadow, L1 over 3 channels. Default 3
+    /// (tight: a dark grey car on a grey road is a darker copy of the road
+    /// too; at 24 CDnet highway drops from F 0.986 to 0.834, at 3 to 0.979,
+    /// while the synthetic `background` scene's shadows are still found).
+    pub shadow_radius: u32,
     /// Seed of the reproducible random choices.
     pub seed: u64,
 }
@@ -94,7 +127,11 @@ impl Default for SampleConsensusParams {
             neighbour_matching: true,
             fast_start: 100,
             fast_subsampling: 2,
+            fast_start_still: true,
             edge_threshold: 400,
+            shadows: true,
+            shadow_tau: 0.5,
+            shadow_radius: 3,
             seed: 0x5eed,
         }
     }
@@ -122,6 +159,11 @@ pub struct SampleConsensus {
     raw: Vec<u8>,
     out: Vec<u8>,
     upd: Vec<u8>,
+    /// Raw shadow mask and its vote.
+    shadow_raw: Vec<u8>,
+    shadow: Vec<u8>,
+    /// The previous frame (during the fast start, for `fast_start_still`).
+    prev: Vec<u8>,
     /// Column counts of the majority vote.
     columns: Vec<u16>,
     frame_index: u64,
@@ -149,6 +191,34 @@ fn matches(px: &[u8], ms: &[u8], cn: usize, radius: u32, min: usize) -> bool {
         for c in 0..cn {
             d += px[c].abs_diff(s[c]) as u32;
         }
+        if d < radius {
+            n += 1;
+            if n >= min {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Whether at least `min` of the RGB samples `ms` explain `px` as a cast
+/// shadow on them: `px ~ a s` with `a = px.s / s.s` in `[tau, 1)` and
+/// `|px - a s|_1 < radius` (see [`SampleConsensusParams::shadows`]).
+#[inline]
+fn shadow_matches(px: &[u8], ms: &[u8], tau: f32, radius: f32, min: usize) -> bool {
+    let p = [px[0] as f32, px[1] as f32, px[2] as f32];
+    let mut n = 0;
+    for s in ms.chunks_exact(3) {
+        let s = [s[0] as f32, s[1] as f32, s[2] as f32];
+        let ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+        if ss <= 0.0 {
+            continue;
+        }
+        let a = (p[0] * s[0] + p[1] * s[1] + p[2] * s[2]) / ss;
+        if !(tau..1.0).contains(&a) {
+            continue;
+        }
+        let d = (p[0] - a * s[0]).abs() + (p[1] - a * s[1]).abs() + (p[2] - a * s[2]).abs();
         if d < radius {
             n += 1;
             if n >= min {
@@ -201,6 +271,9 @@ impl SampleConsensus {
         if p.subsampling == 0 || p.fast_subsampling == 0 {
             return Err(param("subsampling", "must be at least 1"));
         }
+        if !(p.shadow_tau > 0.0 && p.shadow_tau < 1.0) {
+            return Err(param("shadow_tau", "must be in (0, 1)"));
+        }
         Ok(SampleConsensus {
             p,
             guard: SequenceGuard::default(),
@@ -208,6 +281,9 @@ impl SampleConsensus {
             raw: Vec::new(),
             out: Vec::new(),
             upd: Vec::new(),
+            shadow_raw: Vec::new(),
+            shadow: Vec::new(),
+            prev: Vec::new(),
             columns: Vec::new(),
             frame_index: 0,
         })
@@ -237,6 +313,11 @@ impl SampleConsensus {
                     }
                 }
             });
+        self.prev.clear();
+        self.prev.resize(w * h * cn, 0);
+        for (y, d) in self.prev.chunks_exact_mut(w * cn).enumerate() {
+            d.copy_from_slice(&frame.row(y)[..w * cn]);
+        }
         self.frame_index = 0;
     }
 }
@@ -258,6 +339,8 @@ impl Detector for SampleConsensus {
         let p = &self.p;
         let n = p.samples;
         let radius = if cn == 3 { p.radius_color } else { p.radius };
+        let shadows = p.shadows && cn == 3;
+        let shadow_radius = p.shadow_radius as f32;
         // 1. Classification against the samples (read-only model).
         self.raw.resize(w * h, 0);
         let samples = &self.samples;
@@ -288,8 +371,14 @@ impl Detector for SampleConsensus {
                             }
                         }
                     }
-                    // Bit 0: foreground for the output; bit 1: foreground for the update.
-                    *r = if bg { 0 } else { 1 } | if own { 0 } else { 2 };
+                    let shadow = !bg
+                        && shadows
+                        && shadow_matches(px, ms, p.shadow_tau, shadow_radius, p.min_matches);
+                    // Bit 0: foreground for the output; bit 1: foreground
+                    // for the update; bit 2: shadow (then not bit 0).
+                    *r = if bg || shadow { 0 } else { 1 }
+                        | if own { 0 } else { 2 }
+                        | if shadow { 4 } else { 0 };
                 }
             });
         // 2. Spatial consistency.
@@ -297,6 +386,14 @@ impl Detector for SampleConsensus {
         self.upd.resize(w * h, 0);
         for (o, &r) in self.upd.iter_mut().zip(&self.raw) {
             *o = if r & 2 != 0 { 255 } else { 0 };
+        }
+        let mut any_shadow = false;
+        if shadows {
+            self.shadow_raw.resize(w * h, 0);
+            for (o, &r) in self.shadow_raw.iter_mut().zip(&self.raw) {
+                *o = if r & 4 != 0 { 255 } else { 0 };
+                any_shadow |= r & 4 != 0;
+            }
         }
         for r in self.raw.iter_mut() {
             *r = if *r & 1 != 0 { 255 } else { 0 };
@@ -314,6 +411,25 @@ impl Detector for SampleConsensus {
                 &mut self.columns,
             );
         }
+        // Shadows get the same spatial vote; foreground wins where both do.
+        if any_shadow {
+            self.shadow.resize(w * h, 0);
+            self.shadow.copy_from_slice(&self.shadow_raw);
+            for _ in 0..p.spatial_passes {
+                self.shadow_raw.copy_from_slice(&self.shadow);
+                crate::postprocess::binary_median_into(
+                    imaging::ImageRef::from_slice(&self.shadow_raw, w, h, w)?,
+                    imaging::ImageMut::from_slice(&mut self.shadow, w, h, w)?,
+                    3,
+                    &mut self.columns,
+                );
+            }
+            for (o, &s) in self.out.iter_mut().zip(&self.shadow) {
+                if *o == 0 && s != 0 {
+                    *o = crate::SHADOW;
+                }
+            }
+        }
         for (y, m) in mask.rows_mut().enumerate() {
             m.copy_from_slice(&self.out[y * w..(y + 1) * w]);
         }
@@ -327,6 +443,8 @@ impl Detector for SampleConsensus {
         let seed = p.seed;
         let blind = fi < p.fast_start as u64;
         let upd = &self.upd;
+        let still = blind && p.fast_start_still;
+        let prev = &self.prev;
         self.samples
             .par_chunks_mut(w * n * cn)
             .enumerate()
@@ -336,7 +454,14 @@ impl Detector for SampleConsensus {
                 for x in 0..w {
                     let r = rand(seed, fi, x, y);
                     let ms = &mut model[x * n * cn..(x + 1) * n * cn];
-                    if (blind || upd[y * w + x] == 0) && r.is_multiple_of(phi) {
+                    let moved = still && {
+                        let (a, b) = (
+                            &src[x * cn..(x + 1) * cn],
+                            &prev[(y * w + x) * cn..(y * w + x + 1) * cn],
+                        );
+                        (0..cn).map(|c| a[c].abs_diff(b[c]) as u32).sum::<u32>() >= radius
+                    };
+                    if ((blind && !moved) || upd[y * w + x] == 0) && r.is_multiple_of(phi) {
                         let k = ((r >> 16) % n as u64) as usize;
                         ms[k * cn..(k + 1) * cn].copy_from_slice(&src[x * cn..(x + 1) * cn]);
                     }
@@ -352,6 +477,11 @@ impl Detector for SampleConsensus {
                     }
                 }
             });
+        if blind {
+            for (y, d) in self.prev.chunks_exact_mut(w * cn).enumerate() {
+                d.copy_from_slice(&frame.row(y)[..w * cn]);
+            }
+        }
         Ok(())
     }
 
@@ -375,5 +505,124 @@ impl Detector for SampleConsensus {
 
     fn reset(&mut self) {
         self.guard.reset();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use imaging::{Image, Rgb8};
+
+    /// A textured RGB background (a smooth pattern no shadow test can fit
+    /// by one global ratio).
+    fn background(w: usize, h: usize) -> Image<Rgb8> {
+        let mut img = Image::new(w, h).unwrap();
+        for y in 0..h {
+            for (x, p) in img.row_mut(y).iter_mut().enumerate() {
+                let v = |k: usize| (120.0 + 60.0 * (((x * k + y * 3) as f32) * 0.17).sin()) as u8;
+                *p = [v(1), v(2), v(3)];
+            }
+        }
+        img
+    }
+
+    fn run(d: &mut SampleConsensus, frames: &[Image<Rgb8>]) -> Image<u8> {
+        let (w, h) = frames[0].dims();
+        let mut mask = Image::new(w, h).unwrap();
+        for f in frames {
+            d.apply(f.into(), mask.as_mut()).unwrap();
+        }
+        mask
+    }
+
+    fn count(mask: &Image<u8>, x0: usize, x1: usize, y0: usize, y1: usize, v: u8) -> usize {
+        (y0..y1)
+            .map(|y| mask.row(y)[x0..x1].iter().filter(|&&m| m == v).count())
+            .sum()
+    }
+
+    #[test]
+    fn a_darker_copy_of_the_background_is_shadow_and_an_object_is_foreground() {
+        let (w, h) = (64, 48);
+        let bg = background(w, h);
+        let mut frames = vec![bg.clone(); 30];
+        let mut last = bg.clone();
+        for y in 10..30 {
+            for x in 5..25 {
+                let p = last.row_mut(y)[x];
+                // A cast shadow: the background at 55 % brightness.
+                last.row_mut(y)[x] = p.map(|c| (c as f32 * 0.55).round() as u8);
+            }
+            for x in 40..60 {
+                last.row_mut(y)[x] = [30, 200, 40];
+            }
+        }
+        frames.push(last);
+        let mut d = SampleConsensus::new(Default::default()).unwrap();
+        let m = run(&mut d, &frames);
+        // Inside the shadow (away from its border, which the vote smooths).
+        assert!(count(&m, 8, 22, 13, 27, crate::SHADOW) > 14 * 14 * 9 / 10);
+        assert!(count(&m, 43, 57, 13, 27, crate::FOREGROUND) > 14 * 14 * 9 / 10);
+        // With shadows off, the shadow is foreground.
+        let p = SampleConsensusParams {
+            shadows: false,
+            ..Default::default()
+        };
+        let m = run(&mut SampleConsensus::new(p).unwrap(), &frames);
+        assert_eq!(count(&m, 0, w, 0, h, crate::SHADOW), 0);
+        assert!(count(&m, 8, 22, 13, 27, crate::FOREGROUND) > 14 * 14 * 9 / 10);
+    }
+
+    #[test]
+    fn the_fast_start_absorbs_a_ghost_but_not_an_object_moving_through() {
+        let (w, h) = (128, 32);
+        let bg = background(w, h);
+        // A 24 px wide striped object moving 2 px a frame from x = 30 during
+        // the fast start (each pixel it covers changes every frame and stays
+        // covered 12 frames); the first frame also shows an object at x 4..16
+        // that is gone from frame 2 on (a ghost in the model).
+        let object = |f: &mut Image<Rgb8>, x0: usize, phase: usize| {
+            for y in 8..24 {
+                for x in x0..(x0 + 24).min(w) {
+                    f.row_mut(y)[x] = if (x + y + phase) % 4 < 2 {
+                        [250, 30, 30]
+                    } else {
+                        [30, 30, 250]
+                    };
+                }
+            }
+        };
+        let mut frames = Vec::new();
+        for k in 0..36 {
+            let mut f = bg.clone();
+            object(&mut f, 30 + 2 * k, 2 * k);
+            if k == 0 {
+                for y in 8..24 {
+                    for x in 4..16 {
+                        f.row_mut(y)[x] = [240, 240, 240];
+                    }
+                }
+            }
+            frames.push(f);
+        }
+        let m = run(
+            &mut SampleConsensus::new(Default::default()).unwrap(),
+            &frames,
+        );
+        // Now at x 100..124: its inside is detected, not absorbed into the
+        // model while it crossed;
+        let inside = count(&m, 102, 122, 10, 22, crate::FOREGROUND);
+        assert!(inside > 20 * 12 * 9 / 10, "{inside}");
+        // the ghost has dissolved, and the object left no trail.
+        assert!(count(&m, 0, 24, 0, h, crate::FOREGROUND) < 20);
+        assert!(count(&m, 30, 90, 0, h, crate::FOREGROUND) < 40);
+        // The blind fast start without the stillness gate learns the object.
+        let p = SampleConsensusParams {
+            fast_start_still: false,
+            ..Default::default()
+        };
+        let m = run(&mut SampleConsensus::new(p).unwrap(), &frames);
+        let blind = count(&m, 102, 122, 10, 22, crate::FOREGROUND);
+        assert!(blind < inside, "blind {blind} vs gated {inside}");
     }
 }

@@ -20,9 +20,12 @@
 //!   loop in Python, one and two cores.
 //!
 //! `--X-only` runs only part X (several may be given); `--no-X` skips it.
+//! `--all` runs every part, dense flow included, each as its own child
+//! process, and writes them all as one markdown file ([`all`]).
 //! A failing part (e.g. cv2 missing) is reported and the others still run;
 //! the command fails if any part failed.
 
+pub mod all;
 pub mod cases;
 pub mod detection;
 pub mod estimation;
@@ -66,6 +69,16 @@ pub struct CompareArgs {
     /// Skip the kernel table.
     #[arg(long)]
     no_kernels: bool,
+    /// Run every part (dense flow included) and write one markdown file
+    /// with all their tables (see --markdown, --readme).
+    #[arg(long)]
+    all: bool,
+    /// With --all: the markdown file to write.
+    #[arg(long, value_name = "FILE", default_value = "target/compare-all.md")]
+    markdown: std::path::PathBuf,
+    /// With --all: also replace README.md's generated benchmark block.
+    #[arg(long, requires = "all")]
+    readme: bool,
     #[command(flatten)]
     detection: detection::DetectionArgs,
     #[command(flatten)]
@@ -114,6 +127,14 @@ fn opencv_times(
 
 /// Runs the selected parts in order (see the module docs).
 pub fn run(root: &Path, a: CompareArgs) -> Result<()> {
+    if a.all {
+        let md = if a.markdown.is_absolute() {
+            a.markdown.clone()
+        } else {
+            root.join(&a.markdown)
+        };
+        return all::run(root, &a.python, &md, a.readme);
+    }
     let python = a.python.clone();
     let det = a.detection.clone();
     let data = if det.data.is_absolute() {
