@@ -52,7 +52,8 @@ fn flow_to_py(py: Python<'_>, f: Image<FlowVec>) -> PyResult<Bound<'_, PyArrayDy
     array_from_vec(py, bytemuck::cast_vec(f.into_vec()), &[h, w, 2])
 }
 
-fn flow_arg<'a>(
+/// A float32 (H, W, 2) flow array's values (borrowed when contiguous), width and height.
+pub(crate) fn flow_arg<'a>(
     arr: &'a PyReadonlyArrayDyn<'_, f32>,
 ) -> PyResult<(std::borrow::Cow<'a, [f32]>, usize, usize)> {
     let (h, w) = match *arr.shape() {

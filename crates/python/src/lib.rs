@@ -13,6 +13,11 @@
 //! - [`track`]: `Tracker(name, **params)` (`appearance::registry`);
 //! - [`kalman`]: `KalmanFilter(n, m, c)` over `estimation::kalman::KalmanFilter`;
 //! - [`mot`]: `MultiTracker(name, **params)` (`estimation::mot::TrackerConfig`);
+//! - [`sparse`]: `calcOpticalFlowPyrLK` and `lk` (`flow::sparse::PyramidLk`)
+//!   and `PointTracker` (`flow::sparse::KltTracker`, `pursuit points`);
+//! - [`motion`]: `analyze_flow` (`flow::motion_form`, `pursuit flow analyze`);
+//! - [`rt`]: `RecognizeTrack` and `train_model` (`recognize_track`,
+//!   `pursuit recognize-track`);
 //! - [`io`]: images, frame sequences, `.flo`/KITTI flow, MOTChallenge text,
 //!   OTB boxes and CDnet result masks (`formats`).
 //!
@@ -34,6 +39,9 @@ pub mod detect;
 pub mod io;
 pub mod kalman;
 pub mod mot;
+pub mod motion;
+pub mod rt;
+pub mod sparse;
 pub mod track;
 
 pub use convert::Error;
@@ -50,5 +58,8 @@ fn _pursuit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     kalman::register(m)?;
     mot::register(m)?;
     io::register(m)?;
+    sparse::register(m)?;
+    motion::register(m)?;
+    rt::register(m)?;
     Ok(())
 }
