@@ -218,6 +218,38 @@ fn write_cdnet_result(
     py.detach(|| formats::write_cdnet_result(&dir, number, v, shadows).map_err(lib_err))
 }
 
+/// Reads an object-id mask (DAVIS palette PNG: the palette index; gray
+/// PNG, 8 or 16 bit: the value; 0 = background) as uint16 (H, W), as
+/// `pursuit recognize-track --init` and `pursuit eval objects` read them.
+#[pyfunction]
+fn read_object_ids(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyArrayDyn<u16>>> {
+    let img = py.detach(|| formats::read_object_ids(&path).map_err(lib_err))?;
+    let (w, h) = img.dims();
+    array_from_vec(py, img.into_vec(), &[h, w])
+}
+
+/// Writes an object-id mask (uint16 or uint8 (H, W)) as a gray PNG (8-bit
+/// when every id is <= 255, else 16-bit), or a DAVIS palette PNG with
+/// `palette=True`, atomically: what `pursuit recognize-track` writes
+/// (`--palette`).
+#[pyfunction]
+#[pyo3(signature = (path, ids, palette = false))]
+fn write_object_ids(
+    py: Python<'_>,
+    path: PathBuf,
+    ids: &Bound<'_, PyAny>,
+    palette: bool,
+) -> PyResult<()> {
+    let img = crate::rt::ids_arg(ids, "ids")?;
+    py.detach(|| {
+        if palette {
+            formats::write_palette_ids(&path, img.as_ref()).map_err(lib_err)
+        } else {
+            formats::write_object_ids(&path, img.as_ref()).map_err(lib_err)
+        }
+    })
+}
+
 /// A frame with its number and name.
 type Meta<'py> = (u64, String, Bound<'py, PyArray3<u8>>);
 
@@ -330,5 +362,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_otb, m)?)?;
     m.add_function(wrap_pyfunction!(write_otb, m)?)?;
     m.add_function(wrap_pyfunction!(write_cdnet_result, m)?)?;
+    m.add_function(wrap_pyfunction!(read_object_ids, m)?)?;
+    m.add_function(wrap_pyfunction!(write_object_ids, m)?)?;
     Ok(())
 }

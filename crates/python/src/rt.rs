@@ -19,7 +19,7 @@ use crate::convert::{Error, array_from_vec, frame_arg, frame_bytes, lib_err, loc
 
 /// An object-id mask: uint16 or uint8 (H, W) (pixel = object id, 0 =
 /// background), as an owned image.
-fn ids_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Image<u16>> {
+pub(crate) fn ids_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Image<u16>> {
     let (vals, shape): (Vec<u16>, Vec<usize>) =
         if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, u16>>() {
             (a.as_array().iter().copied().collect(), a.shape().to_vec())

@@ -47,24 +47,33 @@ def _same_tree(a: pathlib.Path, b: pathlib.Path):
 def test_find_sequences_sees_the_cdnet_layout(cdnet_root):
     seqs = pr.find_sequences(cdnet_root)
     assert [s.name for s in seqs] == [f"seq{i}" for i in range(N_SEQ)]
+    # Named by their path below the root, as pursuit batch names them.
+    names = [n for n, _ in pr.discover(cdnet_root)]
+    assert [n.split("/")[0] for n in names] == [f"set{i}" for i in range(N_SEQ)]
+    assert all(n.endswith(f"/seq{i}") for i, n in enumerate(names))
 
 
 def test_ray_outputs_equal_local_and_resume(ray_local, cdnet_root, tmp_path):
-    seqs = pr.find_sequences(cdnet_root)
+    seqs = pr.discover(cdnet_root)
+    names = [n for n, _ in seqs]
     local = tmp_path / "local"
-    for s in seqs:
-        r = pr.process_sequence(s, local / s.name, task="detect", method="mog2")
+    for n, s in seqs:
+        r = pr.process_sequence(s, local / n, task="detect", method="mog2")
         assert r["frames"] == 40
     results = {}
     for workers in (1, 2):
         out = tmp_path / f"ray{workers}"
         m = pr.run_sequences(cdnet_root, out, task="detect", method="mog2", workers=workers)
-        assert sorted(m["run"]["done"]) == [s.name for s in seqs]
+        assert sorted(m["run"]["done"]) == names
         assert m["run"]["frames"] == 40 * N_SEQ
-        for s in seqs:
-            _same_tree(local / s.name, out / s.name)
+        for n in names:
+            _same_tree(local / n, out / n)
         on_disk = json.loads((out / pr.MANIFEST).read_text())
-        assert sorted(on_disk["sequences"]) == [s.name for s in seqs]
+        assert on_disk["pursuit_batch"] == 1
+        assert on_disk["command"] == ["detect", "--method", "mog2"]
+        assert [e["name"] for e in on_disk["sequences"]] == names
+        assert all(e["status"] == "done" and e["frames"] == 40 for e in on_disk["sequences"])
+        assert not (out / pr.STAGING).exists()
         results[workers] = m["run"]
     for w, r in results.items():
         print(f"\nray workers={w}: {r['frames']} frames of 320x240 in {r['seconds']:.2f} s "
@@ -77,16 +86,22 @@ def test_ray_outputs_equal_local_and_resume(ray_local, cdnet_root, tmp_path):
     assert again["run"]["done"] == [] and len(again["run"]["skipped"]) == N_SEQ
     # ...and a run stopped before two sequences finished redoes only those.
     m = json.loads((out / pr.MANIFEST).read_text())
-    for name in ("seq1", "seq3"):
-        del m["sequences"][name]
-        shutil.rmtree(out / name)
+    redo = [names[1], names[3]]
+    for e in m["sequences"]:
+        if e["name"] == redo[0]:
+            e["status"] = "pending"
+            shutil.rmtree(out / e["name"])
+        if e["name"] == redo[1]:
+            e["status"] = "pending"
+            shutil.rmtree(out / e["name"])
+            (out / e["name"]).mkdir()
+            (out / e["name"] / "bin000001.png").write_bytes(b"half-written garbage")
     (out / pr.MANIFEST).write_text(json.dumps(m))
-    (out / "seq3").mkdir()
-    (out / "seq3" / "bin000001.png").write_bytes(b"half-written garbage")
+    (out / pr.STAGING / "0000").mkdir(parents=True)
     resumed = pr.run_sequences(cdnet_root, out, task="detect", method="mog2")
-    assert sorted(resumed["run"]["done"]) == ["seq1", "seq3"]
-    for s in seqs:
-        _same_tree(local / s.name, out / s.name)
+    assert sorted(resumed["run"]["done"]) == redo
+    for n in names:
+        _same_tree(local / n, out / n)
     # Other options in the same folder are refused, not mixed.
     with pytest.raises(ValueError, match="options"):
         pr.run_sequences(cdnet_root, out, task="detect", method="mog")
@@ -99,4 +114,5 @@ def test_ray_track_and_mot_tasks_equal_local(ray_local, otb_seq, mot_seq, tmp_pa
         pr.process_sequence(seq, local, task=task, method=method)
         m = pr.run_sequences([seq], tmp_path / task, task=task, method=method)
         assert m["run"]["done"] == [seq.name]
+        assert m["command"] == [task, "--tracker", method]
         assert (tmp_path / task / seq.name / name).read_text() == (local / name).read_text()

@@ -151,3 +151,125 @@ def write_cdnet_result(
     dir: _Path, number: int, mask: npt.NDArray[np.uint8], shadows: bool = False
 ) -> pathlib.Path:
     """Writes ``dir/bin%06d.png`` for frame ``number``; returns its path."""
+def read_object_ids(path: _Path) -> npt.NDArray[np.uint16]:
+    """Object-id mask (palette index or gray value; 0 = background), (H, W)."""
+def write_object_ids(path: _Path, ids: npt.NDArray[Any], palette: bool = False) -> None:
+    """Gray id PNG (8 or 16 bit), or a DAVIS palette PNG with ``palette=True``."""
+
+# Sparse optical flow (pursuit points)
+
+OPTFLOW_USE_INITIAL_FLOW: int
+OPTFLOW_LK_GET_MIN_EIGENVALS: int
+
+_Points = npt.NDArray[np.float32]
+_LkResult = Tuple[_Points, npt.NDArray[np.uint8], npt.NDArray[np.float32]]
+
+def lk(
+    prev: _Frame,
+    next: _Frame,
+    points: _ArrayLike,
+    guesses: Optional[_ArrayLike] = None,
+    *,
+    win_size: int = 21,
+    max_level: int = 3,
+    max_iter: int = 30,
+    epsilon: float = 0.01,
+    min_eig_threshold: float = 1e-4,
+    min_eigenvals: bool = False,
+) -> _LkResult:
+    """Pyramidal Lucas-Kanade: (next_points like points' shape (N, 2) or (N, 1, 2),
+    status (N, 1) uint8, err (N, 1) float32)."""
+
+def calcOpticalFlowPyrLK(
+    prevImg: _Frame,
+    nextImg: _Frame,
+    prevPts: _ArrayLike,
+    nextPts: Optional[_ArrayLike] = None,
+    winSize: Tuple[int, int] = (21, 21),
+    maxLevel: int = 3,
+    criteria: Optional[Tuple[int, int, float]] = None,
+    flags: int = 0,
+    minEigThreshold: float = 1e-4,
+) -> _LkResult:
+    """OpenCV's cv2.calcOpticalFlowPyrLK (square odd window; RGB frames converted to gray)."""
+
+class PointTracker:
+    """The KLT tracklet tracker of ``pursuit points``:
+    ``PointTracker(max_corners=500, fb_threshold=0.5)`` is ``--max-corners 500
+    --set fb_threshold=0.5``."""
+
+    def __init__(self, max_corners: int = 500, **params: _Param) -> None: ...
+    def push(
+        self, frame: _Frame
+    ) -> Tuple[
+        npt.NDArray[np.uint64], _Points, npt.NDArray[np.uint8], npt.NDArray[np.float32]
+    ]:
+        """The frame's rows (ids, points (N, 2), status, errors), as the command's CSV."""
+    def alive(self) -> list[dict[str, Any]]: ...
+    def drain_finished(self) -> list[dict[str, Any]]: ...
+    def kills(self) -> dict[str, int]: ...
+    @property
+    def frames(self) -> int: ...
+
+def point_tracker_params() -> list[Tuple[str, str, str]]: ...
+
+# Motion form (pursuit flow analyze)
+
+def analyze_flow(
+    flow: npt.NDArray[np.float32],
+    mask: Optional[npt.NDArray[np.uint8]] = None,
+    *,
+    min_motion: float = 0.05,
+    min_magnitude: float = 0.05,
+) -> dict[str, Any]:
+    """The ``pursuit flow analyze --json`` report (class, divergence, curl,
+    deformation, mean, foe, time_to_contact, pixels) plus ``affine``."""
+
+def analyze_flow_regions(
+    flow: npt.NDArray[np.float32],
+    labels: npt.NDArray[np.uint8],
+    *,
+    min_motion: float = 0.05,
+    min_magnitude: float = 0.05,
+) -> list[Tuple[int, dict[str, Any]]]: ...
+
+# Recognize-track (pursuit recognize-track)
+
+class RecognizeTrack:
+    """``RecognizeTrack("best", model=None, seed=0)`` is ``pursuit recognize-track
+    --variant best [--model FILE] [--seed N]``."""
+
+    def __init__(
+        self,
+        variant: str = "best",
+        *,
+        model: Optional[_Path] = None,
+        model_text: Optional[str] = None,
+        seed: int = 0,
+    ) -> None: ...
+    def init(
+        self, frame: _Frame, mask: npt.NDArray[Any], save_model: Optional[_Path] = None
+    ) -> npt.NDArray[np.uint16]:
+        """Starts from the first frame's id mask (trains without a model); the first id image."""
+    def init_auto(self, frame: _Frame, min_area: int = 100) -> npt.NDArray[np.uint16]:
+        """Starts from static recognition (``--auto``; needs a model)."""
+    def step(self, frame: _Frame) -> npt.NDArray[np.uint16]:
+        """The next frame's object-id image (H, W)."""
+    def figure18(self, frame: _Frame) -> _Frame:
+        """The figure-18 colouring of the current labels (``--viz``)."""
+    @property
+    def ids(self) -> list[int]: ...
+    @property
+    def variant(self) -> str: ...
+
+def train_model(
+    frames: _Seq[_Frame],
+    masks: _Seq[npt.NDArray[Any]],
+    *,
+    features: str = "size+mean+variance",
+    hidden: int = 180,
+    seed: int = 0,
+) -> Tuple[str, dict[str, Any]]:
+    """The ``recognize-track train --model`` file's text and a training report."""
+
+def recognize_track_variants() -> list[str]: ...
