@@ -40,6 +40,14 @@
 //! error naming the failures; a re-run tries failed sequences again.
 //! The manifest holds no times, and sequences are listed by name, so it
 //! too is the same whatever `--jobs` is.
+//!
+//! # One manifest format, shared with `pursuit.ray`
+//! `pursuit.ray.run_sequences` (crates/python) finds and names sequences
+//! the same way, stages and renames them the same way, and reads and
+//! writes this same `manifest.json` (same keys, same bytes), recording
+//! its task as the batch command that writes the same files
+//! (`pursuit.ray.command_of`): a run interrupted under one is resumed by
+//! the other. The schema is in `batch --help` and crates/python/README.md.
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
@@ -117,7 +125,7 @@ pub fn batch_help() -> String {
         s.push_str(&format!("  {name:<7} {what}\n"));
     }
     s.push_str(
-        "\nOUT/manifest.json lists every sequence as done, failed (with the error) or pending; a re-run skips the done ones.\n\nExamples:\n  pursuit batch --input cdnet --jobs 2 --out res detect --method mog2\n  pursuit batch --input otb --out boxes track --tracker kcf\n  pursuit batch --input MOT17/train --out mot mot --tracker sort",
+        "\nSequences start longest first (frames x pixels), so that --jobs workers finish together; outputs and manifest do not depend on --jobs.\n\nOUT/manifest.json (the format pursuit.ray writes too: either resumes the other's run of the same command):\n  {\"pursuit_batch\": 1, \"command\": [COMMAND, ARGS...], \"input\": absolute --input,\n   \"sequences\": [{\"name\": \"baseline/highway\", \"frames\": 600 or null, \"status\": \"done\" | \"failed\" | \"pending\", \"error\": \"...\" if failed}, ...]}\nrewritten atomically after each sequence, sequences by name, no times; a re-run skips the done ones whose folder exists and runs the others.\n\nExamples:\n  pursuit batch --input cdnet --jobs 2 --out res detect --method mog2\n  pursuit batch --input otb --out boxes track --tracker kcf\n  pursuit batch --input MOT17/train --out mot mot --tracker sort",
     );
     s
 }
@@ -569,6 +577,17 @@ fn run_one(plan: &Plan, seq: &Sequence, stage: &Path, out: &Path) -> Result<()> 
     sync_dir(parent)
 }
 
+/// The order the workers take sequences in: longest first (estimated work,
+/// frames x pixels, so a 600-frame sequence starts before 100-frame ones of
+/// the same size and the last to finish is a short one: with two workers
+/// the long one runs beside all the others instead of after them), ties
+/// by name; a sequence that did not open (no estimate) last. The order
+/// changes only which worker runs what and when, never an output or the
+/// manifest (sequences are listed by name there).
+fn dispatch_order(todo: &mut [&Sequence]) {
+    todo.sort_by(|x, y| y.cost.cmp(&x.cost).then_with(|| x.name.cmp(&y.name)));
+}
+
 pub fn run(a: BatchArgs) -> Result<()> {
     let jobs = match a.jobs {
         Some(0) => bail!("--jobs must be at least 1"),
@@ -685,8 +704,7 @@ pub fn run(a: BatchArgs) -> Result<()> {
     });
     manifest.lock().unwrap_or_else(|e| e.into_inner()).save()?;
 
-    // Longest first, so that the last sequence to finish is a short one.
-    todo.sort_by(|x, y| y.cost.cmp(&x.cost).then_with(|| x.name.cmp(&y.name)));
+    dispatch_order(&mut todo);
     let workers = jobs.min(todo.len()).max(1);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = a.threads.unwrap_or((cores / workers).max(1));
@@ -796,4 +814,51 @@ pub fn run(a: BatchArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn seq(name: &str, frames: Option<usize>, w: u64, h: u64) -> Sequence {
+        Sequence {
+            name: name.into(),
+            rel: PathBuf::from(name),
+            dir: PathBuf::from(name),
+            layout: Layout::Frames,
+            frames,
+            cost: frames.map_or(0, |n| n as u64 * w * h),
+        }
+    }
+
+    #[test]
+    fn the_longest_sequence_is_dispatched_first() {
+        // The shared data: CDnet highway (600 frames) and traffic (101),
+        // OTB sequences of 81-140 frames, one that does not open.
+        let all = [
+            seq("cdnet/baseline/highway", Some(600), 320, 240),
+            seq("cdnet/cameraJitter/traffic", Some(101), 320, 240),
+            seq("otb/Couple", Some(140), 320, 240),
+            seq("otb/Crossing", Some(120), 360, 360),
+            seq("otb/Football1", Some(81), 352, 288),
+            seq("otb/broken", None, 0, 0),
+            seq("otb/Twin", Some(140), 320, 240),
+        ];
+        let mut todo: Vec<&Sequence> = all.iter().collect();
+        todo.reverse();
+        dispatch_order(&mut todo);
+        let names: Vec<&str> = todo.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "cdnet/baseline/highway",
+                "otb/Crossing",
+                "otb/Couple",
+                "otb/Twin",
+                "otb/Football1",
+                "cdnet/cameraJitter/traffic",
+                "otb/broken",
+            ]
+        );
+    }
 }

@@ -294,7 +294,8 @@ impl PyRecognizeTrack {
 /// masks of the same size): returns `(model_text, report)`, the text what
 /// the command writes (load it with `RecognizeTrack(model_text=...)` or
 /// save it as a file for `--model`), the report `{"train_accuracy",
-/// "validation_accuracy", "objects", "spots"}`. The command's `--every K`
+/// "validation_accuracy", "objects", "spots"}` (validation accuracy NaN
+/// when the spots are too few for a validation split). The command's `--every K`
 /// is `frames[::K]`; its feature study (the printed table) is not run.
 #[pyfunction]
 #[pyo3(signature = (frames, masks, *, features = "size+mean+variance", hidden = 180, seed = 0))]

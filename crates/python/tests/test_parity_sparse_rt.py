@@ -67,19 +67,21 @@ def test_point_tracker_rows_equal_cli(cli, otb_seq, tmp_path, cli_args, kwargs):
     assert sum(kills.values()) == len(ended) and pt.drain_finished() == []
 
 
-def test_lk_equals_the_klt_forward_step_of_the_cli(cli, otb_seq, tmp_path):
+def test_lk_equals_the_klt_forward_step_of_the_cli(cli, flow_frames, tmp_path):
     # The command's KLT tracks frame 0's points into frame 1 with PyramidLk
     # at the default parameters: the rows it keeps are lk's estimates.
+    seq = flow_frames[0].parent
     out = tmp_path / "points.csv"
-    cli("points", "--input", otb_seq / "img", "--out", out)
+    cli("points", "--input", seq, "--out", out)
     rows = _read_points_csv(out)
-    (n0, f0), (n1, f1) = _frames(otb_seq / "img")[:2]
+    (n0, f0), (n1, f1) = _frames(seq)[:2]
     ids0, xy0, _, _ = rows[n0]
     ids1, xy1, st1, _ = rows[n1]
     nxt, status, err = pursuit.lk(f0, f1, xy0)
     assert nxt.shape == xy0.shape and status.shape == (len(xy0), 1) and err.shape == (len(xy0), 1)
     by_id = {int(i): k for k, i in enumerate(ids0)}
-    tracked = [k for k in range(len(ids1)) if st1[k] == 1]
+    # Rows of tracklets born in frame 0 and tracked into frame 1 (not re-detections).
+    tracked = [k for k in range(len(ids1)) if st1[k] == 1 and int(ids1[k]) in by_id]
     assert len(tracked) > 10
     for k in tracked:
         j = by_id[int(ids1[k])]
@@ -243,5 +245,7 @@ def test_train_model_equals_cli_model_file(cli, davis_seq, tmp_path):
     text, report = pursuit.train_model(frames[::3], masks[::3], hidden=16, seed=2)
     assert text == model.read_text()
     assert report["objects"] == 3 and report["spots"] > 0
-    assert 0.0 <= report["validation_accuracy"] <= 1.0 and report["train_accuracy"] > 0.5
+    # NaN when the spots are too few for a validation split (as the command prints).
+    va = report["validation_accuracy"]
+    assert (va != va or 0.0 <= va <= 1.0) and report["train_accuracy"] > 0.5
     assert "best" in pursuit.recognize_track_variants()
