@@ -125,6 +125,203 @@ impl Fft2 {
     }
 }
 
+/// A 2-D FFT of real `width x height` data (row-major) keeping the half
+/// spectrum `u in 0..=width/2` (the rest is its conjugate mirror), stored
+/// transposed: `F(u, v)` at `u * height + v` (columns contiguous, so the
+/// column transforms need no transpose; element-wise products do not care
+/// about the layout).
+///
+/// Rows are transformed two at a time as one complex row `x + i y` and
+/// separated with `X(k) = (Z(k) + conj Z(-k)) / 2`,
+/// `Y(k) = (Z(k) - conj Z(-k)) / 2i`; only the `width/2 + 1` half columns
+/// are then transformed. About half the work of [`Fft2`] on the same size.
+/// `inverse` assumes a Hermitian spectrum (that of a real array, or a
+/// product of such spectra) and returns the real array with the
+/// `1 / (W H)` factor.
+///
+/// # Example
+/// ```
+/// use appearance::fft::RealFft2;
+/// use rustfft::num_complex::Complex32;
+/// let mut fft = RealFft2::new(6, 5)?;
+/// let data: Vec<f32> = (0..30).map(|i| ((i * 7) % 11) as f32).collect();
+/// let mut spec = vec![Complex32::default(); fft.spectrum_len()];
+/// fft.forward(&data, &mut spec);
+/// assert!((spec[0].re - data.iter().sum::<f32>()).abs() < 1e-3);
+/// let mut back = vec![0.0; 30];
+/// fft.inverse(&mut spec, &mut back);
+/// assert!(back.iter().zip(&data).all(|(a, b)| (a - b).abs() < 1e-4));
+/// # Ok::<(), appearance::AppearanceError>(())
+/// ```
+pub struct RealFft2 {
+    width: usize,
+    height: usize,
+    row_fwd: Arc<dyn Fft<f32>>,
+    row_inv: Arc<dyn Fft<f32>>,
+    col_fwd: Arc<dyn Fft<f32>>,
+    col_inv: Arc<dyn Fft<f32>>,
+    scratch: Vec<Complex32>,
+    /// `ceil(height / 2)` packed rows of `width`.
+    rows: Vec<Complex32>,
+}
+
+impl std::fmt::Debug for RealFft2 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "RealFft2({}x{})", self.width, self.height)
+    }
+}
+
+impl RealFft2 {
+    /// Plans the transforms of a `width x height` real array.
+    ///
+    /// # Errors
+    /// [`AppearanceError::InvalidParameter`] for a zero dimension.
+    pub fn new(width: usize, height: usize) -> Result<Self> {
+        if width == 0 || height == 0 {
+            return Err(AppearanceError::param("fft size", "must be at least 1x1"));
+        }
+        let mut planner = FftPlanner::<f32>::new();
+        let row_fwd = planner.plan_fft_forward(width);
+        let row_inv = planner.plan_fft_inverse(width);
+        let col_fwd = planner.plan_fft_forward(height);
+        let col_inv = planner.plan_fft_inverse(height);
+        let scratch_len = [&row_fwd, &row_inv, &col_fwd, &col_inv]
+            .iter()
+            .map(|p| p.get_inplace_scratch_len())
+            .max()
+            .unwrap_or(0);
+        Ok(RealFft2 {
+            width,
+            height,
+            row_fwd,
+            row_inv,
+            col_fwd,
+            col_inv,
+            scratch: vec![Complex32::default(); scratch_len],
+            rows: vec![Complex32::default(); height.div_ceil(2) * width],
+        })
+    }
+
+    /// `(width, height)` of the real array.
+    pub fn dims(&self) -> (usize, usize) {
+        (self.width, self.height)
+    }
+
+    /// Number of real elements, `width * height`.
+    pub fn len(&self) -> usize {
+        self.width * self.height
+    }
+
+    /// Always false: plans are at least 1x1.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Number of half-spectrum elements, `(width / 2 + 1) * height`.
+    pub fn spectrum_len(&self) -> usize {
+        (self.width / 2 + 1) * self.height
+    }
+
+    /// Forward transform of `data` (`len()` reals) into `spec`
+    /// (`spectrum_len()`, transposed half spectrum).
+    pub fn forward(&mut self, data: &[f32], spec: &mut [Complex32]) {
+        let (w, h) = (self.width, self.height);
+        let wc = w / 2 + 1;
+        debug_assert_eq!(data.len(), w * h);
+        debug_assert_eq!(spec.len(), wc * h);
+        let pairs = h.div_ceil(2);
+        for (j, z) in self.rows.chunks_exact_mut(w).take(pairs).enumerate() {
+            let a = &data[2 * j * w..(2 * j + 1) * w];
+            if 2 * j + 1 < h {
+                let b = &data[(2 * j + 1) * w..(2 * j + 2) * w];
+                for ((z, &x), &y) in z.iter_mut().zip(a).zip(b) {
+                    *z = Complex32::new(x, y);
+                }
+            } else {
+                for (z, &x) in z.iter_mut().zip(a) {
+                    *z = Complex32::new(x, 0.0);
+                }
+            }
+        }
+        if w > 1 {
+            self.row_fwd
+                .process_with_scratch(&mut self.rows, &mut self.scratch);
+        }
+        for (j, z) in self.rows.chunks_exact(w).take(pairs).enumerate() {
+            let (y0, y1) = (2 * j, 2 * j + 1);
+            if y1 < h {
+                for k in 0..wc {
+                    let zk = z[k];
+                    let zm = z[(w - k) % w].conj();
+                    // X = (zk + zm) / 2, Y = (zk - zm) / (2 i)
+                    let s = zk + zm;
+                    let d = zk - zm;
+                    spec[k * h + y0] = Complex32::new(0.5 * s.re, 0.5 * s.im);
+                    spec[k * h + y1] = Complex32::new(0.5 * d.im, -0.5 * d.re);
+                }
+            } else {
+                for k in 0..wc {
+                    spec[k * h + y0] = z[k];
+                }
+            }
+        }
+        if h > 1 {
+            self.col_fwd.process_with_scratch(spec, &mut self.scratch);
+        }
+    }
+
+    /// Inverse transform of the half spectrum `spec` (overwritten) into
+    /// `out` (`len()` reals), normalised by `1 / (width * height)`.
+    pub fn inverse(&mut self, spec: &mut [Complex32], out: &mut [f32]) {
+        let (w, h) = (self.width, self.height);
+        let wc = w / 2 + 1;
+        debug_assert_eq!(out.len(), w * h);
+        debug_assert_eq!(spec.len(), wc * h);
+        if h > 1 {
+            self.col_inv.process_with_scratch(spec, &mut self.scratch);
+        }
+        let pairs = h.div_ceil(2);
+        // the DC and (even width) Nyquist terms of a real row are real
+        let real_at = |k: usize| k == 0 || 2 * k == w;
+        for (j, z) in self.rows.chunks_exact_mut(w).take(pairs).enumerate() {
+            let (y0, y1) = (2 * j, 2 * j + 1);
+            for k in 0..wc {
+                let mut x = spec[k * h + y0];
+                let mut y = if y1 < h {
+                    spec[k * h + y1]
+                } else {
+                    Complex32::default()
+                };
+                if real_at(k) {
+                    x.im = 0.0;
+                    y.im = 0.0;
+                }
+                // Z(k) = X(k) + i Y(k); Z(-k) = conj X(k) + i conj Y(k)
+                z[k] = Complex32::new(x.re - y.im, x.im + y.re);
+                if k > 0 && !real_at(k) {
+                    z[w - k] = Complex32::new(x.re + y.im, y.re - x.im);
+                }
+            }
+        }
+        if w > 1 {
+            self.row_inv
+                .process_with_scratch(&mut self.rows, &mut self.scratch);
+        }
+        let s = 1.0 / (w * h) as f32;
+        for (j, z) in self.rows.chunks_exact(w).take(pairs).enumerate() {
+            let (y0, y1) = (2 * j, 2 * j + 1);
+            for (o, v) in out[y0 * w..(y0 + 1) * w].iter_mut().zip(z) {
+                *o = v.re * s;
+            }
+            if y1 < h {
+                for (o, v) in out[y1 * w..(y1 + 1) * w].iter_mut().zip(z) {
+                    *o = v.im * s;
+                }
+            }
+        }
+    }
+}
+
 /// `dst (w rows of h) = src (h rows of w)` transposed.
 fn transpose(src: &[Complex32], dst: &mut [Complex32], w: usize, h: usize) {
     for y in 0..h {
@@ -207,5 +404,67 @@ mod tests {
             Fft2::new(0, 3),
             Err(AppearanceError::InvalidParameter { .. })
         ));
+    }
+
+    /// The real transform against the complex one (the reference) on odd
+    /// and even sizes: the same half spectrum, and an exact round trip.
+    #[test]
+    fn real_fft_matches_the_complex_fft_and_round_trips() {
+        for (w, h) in [(6, 5), (7, 4), (1, 3), (5, 1), (50, 125), (9, 9)] {
+            let data: Vec<f32> = (0..w * h)
+                .map(|i| ((i * 7919 + 13) % 97) as f32 / 9.7 - 5.0)
+                .collect();
+            let mut full: Vec<Complex32> = data.iter().map(|&v| Complex32::new(v, 0.0)).collect();
+            Fft2::new(w, h).unwrap().forward(&mut full);
+            let mut rf = RealFft2::new(w, h).unwrap();
+            let mut spec = vec![Complex32::default(); rf.spectrum_len()];
+            rf.forward(&data, &mut spec);
+            let scale = full.iter().map(|v| v.norm()).fold(1.0, f32::max);
+            for u in 0..w / 2 + 1 {
+                for v in 0..h {
+                    let (a, b) = (spec[u * h + v], full[v * w + u]);
+                    assert!(
+                        (a - b).norm() < 1e-5 * scale,
+                        "{w}x{h} ({u},{v}): {a} vs {b}"
+                    );
+                }
+            }
+            let mut back = vec![0.0; w * h];
+            rf.inverse(&mut spec, &mut back);
+            for (a, b) in back.iter().zip(&data) {
+                assert!((a - b).abs() < 1e-4, "{w}x{h}: {a} vs {b}");
+            }
+        }
+    }
+
+    /// The inverse of a product of two real arrays' spectra (a circular
+    /// correlation) equals the real part of the complex path.
+    #[test]
+    fn real_inverse_of_a_product_matches_the_complex_path() {
+        let (w, h) = (10, 7);
+        let x: Vec<f32> = (0..w * h).map(|i| ((i * 31) % 17) as f32 - 8.0).collect();
+        let y: Vec<f32> = (0..w * h).map(|i| ((i * 11) % 13) as f32 - 6.0).collect();
+        let mut c = Fft2::new(w, h).unwrap();
+        let mut xf: Vec<Complex32> = x.iter().map(|&v| Complex32::new(v, 0.0)).collect();
+        let mut yf: Vec<Complex32> = y.iter().map(|&v| Complex32::new(v, 0.0)).collect();
+        c.forward(&mut xf);
+        c.forward(&mut yf);
+        let mut p: Vec<Complex32> = xf.iter().zip(&yf).map(|(a, b)| a * b.conj()).collect();
+        c.inverse(&mut p);
+        let mut r = RealFft2::new(w, h).unwrap();
+        let (mut xs, mut ys) = (
+            vec![Complex32::default(); r.spectrum_len()],
+            vec![Complex32::default(); r.spectrum_len()],
+        );
+        r.forward(&x, &mut xs);
+        r.forward(&y, &mut ys);
+        for (a, b) in xs.iter_mut().zip(&ys) {
+            *a *= b.conj();
+        }
+        let mut out = vec![0.0; w * h];
+        r.inverse(&mut xs, &mut out);
+        for (a, b) in out.iter().zip(&p) {
+            assert!((a - b.re).abs() < 1e-3, "{a} vs {}", b.re);
+        }
     }
 }

@@ -20,8 +20,11 @@
 use rustfft::num_complex::Complex32;
 
 use crate::error::{AppearanceError, Result, positive};
-use crate::fft::{Fft2, fast_size};
-use crate::patch::{delta_target, gaussian_target, hann, peak, psr, sample_affine};
+use crate::fft::{RealFft2, fast_size};
+use crate::patch::{
+    delta_target, fast_ln, gaussian_target, gray_roi, hann, peak_psr, sample_affine,
+    sample_translated,
+};
 use crate::rng::SplitMix64;
 use crate::tracker::{TrackResult, TrackState, Tracker, check_frame, clamp_to, clip_init_box};
 use imaging::{BoxF, Image, ImageRef, Rgb8};
@@ -165,12 +168,18 @@ struct State {
     /// Box size.
     bw: f32,
     bh: f32,
-    fft: Fft2,
+    /// Real 2-D FFT: every spectrum below is the transposed half spectrum
+    /// (`RealFft2::spectrum_len` elements).
+    fft: RealFft2,
     window: Vec<f32>,
     /// Target spectrum.
     g: Vec<Complex32>,
     a: Vec<Complex32>,
-    b: Vec<Complex32>,
+    /// `B` is real (a sum of power spectra plus lambda).
+    b: Vec<f32>,
+    /// The filter `H* = A / B`, solved after every update of A and B.
+    h: Vec<Complex32>,
+    /// The preprocessed patch (before its `1 / norm` factor).
     patch: Vec<f32>,
     spec: Vec<Complex32>,
     resp: Vec<f32>,
@@ -196,7 +205,9 @@ impl CorrelationTracker {
     }
 }
 
-/// Preprocessing (Bolme et al. sec. 3.1) of `patch` into the complex buffer.
+/// Preprocessing (Bolme et al. sec. 3.1) of `patch` into the complex
+/// buffer: the plain reference of [`preprocess_fast`].
+#[cfg(test)]
 fn preprocess(p: &MosseParams, patch: &mut [f32], window: &[f32], out: &mut [Complex32]) {
     if p.log {
         for v in patch.iter_mut() {
@@ -217,38 +228,74 @@ fn preprocess(p: &MosseParams, patch: &mut [f32], window: &[f32], out: &mut [Com
     }
 }
 
+/// Preprocessing in place for the real FFT: `log(x + 1)` (when asked; a
+/// polynomial `ln`, [`fast_ln`]), zero mean, cosine window; returns the
+/// `1 / norm` factor of the unit-norm step instead of applying it (the
+/// transforms are linear: callers scale the spectrum products). The same
+/// numbers as [`preprocess`] times the returned factor.
+fn preprocess_fast(p: &MosseParams, patch: &mut [f32], window: &[f32]) -> f32 {
+    let mut sum = 0.0f32;
+    if p.log {
+        for v in patch.iter_mut() {
+            *v = fast_ln(*v + 1.0);
+            sum += *v;
+        }
+    } else {
+        sum = patch.iter().sum();
+    }
+    let mean = sum / patch.len() as f32;
+    let mut norm = 0.0f32;
+    if p.window {
+        for (v, &w) in patch.iter_mut().zip(window) {
+            let d = *v - mean;
+            norm += d * d;
+            *v = d * w;
+        }
+    } else {
+        for v in patch.iter_mut() {
+            *v -= mean;
+            norm += *v * *v;
+        }
+    }
+    1.0 / norm.sqrt().max(1e-6)
+}
+
 impl State {
     /// Samples, preprocesses and transforms the patch at the current centre
-    /// under the affine map `a` into `spec`.
-    fn spectrum(&mut self, p: &MosseParams, gray: ImageRef<'_, u8>, a: [f32; 4]) {
-        sample_affine(
-            gray,
-            a,
-            (self.cx, self.cy),
-            &mut self.patch,
-            self.pw,
-            self.ph,
-        );
-        preprocess(p, &mut self.patch, &self.window, &mut self.spec);
-        self.fft.forward(&mut self.spec);
+    /// under the affine map `a` (the identity through the fast translated
+    /// sampler) into `spec`; returns the `1 / norm` factor of the patch.
+    fn spectrum(&mut self, p: &MosseParams, gray: ImageRef<'_, u8>, a: Option<[f32; 4]>) -> f32 {
+        let c = (self.cx, self.cy);
+        match a {
+            Some(a) => sample_affine(gray, a, c, &mut self.patch, self.pw, self.ph),
+            None => sample_translated(gray, c, &mut self.patch, self.pw, self.ph),
+        }
+        let inv = preprocess_fast(p, &mut self.patch, &self.window);
+        self.fft.forward(&self.patch, &mut self.spec);
+        inv
     }
 
-    /// Adds `rate * (G conj F)` to A and `rate * F conj F` to B after scaling
-    /// them by `keep`.
-    fn learn(&mut self, kind: FilterKind, keep: f32, rate: f32) {
-        for ((a, b), (&f, &g)) in self
+    /// Scales A and B by `keep`, adds `rate * (G conj F)` to A and
+    /// `rate * F conj F + reg` to B (`F` the spectrum times `inv`), and
+    /// solves `H = A / B`.
+    fn learn(&mut self, kind: FilterKind, keep: f32, rate: f32, inv: f32, reg: f32) {
+        let (ri, ri2) = (rate * inv, rate * inv * inv);
+        for ((((a, b), h), &f), &g) in self
             .a
             .iter_mut()
             .zip(self.b.iter_mut())
-            .zip(self.spec.iter().zip(&self.g))
+            .zip(self.h.iter_mut())
+            .zip(&self.spec)
+            .zip(&self.g)
         {
-            *a = *a * keep + g * f.conj() * rate;
+            *a = *a * keep + g * f.conj() * ri;
             let e = if kind == FilterKind::Naive {
-                1.0
+                rate
             } else {
-                f.norm_sqr()
+                f.norm_sqr() * ri2
             };
-            *b = *b * keep + Complex32::new(e * rate, 0.0);
+            *b = *b * keep + e + reg;
+            *h = *a / *b;
         }
     }
 }
@@ -271,13 +318,14 @@ impl Tracker for CorrelationTracker {
         let pw = fast_size((b.w * p.padding).round().max(4.0) as usize);
         let ph = fast_size((b.h * p.padding).round().max(4.0) as usize);
         let n = pw * ph;
-        let mut fft = Fft2::new(pw, ph)?;
+        let mut fft = RealFft2::new(pw, ph)?;
+        let m = fft.spectrum_len();
         let target = match p.kind {
             FilterKind::Mosse => gaussian_target(pw, ph, p.sigma),
             _ => delta_target(pw, ph),
         };
-        let mut g: Vec<Complex32> = target.iter().map(|&v| Complex32::new(v, 0.0)).collect();
-        fft.forward(&mut g);
+        let mut g = vec![Complex32::default(); m];
+        fft.forward(&target, &mut g);
         let (cx, cy) = b.center();
         let mut st = State {
             frame: (w, h),
@@ -290,10 +338,11 @@ impl Tracker for CorrelationTracker {
             fft,
             window: hann(pw, ph),
             g,
-            a: vec![Complex32::default(); n],
-            b: vec![Complex32::default(); n],
+            a: vec![Complex32::default(); m],
+            b: vec![0.0; m],
+            h: vec![Complex32::default(); m],
             patch: vec![0.0; n],
-            spec: vec![Complex32::default(); n],
+            spec: vec![Complex32::default(); m],
             resp: vec![0.0; n],
         };
         // Training set: the patch itself and (except for the naive filter,
@@ -318,12 +367,14 @@ impl Tracker for CorrelationTracker {
                     c + rng.uniform(-amp, amp),
                 ]
             };
-            st.spectrum(&p, self.gray.as_ref(), a);
-            st.learn(p.kind, 1.0, 1.0);
-        }
-        let reg = Complex32::new(p.regularisation * (extra + 1) as f32, 0.0);
-        for b in st.b.iter_mut() {
-            *b += reg;
+            let inv = st.spectrum(&p, self.gray.as_ref(), Some(a));
+            // lambda once per training sample, added with the last one
+            let reg = if i == extra {
+                p.regularisation * (extra + 1) as f32
+            } else {
+                0.0
+            };
+            st.learn(p.kind, 1.0, 1.0, inv, reg);
         }
         self.state = Some(st);
         Ok(b)
@@ -350,24 +401,14 @@ impl Tracker for CorrelationTracker {
             },
         })?;
         check_frame(st.frame, frame.dims())?;
-        imaging::color::rgb_to_gray_into(frame, self.gray.as_mut())?;
-        st.spectrum(p, self.gray.as_ref(), [1.0, 0.0, 0.0, 1.0]);
-        for ((s, a), b) in st.spec.iter_mut().zip(&st.a).zip(&st.b) {
-            *s *= *a / *b;
+        // only the pixels the patch reads are converted to gray
+        gray_roi(frame, &mut self.gray, (st.cx, st.cy), st.pw, st.ph)?;
+        let inv = st.spectrum(p, self.gray.as_ref(), None);
+        for (s, h) in st.spec.iter_mut().zip(&st.h) {
+            *s = *s * *h * inv;
         }
-        st.fft.inverse(&mut st.spec);
-        for (r, s) in st.resp.iter_mut().zip(&st.spec) {
-            *r = s.re;
-        }
-        let (px, py, _) = peak(&st.resp, st.pw, st.ph);
-        let score = psr(
-            &st.resp,
-            st.pw,
-            st.ph,
-            px.round() as usize % st.pw,
-            py.round() as usize % st.ph,
-            p.psr_exclusion,
-        );
+        st.fft.inverse(&mut st.spec, &mut st.resp);
+        let (px, py, score) = peak_psr(&st.resp, st.pw, st.ph, p.psr_exclusion);
         let state = if score < p.psr_lost {
             TrackState::Lost
         } else if score < p.psr_confident {
@@ -380,13 +421,10 @@ impl Tracker for CorrelationTracker {
             st.cx = (st.cx + px - (st.pw / 2) as f32).clamp(0.0, (w - 1) as f32);
             st.cy = (st.cy + py - (st.ph / 2) as f32).clamp(0.0, (h - 1) as f32);
             if p.learning_rate > 0.0 {
-                st.spectrum(p, self.gray.as_ref(), [1.0, 0.0, 0.0, 1.0]);
+                gray_roi(frame, &mut self.gray, (st.cx, st.cy), st.pw, st.ph)?;
+                let inv = st.spectrum(p, self.gray.as_ref(), None);
                 let rate = p.learning_rate;
-                st.learn(p.kind, 1.0 - rate, rate);
-                let reg = Complex32::new(p.regularisation * rate, 0.0);
-                for b in st.b.iter_mut() {
-                    *b += reg;
-                }
+                st.learn(p.kind, 1.0 - rate, rate, inv, p.regularisation * rate);
             }
         }
         Ok(TrackResult {
@@ -394,5 +432,39 @@ impl Tracker for CorrelationTracker {
             confidence: score,
             state,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fused in-place preprocessing against the plain one, with and
+    /// without the log and the window.
+    #[test]
+    fn fast_preprocessing_matches_the_reference() {
+        let (w, h) = (20, 15);
+        let window = hann(w, h);
+        let src: Vec<f32> = (0..w * h)
+            .map(|i| ((i * 37 + 11) % 255) as f32 + 0.25)
+            .collect();
+        for (log, win) in [(true, true), (false, true), (true, false)] {
+            let mut p = MosseParams::default();
+            p.log = log;
+            p.window = win;
+            let mut a = src.clone();
+            let mut out = vec![Complex32::default(); w * h];
+            preprocess(&p, &mut a, &window, &mut out);
+            let mut b = src.clone();
+            let inv = preprocess_fast(&p, &mut b, &window);
+            for (r, &f) in out.iter().zip(&b) {
+                assert!(
+                    (r.re - f * inv).abs() < 1e-5,
+                    "log {log} window {win}: {} vs {}",
+                    r.re,
+                    f * inv
+                );
+            }
+        }
     }
 }

@@ -3,7 +3,7 @@
 //! window, the Gaussian and delta targets, the peak with its sub-pixel
 //! offset, and the peak-to-sidelobe ratio.
 
-use imaging::ImageRef;
+use imaging::{Image, ImageRef, Rect, Rgb8};
 
 /// Samples `out` (`ow x oh`, row-major) from `src` at
 /// `src(c + A (x - ow/2, y - oh/2))` with bilinear interpolation and
@@ -37,6 +37,170 @@ pub(crate) fn sample_affine(
             *o = top + fy * (bot - top);
         }
     }
+}
+
+/// [`sample_affine`] with the identity map (a translated patch), faster:
+/// the bilinear weights are the same for every pixel of the patch, so away
+/// from the borders a row is two source rows blended with constant
+/// weights; rows or columns that reach a border take the clamped path.
+/// The same numbers as [`sample_affine`] up to float rounding.
+pub(crate) fn sample_translated(
+    src: ImageRef<'_, u8>,
+    c: (f32, f32),
+    out: &mut [f32],
+    ow: usize,
+    oh: usize,
+) {
+    let (w, h) = src.dims();
+    let (wm, hm) = ((w - 1) as f32, (h - 1) as f32);
+    let (hx, hy) = (ow as f32 / 2.0, oh as f32 / 2.0);
+    let bx = c.0 - hx;
+    // interior in x: every sample in [0, w - 1) so x0 + 1 is inside
+    let inside_x = bx >= 0.0 && bx + ((ow - 1) as f32) < wm;
+    let (x0b, fx) = if inside_x {
+        let f = bx.floor();
+        (f as usize, bx - f)
+    } else {
+        (0, 0.0)
+    };
+    for (y, row) in out.chunks_exact_mut(ow).take(oh).enumerate() {
+        let sy = (c.1 + y as f32 - hy).clamp(0.0, hm);
+        let y0 = sy as usize;
+        let fy = sy - y0 as f32;
+        let r0 = src.row(y0);
+        let r1 = src.row((y0 + 1).min(h - 1));
+        if inside_x {
+            let a0 = &r0[x0b..x0b + ow + 1];
+            let a1 = &r1[x0b..x0b + ow + 1];
+            for (i, o) in row.iter_mut().enumerate() {
+                let (p00, p01) = (a0[i] as f32, a0[i + 1] as f32);
+                let (p10, p11) = (a1[i] as f32, a1[i + 1] as f32);
+                let top = p00 + fx * (p01 - p00);
+                let bot = p10 + fx * (p11 - p10);
+                *o = top + fy * (bot - top);
+            }
+        } else {
+            for (x, o) in row.iter_mut().enumerate() {
+                let sx = (bx + x as f32).clamp(0.0, wm);
+                let x0 = sx as usize;
+                let fx = sx - x0 as f32;
+                let x1 = (x0 + 1).min(w - 1);
+                let top = r0[x0] as f32 + fx * (r0[x1] as f32 - r0[x0] as f32);
+                let bot = r1[x0] as f32 + fx * (r1[x1] as f32 - r1[x0] as f32);
+                *o = top + fy * (bot - top);
+            }
+        }
+    }
+}
+
+/// Converts to gray only the part of `frame` that a `pw x ph` patch
+/// centred on `c` (pixel-index coordinates, scale 1) reads, into the
+/// full-size `gray` (which must have the frame's size); the rest of `gray`
+/// is left as it was.
+pub(crate) fn gray_roi(
+    frame: ImageRef<'_, Rgb8>,
+    gray: &mut Image<u8>,
+    c: (f32, f32),
+    pw: usize,
+    ph: usize,
+) -> crate::Result<()> {
+    let (w, h) = frame.dims();
+    // reads x in [floor(c - pw/2), floor(c + pw/2) + 1]; one pixel margin
+    let span = |c: f32, p: usize, n: usize| {
+        let lo = ((c - p as f32 / 2.0).floor() - 1.0).clamp(0.0, (n - 1) as f32) as usize;
+        let hi = ((c + p as f32 / 2.0).floor() + 2.0).clamp(1.0, n as f32) as usize;
+        (lo, hi.max(lo + 1))
+    };
+    let (x0, x1) = span(c.0, pw, w);
+    let (y0, y1) = span(c.1, ph, h);
+    let rect = Rect::new(x0, y0, x1 - x0, y1 - y0);
+    imaging::color::rgb_to_gray_into(frame.view(rect)?, gray.view_mut(rect)?)?;
+    Ok(())
+}
+
+/// `ln x` for positive normal `x`, branch-free (vectorises): `x = 2^e m`
+/// with `m` in `[sqrt(1/2), sqrt 2)`, `ln m = 2 atanh t`, `t = (m - 1) /
+/// (m + 1)`, by its series to `t^9` (`|t| < 0.172`: the next term is under
+/// `3e-9`). Within a few ulps of `f32::ln` (tested).
+#[inline(always)]
+pub(crate) fn fast_ln(x: f32) -> f32 {
+    const SQRT_HALF_BITS: u32 = 0x3f35_04f3;
+    let ix = x.to_bits().wrapping_sub(SQRT_HALF_BITS);
+    let e = (ix as i32 >> 23) as f32;
+    let m = f32::from_bits((ix & 0x007f_ffff).wrapping_add(SQRT_HALF_BITS));
+    let t = (m - 1.0) / (m + 1.0);
+    let t2 = t * t;
+    let poly = 1.0 + t2 * (1.0 / 3.0 + t2 * (0.2 + t2 * (1.0 / 7.0 + t2 * (1.0 / 9.0))));
+    e * std::f32::consts::LN_2 + 2.0 * t * poly
+}
+
+/// [`peak`] and [`psr`] in one pass over the response: the sub-pixel peak
+/// `(x, y)` and the peak-to-sidelobe ratio at the integer maximum. The
+/// sidelobe sums are the whole response's minus the excluded window's.
+pub(crate) fn peak_psr(r: &[f32], w: usize, h: usize, half: usize) -> (f32, f32, f32) {
+    let (mut s, mut s2) = (0.0f64, 0.0f64);
+    let (mut bi, mut bv) = (0usize, f32::NEG_INFINITY);
+    for (y, row) in r.chunks_exact(w).take(h).enumerate() {
+        let (mut rs, mut rs2) = (0.0f32, 0.0f32);
+        let (mut ri, mut rv) = (0usize, f32::NEG_INFINITY);
+        for (x, &v) in row.iter().enumerate() {
+            rs += v;
+            rs2 += v * v;
+            if v > rv {
+                rv = v;
+                ri = x;
+            }
+        }
+        s += rs as f64;
+        s2 += rs2 as f64;
+        if rv > bv {
+            bv = rv;
+            bi = y * w + ri;
+        }
+    }
+    let (px, py) = (bi % w, bi / w);
+    let (mut n, mut ws, mut ws2) = (w * h, 0.0f64, 0.0f64);
+    for y in py.saturating_sub(half)..(py + half + 1).min(h) {
+        for &v in &r[y * w + px.saturating_sub(half)..y * w + (px + half + 1).min(w)] {
+            ws += v as f64;
+            ws2 += (v as f64) * (v as f64);
+            n -= 1;
+        }
+    }
+    let score = if n < 2 {
+        0.0
+    } else {
+        let mean = (s - ws) / n as f64;
+        let var = ((s2 - ws2) / n as f64 - mean * mean).max(1e-12);
+        ((bv as f64 - mean) / var.sqrt()) as f32
+    };
+    let (ox, oy) = subpixel(r, w, h, px, py, bv);
+    (px as f32 + ox, py as f32 + oy, score)
+}
+
+/// Parabolic sub-pixel offsets of the maximum `c` at `(px, py)` along each
+/// axis (neighbours taken circularly).
+fn subpixel(r: &[f32], w: usize, h: usize, px: usize, py: usize, c: f32) -> (f32, f32) {
+    let para = |l: f32, c: f32, rr: f32| {
+        let d = l - 2.0 * c + rr;
+        if d.abs() < 1e-12 {
+            0.0
+        } else {
+            (0.5 * (l - rr) / d).clamp(-0.5, 0.5)
+        }
+    };
+    let at = |x: usize, y: usize| r[y * w + x];
+    let ox = if w >= 3 {
+        para(at((px + w - 1) % w, py), c, at((px + 1) % w, py))
+    } else {
+        0.0
+    };
+    let oy = if h >= 3 {
+        para(at(px, (py + h - 1) % h), c, at(px, (py + 1) % h))
+    } else {
+        0.0
+    };
+    (ox, oy)
 }
 
 /// Samples an axis-aligned patch at scale `s` (source pixels per patch pixel).
@@ -103,31 +267,14 @@ pub(crate) fn peak(r: &[f32], w: usize, h: usize) -> (f32, f32, f32) {
         }
     }
     let (px, py) = (best.0 % w, best.0 / w);
-    let para = |l: f32, c: f32, rr: f32| {
-        let d = l - 2.0 * c + rr;
-        if d.abs() < 1e-12 {
-            0.0
-        } else {
-            (0.5 * (l - rr) / d).clamp(-0.5, 0.5)
-        }
-    };
-    let at = |x: usize, y: usize| r[y * w + x];
-    let ox = if w >= 3 {
-        para(at((px + w - 1) % w, py), best.1, at((px + 1) % w, py))
-    } else {
-        0.0
-    };
-    let oy = if h >= 3 {
-        para(at(px, (py + h - 1) % h), best.1, at(px, (py + 1) % h))
-    } else {
-        0.0
-    };
+    let (ox, oy) = subpixel(r, w, h, px, py, best.1);
     (px as f32 + ox, py as f32 + oy, best.1)
 }
 
 /// Peak-to-sidelobe ratio (Bolme et al. 2010, sec. 3.3):
 /// `(g_max - mu_sl) / sigma_sl` over the response without the
 /// `(2 half + 1)^2` window around the peak at `(px, py)`.
+#[cfg(test)]
 pub(crate) fn psr(r: &[f32], w: usize, h: usize, px: usize, py: usize, half: usize) -> f32 {
     let (mut s, mut s2, mut n) = (0.0f64, 0.0f64, 0usize);
     let mut peak = f32::NEG_INFINITY;
@@ -192,5 +339,71 @@ mod tests {
         // uniform noise of std ~0.29: a peak of 20 is ~70 sigmas; the
         // noise maximum is under 2 sigmas from its mean
         assert!(spike > 50.0 && flat < 3.0, "{spike} {flat}");
+    }
+
+    #[test]
+    fn translated_sampling_matches_the_affine_sampler_inside_and_at_borders() {
+        let img =
+            Image::<u8>::from_fn(40, 30, |x, y| ((x * 37 + y * 91 + x * y) % 251) as u8).unwrap();
+        let (ow, oh) = (12, 10);
+        let mut a = vec![0.0; ow * oh];
+        let mut b = vec![0.0; ow * oh];
+        for c in [
+            (20.3, 15.7),
+            (6.0, 5.0),
+            (1.2, 2.9),
+            (38.6, 28.1),
+            (33.9, 14.25),
+            (20.0, 0.0),
+        ] {
+            sample_affine(img.as_ref(), [1.0, 0.0, 0.0, 1.0], c, &mut a, ow, oh);
+            sample_translated(img.as_ref(), c, &mut b, ow, oh);
+            for (p, q) in a.iter().zip(&b) {
+                assert!((p - q).abs() < 1e-3, "{c:?}: {p} vs {q}");
+            }
+        }
+    }
+
+    #[test]
+    fn fast_ln_agrees_with_the_library_ln() {
+        let mut worst = 0.0f64;
+        let mut x = 1.0f32;
+        while x <= 257.0 {
+            let e = (fast_ln(x) as f64 - (x as f64).ln()).abs();
+            worst = worst.max(e);
+            x += 0.013;
+        }
+        for x in [
+            1e-3f32, 0.5, 0.70710677, 0.7071068, 1.4142135, 1.4142137, 2.0, 1e6,
+        ] {
+            worst = worst
+                .max((fast_ln(x) as f64 - (x as f64).ln()).abs() / (x as f64).ln().abs().max(1.0));
+        }
+        assert!(worst < 2e-6, "worst error {worst}");
+    }
+
+    #[test]
+    fn fused_peak_and_psr_match_the_two_pass_functions() {
+        let (w, h) = (37, 23);
+        let r: Vec<f32> = (0..w * h)
+            .map(|i| (((i * 7919) % 101) as f32 / 101.0) - 0.5)
+            .collect();
+        for (pk, half) in [((20, 10), 5), ((1, 2), 5), ((36, 22), 3), ((0, 0), 0)] {
+            let mut r = r.clone();
+            r[pk.1 * w + pk.0] = 9.0;
+            r[pk.1 * w + (pk.0 + 1) % w] = 4.0;
+            let (x, y, v) = peak(&r, w, h);
+            let (fx, fy, s) = peak_psr(&r, w, h, half);
+            assert_eq!(v, 9.0);
+            assert!(
+                (x - fx).abs() < 1e-6 && (y - fy).abs() < 1e-6,
+                "{x},{y} vs {fx},{fy}"
+            );
+            let reference = psr(&r, w, h, pk.0, pk.1, half);
+            assert!(
+                (s - reference).abs() < 1e-3 * reference.abs(),
+                "{s} vs {reference}"
+            );
+        }
     }
 }
