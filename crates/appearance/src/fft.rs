@@ -252,7 +252,7 @@ impl RealFft2 {
             if y1 < h {
                 for k in 0..wc {
                     let zk = z[k];
-                    let zm = z[(w - k) % w].conj();
+                    let zm = z[if k == 0 { 0 } else { w - k }].conj();
                     // X = (zk + zm) / 2, Y = (zk - zm) / (2 i)
                     let s = zk + zm;
                     let d = zk - zm;
@@ -350,6 +350,32 @@ pub fn fast_size(n: usize) -> usize {
     }
 }
 
+/// The length `2^a` or `3 * 2^a` nearest to `x` (in ratio) and at least
+/// `min` (and 4): the transform lengths rustfft's AVX kernels run fastest
+/// (a 48 x 128 real transform costs about a third of a 50 x 125 one, measured
+/// in `mosse::fft_sizes`), for windows whose size is a choice rather than
+/// a constraint (a search window of about `padding` times the box).
+pub fn nearest_fast_size(x: f32, min: usize) -> usize {
+    let min = min.max(4);
+    let mut best = usize::MAX;
+    let mut best_err = f32::INFINITY;
+    let mut p = 4usize;
+    while p <= (4 * min).max(2 * x.max(1.0) as usize + 8) {
+        for c in [p, 3 * p / 2] {
+            if c < min {
+                continue;
+            }
+            let err = (c as f32 / x.max(1.0)).ln().abs();
+            if err < best_err || (err == best_err && c < best) {
+                best_err = err;
+                best = c;
+            }
+        }
+        p *= 2;
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -391,6 +417,25 @@ mod tests {
         plan.inverse(&mut f);
         for (a, b) in f.iter().zip(&data) {
             assert!((a - b).norm() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn nearest_fast_sizes_are_two_or_three_smooth_and_close() {
+        assert_eq!(nearest_fast_size(50.0, 25), 48);
+        assert_eq!(nearest_fast_size(124.0, 62), 128);
+        assert_eq!(nearest_fast_size(56.0, 28), 64);
+        // never under the minimum (a window of one box side)
+        assert_eq!(nearest_fast_size(50.0, 50), 64);
+        assert_eq!(nearest_fast_size(1.0, 1), 4);
+        for n in 4..400usize {
+            let s = nearest_fast_size(n as f32, n / 2);
+            let odd = s >> s.trailing_zeros();
+            assert!(odd == 1 || odd == 3, "{n}: {s}");
+            assert!(
+                s >= n / 2 && (s as f32 / n as f32) < 1.45 && (s as f32 / n as f32) > 0.74,
+                "{n}: {s}"
+            );
         }
     }
 

@@ -20,9 +20,9 @@
 use rustfft::num_complex::Complex32;
 
 use crate::error::{AppearanceError, Result, positive};
-use crate::fft::{RealFft2, fast_size};
+use crate::fft::{RealFft2, nearest_fast_size};
 use crate::patch::{
-    delta_target, fast_ln, gaussian_target, gray_roi, hann, peak_psr, sample_affine,
+    delta_target, fast_ln, gaussian_target, gray_roi, hann, peak_psr, sample_affine_fast,
     sample_translated,
 };
 use crate::rng::SplitMix64;
@@ -234,41 +234,95 @@ fn preprocess(p: &MosseParams, patch: &mut [f32], window: &[f32], out: &mut [Com
 /// transforms are linear: callers scale the spectrum products). The same
 /// numbers as [`preprocess`] times the returned factor.
 fn preprocess_fast(p: &MosseParams, patch: &mut [f32], window: &[f32]) -> f32 {
-    let mut sum = 0.0f32;
-    if p.log {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2(log: bool, win: bool, patch: &mut [f32], window: &[f32]) -> f32 {
+            preprocess_body(log, win, patch, window)
+        }
+        if imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { avx2(p.log, p.window, patch, window) };
+        }
+    }
+    preprocess_body(p.log, p.window, patch, window)
+}
+
+/// Lanes of the vectorised reductions (independent partial sums).
+const LANES: usize = 8;
+
+/// The body of [`preprocess_fast`], compiled twice (baseline and AVX2):
+/// reductions in [`LANES`] partial sums so they vectorise.
+#[inline(always)]
+fn preprocess_body(log: bool, win: bool, patch: &mut [f32], window: &[f32]) -> f32 {
+    let n = patch.len();
+    if log {
         for v in patch.iter_mut() {
             *v = fast_ln(*v + 1.0);
-            sum += *v;
         }
-    } else {
-        sum = patch.iter().sum();
     }
-    let mean = sum / patch.len() as f32;
-    let mut norm = 0.0f32;
-    if p.window {
-        for (v, &w) in patch.iter_mut().zip(window) {
+    let mut acc = [0.0f32; LANES];
+    let mut it = patch.chunks_exact(LANES);
+    for c in &mut it {
+        for i in 0..LANES {
+            acc[i] += c[i];
+        }
+    }
+    for (i, v) in it.remainder().iter().enumerate() {
+        acc[i] += *v;
+    }
+    let mean = acc.iter().sum::<f32>() / n as f32;
+    let mut acc = [0.0f32; LANES];
+    let full = n / LANES * LANES;
+    let (head, tail) = patch.split_at_mut(full);
+    if win {
+        let (wh, wt) = window.split_at(full);
+        for (c, w) in head.chunks_exact_mut(LANES).zip(wh.chunks_exact(LANES)) {
+            let c: &mut [f32; LANES] = c.try_into().expect("lane block");
+            let w: &[f32; LANES] = w.try_into().expect("lane block");
+            for i in 0..LANES {
+                let d = c[i] - mean;
+                acc[i] += d * d;
+                c[i] = d * w[i];
+            }
+        }
+        for (i, (v, &w)) in tail.iter_mut().zip(wt).enumerate() {
             let d = *v - mean;
-            norm += d * d;
+            acc[i] += d * d;
             *v = d * w;
         }
     } else {
-        for v in patch.iter_mut() {
-            *v -= mean;
-            norm += *v * *v;
+        for c in head.chunks_exact_mut(LANES) {
+            let c: &mut [f32; LANES] = c.try_into().expect("lane block");
+            for i in 0..LANES {
+                let d = c[i] - mean;
+                acc[i] += d * d;
+                c[i] = d;
+            }
+        }
+        for (i, v) in tail.iter_mut().enumerate() {
+            let d = *v - mean;
+            acc[i] += d * d;
+            *v = d;
         }
     }
-    1.0 / norm.sqrt().max(1e-6)
+    1.0 / acc.iter().sum::<f32>().sqrt().max(1e-6)
 }
 
 impl State {
+    /// Half extents of the (unwarped) patch.
+    fn half(&self) -> (f32, f32) {
+        (self.pw as f32 / 2.0, self.ph as f32 / 2.0)
+    }
+
     /// Samples, preprocesses and transforms the patch at the current centre
     /// under the affine map `a` (the identity through the fast translated
     /// sampler) into `spec`; returns the `1 / norm` factor of the patch.
-    fn spectrum(&mut self, p: &MosseParams, gray: ImageRef<'_, u8>, a: Option<[f32; 4]>) -> f32 {
+    fn spectrum(&mut self, p: &MosseParams, gray: &Image<u8>, a: Option<[f32; 4]>) -> f32 {
         let c = (self.cx, self.cy);
         match a {
-            Some(a) => sample_affine(gray, a, c, &mut self.patch, self.pw, self.ph),
-            None => sample_translated(gray, c, &mut self.patch, self.pw, self.ph),
+            Some(a) => sample_affine_fast(gray, a, c, &mut self.patch, self.pw, self.ph),
+            None => sample_translated(gray.as_ref(), c, &mut self.patch, self.pw, self.ph),
         }
         let inv = preprocess_fast(p, &mut self.patch, &self.window);
         self.fft.forward(&self.patch, &mut self.spec);
@@ -313,10 +367,20 @@ impl Tracker for CorrelationTracker {
         let (w, h) = frame.dims();
         let b = clip_init_box(bbox, w, h)?;
         self.gray.ensure_size(w, h)?;
-        imaging::color::rgb_to_gray_into(frame, self.gray.as_mut())?;
         let p = self.params.clone();
-        let pw = fast_size((b.w * p.padding).round().max(4.0) as usize);
-        let ph = fast_size((b.h * p.padding).round().max(4.0) as usize);
+        // the window is about `padding` boxes, at a fast length, never
+        // under the box itself
+        let pw = nearest_fast_size(b.w * p.padding, b.w.ceil() as usize);
+        let ph = nearest_fast_size(b.h * p.padding, b.h.ceil() as usize);
+        // the perturbed patches reach at most (1 + amp) of a half side plus
+        // 2 amp of the other (|sin| <= amp, each entry moved by <= amp)
+        let (amp, hx, hy) = (p.perturbation_amplitude, pw as f32 / 2.0, ph as f32 / 2.0);
+        let reach = (
+            (1.0 + amp) * hx + 2.0 * amp * hy,
+            2.0 * amp * hx + (1.0 + amp) * hy,
+        );
+        let (cx, cy) = b.center();
+        gray_roi(frame, &mut self.gray, (cx - 0.5, cy - 0.5), reach)?;
         let n = pw * ph;
         let mut fft = RealFft2::new(pw, ph)?;
         let m = fft.spectrum_len();
@@ -326,7 +390,6 @@ impl Tracker for CorrelationTracker {
         };
         let mut g = vec![Complex32::default(); m];
         fft.forward(&target, &mut g);
-        let (cx, cy) = b.center();
         let mut st = State {
             frame: (w, h),
             pw,
@@ -353,7 +416,6 @@ impl Tracker for CorrelationTracker {
         } else {
             p.perturbations
         };
-        let amp = p.perturbation_amplitude;
         for i in 0..=extra {
             let a = if i == 0 {
                 [1.0, 0.0, 0.0, 1.0]
@@ -367,7 +429,7 @@ impl Tracker for CorrelationTracker {
                     c + rng.uniform(-amp, amp),
                 ]
             };
-            let inv = st.spectrum(&p, self.gray.as_ref(), Some(a));
+            let inv = st.spectrum(&p, &self.gray, Some(a));
             // lambda once per training sample, added with the last one
             let reg = if i == extra {
                 p.regularisation * (extra + 1) as f32
@@ -402,8 +464,8 @@ impl Tracker for CorrelationTracker {
         })?;
         check_frame(st.frame, frame.dims())?;
         // only the pixels the patch reads are converted to gray
-        gray_roi(frame, &mut self.gray, (st.cx, st.cy), st.pw, st.ph)?;
-        let inv = st.spectrum(p, self.gray.as_ref(), None);
+        gray_roi(frame, &mut self.gray, (st.cx, st.cy), st.half())?;
+        let inv = st.spectrum(p, &self.gray, None);
         for (s, h) in st.spec.iter_mut().zip(&st.h) {
             *s = *s * *h * inv;
         }
@@ -421,8 +483,8 @@ impl Tracker for CorrelationTracker {
             st.cx = (st.cx + px - (st.pw / 2) as f32).clamp(0.0, (w - 1) as f32);
             st.cy = (st.cy + py - (st.ph / 2) as f32).clamp(0.0, (h - 1) as f32);
             if p.learning_rate > 0.0 {
-                gray_roi(frame, &mut self.gray, (st.cx, st.cy), st.pw, st.ph)?;
-                let inv = st.spectrum(p, self.gray.as_ref(), None);
+                gray_roi(frame, &mut self.gray, (st.cx, st.cy), st.half())?;
+                let inv = st.spectrum(p, &self.gray, None);
                 let rate = p.learning_rate;
                 st.learn(p.kind, 1.0 - rate, rate, inv, p.regularisation * rate);
             }
@@ -449,9 +511,11 @@ mod tests {
             .map(|i| ((i * 37 + 11) % 255) as f32 + 0.25)
             .collect();
         for (log, win) in [(true, true), (false, true), (true, false)] {
-            let mut p = MosseParams::default();
-            p.log = log;
-            p.window = win;
+            let p = MosseParams {
+                log,
+                window: win,
+                ..MosseParams::default()
+            };
             let mut a = src.clone();
             let mut out = vec![Complex32::default(); w * h];
             preprocess(&p, &mut a, &window, &mut out);
@@ -465,6 +529,98 @@ mod tests {
                     f * inv
                 );
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod timing {
+    use super::*;
+    use crate::patch::sample_translated;
+    use std::time::Instant;
+
+    /// Per-stage timings of one update's kernels at the OTB-sized patch
+    /// (48 x 128, a 25 x 62 box): `cargo test --release -p appearance --lib stage_timings -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn stage_timings() {
+        let (pw, ph) = (48, 128);
+        let frame = Image::<Rgb8>::from_fn(360, 240, |x, y| {
+            let v = ((x * 13 + y * 7 + (x * y) % 17) % 250) as u8;
+            [v, v / 2, 255 - v]
+        })
+        .unwrap();
+        let mut gray = Image::<u8>::new(360, 240).unwrap();
+        let window = hann(pw, ph);
+        let mut patch = vec![0.0; pw * ph];
+        let mut fft = RealFft2::new(pw, ph).unwrap();
+        let mut spec = vec![Complex32::default(); fft.spectrum_len()];
+        let mut resp = vec![0.0; pw * ph];
+        let p = MosseParams::default();
+        let n = 2000;
+        let time = |name: &str, f: &mut dyn FnMut()| {
+            let s = Instant::now();
+            for _ in 0..n {
+                f();
+            }
+            println!(
+                "{name}: {:.2} us",
+                s.elapsed().as_secs_f64() / n as f32 as f64 * 1e6
+            );
+        };
+        time("gray roi", &mut || {
+            gray_roi(frame.as_ref(), &mut gray, (180.3, 120.6), (25.0, 62.5)).unwrap()
+        });
+        time("sample", &mut || {
+            sample_translated(gray.as_ref(), (180.3, 120.6), &mut patch, pw, ph)
+        });
+        time("sample+preprocess", &mut || {
+            sample_translated(gray.as_ref(), (180.3, 120.6), &mut patch, pw, ph);
+            preprocess_fast(&p, &mut patch, &window);
+        });
+        time("forward", &mut || fft.forward(&patch, &mut spec));
+        time("inverse", &mut || {
+            fft.inverse(&mut spec, &mut resp);
+        });
+        time("peak_psr", &mut || {
+            std::hint::black_box(crate::patch::peak_psr(&resp, pw, ph, 5));
+        });
+        let mut c = crate::fft::Fft2::new(pw, ph).unwrap();
+        let mut full = vec![Complex32::default(); pw * ph];
+        time("complex forward", &mut || c.forward(&mut full));
+    }
+}
+
+#[cfg(test)]
+mod fft_sizes {
+    use crate::fft::RealFft2;
+    use rustfft::num_complex::Complex32;
+    use std::time::Instant;
+
+    #[test]
+    #[ignore]
+    fn fft_size_timings() {
+        for (w, h) in [
+            (50, 125),
+            (50, 128),
+            (64, 128),
+            (48, 128),
+            (54, 125),
+            (60, 120),
+            (50, 120),
+            (128, 50),
+            (125, 50),
+        ] {
+            let mut fft = RealFft2::new(w, h).unwrap();
+            let data: Vec<f32> = (0..w * h).map(|i| (i % 7) as f32).collect();
+            let mut spec = vec![Complex32::default(); fft.spectrum_len()];
+            let n = 2000;
+            let s = Instant::now();
+            for _ in 0..n {
+                fft.forward(&data, &mut spec);
+            }
+            let t = s.elapsed().as_secs_f64() / n as f64 * 1e6;
+            println!("{w}x{h}: {t:.2} us, {:.2} ns/px", t * 1e3 / (w * h) as f64);
         }
     }
 }

@@ -39,6 +39,42 @@ pub(crate) fn sample_affine(
     }
 }
 
+/// [`sample_affine`] on a contiguous gray image, faster: indices into the
+/// pixel buffer instead of row look-ups, the four taps at fixed offsets.
+/// The same numbers as [`sample_affine`].
+pub(crate) fn sample_affine_fast(
+    src: &Image<u8>,
+    a: [f32; 4],
+    c: (f32, f32),
+    out: &mut [f32],
+    ow: usize,
+    oh: usize,
+) {
+    let (w, h) = src.dims();
+    let data = src.as_slice();
+    let (wm, hm) = ((w - 1) as f32, (h - 1) as f32);
+    let (hx, hy) = (ow as f32 / 2.0, oh as f32 / 2.0);
+    for (y, row) in out.chunks_exact_mut(ow).take(oh).enumerate() {
+        let dy = y as f32 - hy;
+        let bx = c.0 + a[1] * dy - a[0] * hx;
+        let by = c.1 + a[3] * dy - a[2] * hx;
+        for (x, o) in row.iter_mut().enumerate() {
+            let sx = (bx + a[0] * x as f32).clamp(0.0, wm);
+            let sy = (by + a[2] * x as f32).clamp(0.0, hm);
+            let (x0, y0) = (sx as usize, sy as usize);
+            let (fx, fy) = (sx - x0 as f32, sy - y0 as f32);
+            let i = y0 * w + x0;
+            let dx = usize::from(x0 + 1 < w);
+            let dyo = if y0 + 1 < h { w } else { 0 };
+            let (p00, p01) = (data[i] as f32, data[i + dx] as f32);
+            let (p10, p11) = (data[i + dyo] as f32, data[i + dyo + dx] as f32);
+            let top = p00 + fx * (p01 - p00);
+            let bot = p10 + fx * (p11 - p10);
+            *o = top + fy * (bot - top);
+        }
+    }
+}
+
 /// [`sample_affine`] with the identity map (a translated patch), faster:
 /// the bilinear weights are the same for every pixel of the patch, so away
 /// from the borders a row is two source rows blended with constant
@@ -51,6 +87,23 @@ pub(crate) fn sample_translated(
     ow: usize,
     oh: usize,
 ) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2(src: ImageRef<'_, u8>, c: (f32, f32), out: &mut [f32], ow: usize, oh: usize) {
+            translated_body(src, c, out, ow, oh)
+        }
+        if imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { avx2(src, c, out, ow, oh) };
+        }
+    }
+    translated_body(src, c, out, ow, oh)
+}
+
+/// The body of [`sample_translated`], compiled for the baseline and AVX2.
+#[inline(always)]
+fn translated_body(src: ImageRef<'_, u8>, c: (f32, f32), out: &mut [f32], ow: usize, oh: usize) {
     let (w, h) = src.dims();
     let (wm, hm) = ((w - 1) as f32, (h - 1) as f32);
     let (hx, hy) = (ow as f32 / 2.0, oh as f32 / 2.0);
@@ -70,11 +123,11 @@ pub(crate) fn sample_translated(
         let r0 = src.row(y0);
         let r1 = src.row((y0 + 1).min(h - 1));
         if inside_x {
-            let a0 = &r0[x0b..x0b + ow + 1];
-            let a1 = &r1[x0b..x0b + ow + 1];
-            for (i, o) in row.iter_mut().enumerate() {
-                let (p00, p01) = (a0[i] as f32, a0[i + 1] as f32);
-                let (p10, p11) = (a1[i] as f32, a1[i + 1] as f32);
+            let (l0, q0) = (&r0[x0b..x0b + ow], &r0[x0b + 1..x0b + ow + 1]);
+            let (l1, q1) = (&r1[x0b..x0b + ow], &r1[x0b + 1..x0b + ow + 1]);
+            for ((((o, &p00), &p01), &p10), &p11) in row.iter_mut().zip(l0).zip(q0).zip(l1).zip(q1)
+            {
+                let (p00, p01, p10, p11) = (p00 as f32, p01 as f32, p10 as f32, p11 as f32);
                 let top = p00 + fx * (p01 - p00);
                 let bot = p10 + fx * (p11 - p10);
                 *o = top + fy * (bot - top);
@@ -93,26 +146,26 @@ pub(crate) fn sample_translated(
     }
 }
 
-/// Converts to gray only the part of `frame` that a `pw x ph` patch
-/// centred on `c` (pixel-index coordinates, scale 1) reads, into the
-/// full-size `gray` (which must have the frame's size); the rest of `gray`
-/// is left as it was.
+/// Converts to gray only the part of `frame` that a patch centred on `c`
+/// (pixel-index coordinates) reaching `r = (rx, ry)` pixels either side
+/// reads (bilinear: up to `floor(c + r) + 1`), into the full-size `gray`
+/// (which must have the frame's size); the rest of `gray` is left as it
+/// was.
 pub(crate) fn gray_roi(
     frame: ImageRef<'_, Rgb8>,
     gray: &mut Image<u8>,
     c: (f32, f32),
-    pw: usize,
-    ph: usize,
+    r: (f32, f32),
 ) -> crate::Result<()> {
     let (w, h) = frame.dims();
-    // reads x in [floor(c - pw/2), floor(c + pw/2) + 1]; one pixel margin
-    let span = |c: f32, p: usize, n: usize| {
-        let lo = ((c - p as f32 / 2.0).floor() - 1.0).clamp(0.0, (n - 1) as f32) as usize;
-        let hi = ((c + p as f32 / 2.0).floor() + 2.0).clamp(1.0, n as f32) as usize;
+    // one pixel of margin either side for rounding
+    let span = |c: f32, r: f32, n: usize| {
+        let lo = ((c - r).floor() - 1.0).clamp(0.0, (n - 1) as f32) as usize;
+        let hi = ((c + r).floor() + 3.0).clamp(1.0, n as f32) as usize;
         (lo, hi.max(lo + 1))
     };
-    let (x0, x1) = span(c.0, pw, w);
-    let (y0, y1) = span(c.1, ph, h);
+    let (x0, x1) = span(c.0, r.0, w);
+    let (y0, y1) = span(c.1, r.1, h);
     let rect = Rect::new(x0, y0, x1 - x0, y1 - y0);
     imaging::color::rgb_to_gray_into(frame.view(rect)?, gray.view_mut(rect)?)?;
     Ok(())
@@ -365,6 +418,26 @@ mod tests {
     }
 
     #[test]
+    fn fast_affine_sampling_matches_the_reference() {
+        let img =
+            Image::<u8>::from_fn(40, 30, |x, y| ((x * 37 + y * 91 + x * y) % 251) as u8).unwrap();
+        let (ow, oh) = (12, 10);
+        let mut a = vec![0.0; ow * oh];
+        let mut b = vec![0.0; ow * oh];
+        for m in [
+            [1.0, 0.0, 0.0, 1.0],
+            [1.05, -0.12, 0.08, 0.93],
+            [0.5, 0.3, -0.2, 1.7],
+        ] {
+            for c in [(20.3, 15.7), (1.2, 2.9), (38.6, 28.1), (39.0, 29.0)] {
+                sample_affine(img.as_ref(), m, c, &mut a, ow, oh);
+                sample_affine_fast(&img, m, c, &mut b, ow, oh);
+                assert_eq!(a, b, "{m:?} {c:?}");
+            }
+        }
+    }
+
+    #[test]
     fn fast_ln_agrees_with_the_library_ln() {
         let mut worst = 0.0f64;
         let mut x = 1.0f32;
@@ -374,7 +447,14 @@ mod tests {
             x += 0.013;
         }
         for x in [
-            1e-3f32, 0.5, 0.70710677, 0.7071068, 1.4142135, 1.4142137, 2.0, 1e6,
+            1e-3f32,
+            0.5,
+            std::f32::consts::FRAC_1_SQRT_2,
+            std::f32::consts::FRAC_1_SQRT_2.next_up(),
+            std::f32::consts::SQRT_2.next_down(),
+            std::f32::consts::SQRT_2,
+            2.0,
+            1e6,
         ] {
             worst = worst
                 .max((fast_ln(x) as f64 - (x as f64).ln()).abs() / (x as f64).ln().abs().max(1.0));

@@ -1,13 +1,18 @@
 //! Single-object tracking against OpenCV on the OTB sequences of the data
 //! folder: each of our trackers (`appearance::registry`, defaults, one
 //! thread) and OpenCV's legacy MOSSE, KCF, CSRT, MedianFlow and a
-//! hue-histogram CamShift (`xtask/scripts/opencv_tracking.py`, cv2's default
-//! threads) run one pass from the first ground-truth box on the same
+//! hue-histogram CamShift (`xtask/scripts/opencv_tracking.py`, with
+//! `cv2.setNumThreads(0)`: OpenCV's sequential mode, one thread) run one pass from the first ground-truth box on the same
 //! frames in the same run; both sides are scored by `appearance::metrics`
 //! (frames where OpenCV reports failure count as misses). Prints success
 //! AUC and precision at 20 px per sequence, their means, frames per second
-//! of init + update (decoding excluded), and the speed ratios of the pairs
-//! (mosse / MOSSE, kcf / KCF, staple / CSRT).
+//! of init + update (decoding excluded on both sides; both sides convert to
+//! gray inside the tracker: OpenCV's MOSSE the box's sub-window, ours the
+//! pixels the window reads), and the speed ratios of the pairs (mosse /
+//! MOSSE, kcf / KCF, staple / CSRT). The windows differ: OpenCV's MOSSE
+//! filters the box itself (its DFT size), ours about twice the box in each
+//! direction (`padding` 2, about 4x the pixels), so the `mosse/pad1` row
+//! runs ours at OpenCV's window for a same-work speed comparison.
 
 use crate::eval::tracking::{OtbSequence, load_otb, track};
 use anyhow::{Context, Result, bail};
@@ -51,17 +56,28 @@ impl Scored {
     }
 }
 
+/// Our rows: every registry tracker with its defaults, then MOSSE at
+/// OpenCV's window (the box, `padding=1`).
+const EXTRA: &[(&str, &str, &[(&str, &str)])] = &[("mosse/pad1", "mosse", &[("padding", "1")])];
+
 fn ours(seqs: &[OtbSequence]) -> Result<Vec<Scored>> {
     let mut out = Vec::new();
-    for info in registry::trackers() {
+    let plain = registry::trackers()
+        .iter()
+        .map(|i| (i.name, i.name, &[][..]));
+    for (row, name, set) in plain.chain(EXTRA.iter().copied()) {
         let mut s = Scored {
-            name: info.name.to_string(),
+            name: row.to_string(),
             per_seq: vec![],
             frames: 0,
             seconds: 0.0,
         };
         for seq in seqs {
-            let mut t = registry::by_name(info.name, &[])?;
+            let set: Vec<(String, String)> = set
+                .iter()
+                .map(|&(k, v)| (k.to_string(), v.to_string()))
+                .collect();
+            let mut t = registry::by_name(name, &set)?;
             let (boxes, secs) = track(t.as_mut(), seq)?;
             let sc = metrics::score(&boxes, &seq.gt);
             s.per_seq.push((sc.auc, sc.precision20));
@@ -158,7 +174,7 @@ pub fn run(root: &Path, python: &str, data: &Path) -> Result<()> {
         }
     };
     println!(
-        "\nSingle-object tracking, OTB one-pass from the first box; ours 1 thread, OpenCV {version} default threads"
+        "\nSingle-object tracking, OTB one-pass from the first box; ours 1 thread, OpenCV {version} 1 thread (setNumThreads(0))"
     );
     print!("| {:<16} |", "tracker");
     for s in &seqs {
@@ -183,6 +199,7 @@ pub fn run(root: &Path, python: &str, data: &Path) -> Result<()> {
     let find = |rows: &[Scored], n: &str| rows.iter().find(|r| r.name == n).map(Scored::fps);
     for (a, b) in [
         ("mosse", "MOSSE"),
+        ("mosse/pad1", "MOSSE"),
         ("kcf", "KCF"),
         ("staple", "CSRT"),
         ("camshift", "CamShift-hue"),
