@@ -20,8 +20,11 @@
 use rustfft::num_complex::Complex32;
 
 use crate::error::{AppearanceError, Result, positive};
-use crate::fft::{Fft2, fast_size};
-use crate::patch::{delta_target, gaussian_target, hann, peak, psr, sample_affine};
+use crate::fft::{RealFft2, nearest_fast_size};
+use crate::patch::{
+    delta_target, fast_ln, gaussian_target, gray_roi, hann, peak_psr, sample_affine_fast,
+    sample_translated,
+};
 use crate::rng::SplitMix64;
 use crate::tracker::{TrackResult, TrackState, Tracker, check_frame, clamp_to, clip_init_box};
 use imaging::{BoxF, Image, ImageRef, Rgb8};
@@ -165,12 +168,18 @@ struct State {
     /// Box size.
     bw: f32,
     bh: f32,
-    fft: Fft2,
+    /// Real 2-D FFT: every spectrum below is the transposed half spectrum
+    /// (`RealFft2::spectrum_len` elements).
+    fft: RealFft2,
     window: Vec<f32>,
     /// Target spectrum.
     g: Vec<Complex32>,
     a: Vec<Complex32>,
-    b: Vec<Complex32>,
+    /// `B` is real (a sum of power spectra plus lambda).
+    b: Vec<f32>,
+    /// The filter `H* = A / B`, solved after every update of A and B.
+    h: Vec<Complex32>,
+    /// The preprocessed patch (before its `1 / norm` factor).
     patch: Vec<f32>,
     spec: Vec<Complex32>,
     resp: Vec<f32>,
@@ -196,7 +205,9 @@ impl CorrelationTracker {
     }
 }
 
-/// Preprocessing (Bolme et al. sec. 3.1) of `patch` into the complex buffer.
+/// Preprocessing (Bolme et al. sec. 3.1) of `patch` into the complex
+/// buffer: the plain reference of [`preprocess_fast`].
+#[cfg(test)]
 fn preprocess(p: &MosseParams, patch: &mut [f32], window: &[f32], out: &mut [Complex32]) {
     if p.log {
         for v in patch.iter_mut() {
@@ -217,38 +228,128 @@ fn preprocess(p: &MosseParams, patch: &mut [f32], window: &[f32], out: &mut [Com
     }
 }
 
+/// Preprocessing in place for the real FFT: `log(x + 1)` (when asked; a
+/// polynomial `ln`, [`fast_ln`]), zero mean, cosine window; returns the
+/// `1 / norm` factor of the unit-norm step instead of applying it (the
+/// transforms are linear: callers scale the spectrum products). The same
+/// numbers as [`preprocess`] times the returned factor.
+fn preprocess_fast(p: &MosseParams, patch: &mut [f32], window: &[f32]) -> f32 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2(log: bool, win: bool, patch: &mut [f32], window: &[f32]) -> f32 {
+            preprocess_body(log, win, patch, window)
+        }
+        if imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { avx2(p.log, p.window, patch, window) };
+        }
+    }
+    preprocess_body(p.log, p.window, patch, window)
+}
+
+/// Lanes of the vectorised reductions (independent partial sums).
+const LANES: usize = 8;
+
+/// The body of [`preprocess_fast`], compiled twice (baseline and AVX2):
+/// reductions in [`LANES`] partial sums so they vectorise.
+#[inline(always)]
+fn preprocess_body(log: bool, win: bool, patch: &mut [f32], window: &[f32]) -> f32 {
+    let n = patch.len();
+    if log {
+        for v in patch.iter_mut() {
+            *v = fast_ln(*v + 1.0);
+        }
+    }
+    let mut acc = [0.0f32; LANES];
+    let mut it = patch.chunks_exact(LANES);
+    for c in &mut it {
+        for i in 0..LANES {
+            acc[i] += c[i];
+        }
+    }
+    for (i, v) in it.remainder().iter().enumerate() {
+        acc[i] += *v;
+    }
+    let mean = acc.iter().sum::<f32>() / n as f32;
+    let mut acc = [0.0f32; LANES];
+    let full = n / LANES * LANES;
+    let (head, tail) = patch.split_at_mut(full);
+    if win {
+        let (wh, wt) = window.split_at(full);
+        for (c, w) in head.chunks_exact_mut(LANES).zip(wh.chunks_exact(LANES)) {
+            let c: &mut [f32; LANES] = c.try_into().expect("lane block");
+            let w: &[f32; LANES] = w.try_into().expect("lane block");
+            for i in 0..LANES {
+                let d = c[i] - mean;
+                acc[i] += d * d;
+                c[i] = d * w[i];
+            }
+        }
+        for (i, (v, &w)) in tail.iter_mut().zip(wt).enumerate() {
+            let d = *v - mean;
+            acc[i] += d * d;
+            *v = d * w;
+        }
+    } else {
+        for c in head.chunks_exact_mut(LANES) {
+            let c: &mut [f32; LANES] = c.try_into().expect("lane block");
+            for i in 0..LANES {
+                let d = c[i] - mean;
+                acc[i] += d * d;
+                c[i] = d;
+            }
+        }
+        for (i, v) in tail.iter_mut().enumerate() {
+            let d = *v - mean;
+            acc[i] += d * d;
+            *v = d;
+        }
+    }
+    1.0 / acc.iter().sum::<f32>().sqrt().max(1e-6)
+}
+
 impl State {
-    /// Samples, preprocesses and transforms the patch at the current centre
-    /// under the affine map `a` into `spec`.
-    fn spectrum(&mut self, p: &MosseParams, gray: ImageRef<'_, u8>, a: [f32; 4]) {
-        sample_affine(
-            gray,
-            a,
-            (self.cx, self.cy),
-            &mut self.patch,
-            self.pw,
-            self.ph,
-        );
-        preprocess(p, &mut self.patch, &self.window, &mut self.spec);
-        self.fft.forward(&mut self.spec);
+    /// Half extents of the (unwarped) patch.
+    fn half(&self) -> (f32, f32) {
+        (self.pw as f32 / 2.0, self.ph as f32 / 2.0)
     }
 
-    /// Adds `rate * (G conj F)` to A and `rate * F conj F` to B after scaling
-    /// them by `keep`.
-    fn learn(&mut self, kind: FilterKind, keep: f32, rate: f32) {
-        for ((a, b), (&f, &g)) in self
+    /// Samples, preprocesses and transforms the patch at the current centre
+    /// under the affine map `a` (the identity through the fast translated
+    /// sampler) into `spec`; returns the `1 / norm` factor of the patch.
+    fn spectrum(&mut self, p: &MosseParams, gray: &Image<u8>, a: Option<[f32; 4]>) -> f32 {
+        let c = (self.cx, self.cy);
+        match a {
+            Some(a) => sample_affine_fast(gray, a, c, &mut self.patch, self.pw, self.ph),
+            None => sample_translated(gray.as_ref(), c, &mut self.patch, self.pw, self.ph),
+        }
+        let inv = preprocess_fast(p, &mut self.patch, &self.window);
+        self.fft.forward(&self.patch, &mut self.spec);
+        inv
+    }
+
+    /// Scales A and B by `keep`, adds `rate * (G conj F)` to A and
+    /// `rate * F conj F + reg` to B (`F` the spectrum times `inv`), and
+    /// solves `H = A / B`.
+    fn learn(&mut self, kind: FilterKind, keep: f32, rate: f32, inv: f32, reg: f32) {
+        let (ri, ri2) = (rate * inv, rate * inv * inv);
+        for ((((a, b), h), &f), &g) in self
             .a
             .iter_mut()
             .zip(self.b.iter_mut())
-            .zip(self.spec.iter().zip(&self.g))
+            .zip(self.h.iter_mut())
+            .zip(&self.spec)
+            .zip(&self.g)
         {
-            *a = *a * keep + g * f.conj() * rate;
+            *a = *a * keep + g * f.conj() * ri;
             let e = if kind == FilterKind::Naive {
-                1.0
+                rate
             } else {
-                f.norm_sqr()
+                f.norm_sqr() * ri2
             };
-            *b = *b * keep + Complex32::new(e * rate, 0.0);
+            *b = *b * keep + e + reg;
+            *h = *a / *b;
         }
     }
 }
@@ -266,19 +367,29 @@ impl Tracker for CorrelationTracker {
         let (w, h) = frame.dims();
         let b = clip_init_box(bbox, w, h)?;
         self.gray.ensure_size(w, h)?;
-        imaging::color::rgb_to_gray_into(frame, self.gray.as_mut())?;
         let p = self.params.clone();
-        let pw = fast_size((b.w * p.padding).round().max(4.0) as usize);
-        let ph = fast_size((b.h * p.padding).round().max(4.0) as usize);
+        // the window is about `padding` boxes, at a fast length, never
+        // under the box itself
+        let pw = nearest_fast_size(b.w * p.padding, b.w.ceil() as usize);
+        let ph = nearest_fast_size(b.h * p.padding, b.h.ceil() as usize);
+        // the perturbed patches reach at most (1 + amp) of a half side plus
+        // 2 amp of the other (|sin| <= amp, each entry moved by <= amp)
+        let (amp, hx, hy) = (p.perturbation_amplitude, pw as f32 / 2.0, ph as f32 / 2.0);
+        let reach = (
+            (1.0 + amp) * hx + 2.0 * amp * hy,
+            2.0 * amp * hx + (1.0 + amp) * hy,
+        );
+        let (cx, cy) = b.center();
+        gray_roi(frame, &mut self.gray, (cx - 0.5, cy - 0.5), reach)?;
         let n = pw * ph;
-        let mut fft = Fft2::new(pw, ph)?;
+        let mut fft = RealFft2::new(pw, ph)?;
+        let m = fft.spectrum_len();
         let target = match p.kind {
             FilterKind::Mosse => gaussian_target(pw, ph, p.sigma),
             _ => delta_target(pw, ph),
         };
-        let mut g: Vec<Complex32> = target.iter().map(|&v| Complex32::new(v, 0.0)).collect();
-        fft.forward(&mut g);
-        let (cx, cy) = b.center();
+        let mut g = vec![Complex32::default(); m];
+        fft.forward(&target, &mut g);
         let mut st = State {
             frame: (w, h),
             pw,
@@ -290,10 +401,11 @@ impl Tracker for CorrelationTracker {
             fft,
             window: hann(pw, ph),
             g,
-            a: vec![Complex32::default(); n],
-            b: vec![Complex32::default(); n],
+            a: vec![Complex32::default(); m],
+            b: vec![0.0; m],
+            h: vec![Complex32::default(); m],
             patch: vec![0.0; n],
-            spec: vec![Complex32::default(); n],
+            spec: vec![Complex32::default(); m],
             resp: vec![0.0; n],
         };
         // Training set: the patch itself and (except for the naive filter,
@@ -304,7 +416,6 @@ impl Tracker for CorrelationTracker {
         } else {
             p.perturbations
         };
-        let amp = p.perturbation_amplitude;
         for i in 0..=extra {
             let a = if i == 0 {
                 [1.0, 0.0, 0.0, 1.0]
@@ -318,12 +429,14 @@ impl Tracker for CorrelationTracker {
                     c + rng.uniform(-amp, amp),
                 ]
             };
-            st.spectrum(&p, self.gray.as_ref(), a);
-            st.learn(p.kind, 1.0, 1.0);
-        }
-        let reg = Complex32::new(p.regularisation * (extra + 1) as f32, 0.0);
-        for b in st.b.iter_mut() {
-            *b += reg;
+            let inv = st.spectrum(&p, &self.gray, Some(a));
+            // lambda once per training sample, added with the last one
+            let reg = if i == extra {
+                p.regularisation * (extra + 1) as f32
+            } else {
+                0.0
+            };
+            st.learn(p.kind, 1.0, 1.0, inv, reg);
         }
         self.state = Some(st);
         Ok(b)
@@ -350,24 +463,14 @@ impl Tracker for CorrelationTracker {
             },
         })?;
         check_frame(st.frame, frame.dims())?;
-        imaging::color::rgb_to_gray_into(frame, self.gray.as_mut())?;
-        st.spectrum(p, self.gray.as_ref(), [1.0, 0.0, 0.0, 1.0]);
-        for ((s, a), b) in st.spec.iter_mut().zip(&st.a).zip(&st.b) {
-            *s *= *a / *b;
+        // only the pixels the patch reads are converted to gray
+        gray_roi(frame, &mut self.gray, (st.cx, st.cy), st.half())?;
+        let inv = st.spectrum(p, &self.gray, None);
+        for (s, h) in st.spec.iter_mut().zip(&st.h) {
+            *s = *s * *h * inv;
         }
-        st.fft.inverse(&mut st.spec);
-        for (r, s) in st.resp.iter_mut().zip(&st.spec) {
-            *r = s.re;
-        }
-        let (px, py, _) = peak(&st.resp, st.pw, st.ph);
-        let score = psr(
-            &st.resp,
-            st.pw,
-            st.ph,
-            px.round() as usize % st.pw,
-            py.round() as usize % st.ph,
-            p.psr_exclusion,
-        );
+        st.fft.inverse(&mut st.spec, &mut st.resp);
+        let (px, py, score) = peak_psr(&st.resp, st.pw, st.ph, p.psr_exclusion);
         let state = if score < p.psr_lost {
             TrackState::Lost
         } else if score < p.psr_confident {
@@ -380,13 +483,10 @@ impl Tracker for CorrelationTracker {
             st.cx = (st.cx + px - (st.pw / 2) as f32).clamp(0.0, (w - 1) as f32);
             st.cy = (st.cy + py - (st.ph / 2) as f32).clamp(0.0, (h - 1) as f32);
             if p.learning_rate > 0.0 {
-                st.spectrum(p, self.gray.as_ref(), [1.0, 0.0, 0.0, 1.0]);
+                gray_roi(frame, &mut self.gray, (st.cx, st.cy), st.half())?;
+                let inv = st.spectrum(p, &self.gray, None);
                 let rate = p.learning_rate;
-                st.learn(p.kind, 1.0 - rate, rate);
-                let reg = Complex32::new(p.regularisation * rate, 0.0);
-                for b in st.b.iter_mut() {
-                    *b += reg;
-                }
+                st.learn(p.kind, 1.0 - rate, rate, inv, p.regularisation * rate);
             }
         }
         Ok(TrackResult {
@@ -394,5 +494,133 @@ impl Tracker for CorrelationTracker {
             confidence: score,
             state,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fused in-place preprocessing against the plain one, with and
+    /// without the log and the window.
+    #[test]
+    fn fast_preprocessing_matches_the_reference() {
+        let (w, h) = (20, 15);
+        let window = hann(w, h);
+        let src: Vec<f32> = (0..w * h)
+            .map(|i| ((i * 37 + 11) % 255) as f32 + 0.25)
+            .collect();
+        for (log, win) in [(true, true), (false, true), (true, false)] {
+            let p = MosseParams {
+                log,
+                window: win,
+                ..MosseParams::default()
+            };
+            let mut a = src.clone();
+            let mut out = vec![Complex32::default(); w * h];
+            preprocess(&p, &mut a, &window, &mut out);
+            let mut b = src.clone();
+            let inv = preprocess_fast(&p, &mut b, &window);
+            for (r, &f) in out.iter().zip(&b) {
+                assert!(
+                    (r.re - f * inv).abs() < 1e-5,
+                    "log {log} window {win}: {} vs {}",
+                    r.re,
+                    f * inv
+                );
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod timing {
+    use super::*;
+    use crate::patch::sample_translated;
+    use std::time::Instant;
+
+    /// Per-stage timings of one update's kernels at the OTB-sized patch
+    /// (48 x 128, a 25 x 62 box): `cargo test --release -p appearance --lib stage_timings -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn stage_timings() {
+        let (pw, ph) = (48, 128);
+        let frame = Image::<Rgb8>::from_fn(360, 240, |x, y| {
+            let v = ((x * 13 + y * 7 + (x * y) % 17) % 250) as u8;
+            [v, v / 2, 255 - v]
+        })
+        .unwrap();
+        let mut gray = Image::<u8>::new(360, 240).unwrap();
+        let window = hann(pw, ph);
+        let mut patch = vec![0.0; pw * ph];
+        let mut fft = RealFft2::new(pw, ph).unwrap();
+        let mut spec = vec![Complex32::default(); fft.spectrum_len()];
+        let mut resp = vec![0.0; pw * ph];
+        let p = MosseParams::default();
+        let n = 2000;
+        let time = |name: &str, f: &mut dyn FnMut()| {
+            let s = Instant::now();
+            for _ in 0..n {
+                f();
+            }
+            println!(
+                "{name}: {:.2} us",
+                s.elapsed().as_secs_f64() / n as f32 as f64 * 1e6
+            );
+        };
+        time("gray roi", &mut || {
+            gray_roi(frame.as_ref(), &mut gray, (180.3, 120.6), (25.0, 62.5)).unwrap()
+        });
+        time("sample", &mut || {
+            sample_translated(gray.as_ref(), (180.3, 120.6), &mut patch, pw, ph)
+        });
+        time("sample+preprocess", &mut || {
+            sample_translated(gray.as_ref(), (180.3, 120.6), &mut patch, pw, ph);
+            preprocess_fast(&p, &mut patch, &window);
+        });
+        time("forward", &mut || fft.forward(&patch, &mut spec));
+        time("inverse", &mut || {
+            fft.inverse(&mut spec, &mut resp);
+        });
+        time("peak_psr", &mut || {
+            std::hint::black_box(crate::patch::peak_psr(&resp, pw, ph, 5));
+        });
+        let mut c = crate::fft::Fft2::new(pw, ph).unwrap();
+        let mut full = vec![Complex32::default(); pw * ph];
+        time("complex forward", &mut || c.forward(&mut full));
+    }
+}
+
+#[cfg(test)]
+mod fft_sizes {
+    use crate::fft::RealFft2;
+    use rustfft::num_complex::Complex32;
+    use std::time::Instant;
+
+    #[test]
+    #[ignore]
+    fn fft_size_timings() {
+        for (w, h) in [
+            (50, 125),
+            (50, 128),
+            (64, 128),
+            (48, 128),
+            (54, 125),
+            (60, 120),
+            (50, 120),
+            (128, 50),
+            (125, 50),
+        ] {
+            let mut fft = RealFft2::new(w, h).unwrap();
+            let data: Vec<f32> = (0..w * h).map(|i| (i % 7) as f32).collect();
+            let mut spec = vec![Complex32::default(); fft.spectrum_len()];
+            let n = 2000;
+            let s = Instant::now();
+            for _ in 0..n {
+                fft.forward(&data, &mut spec);
+            }
+            let t = s.elapsed().as_secs_f64() / n as f64 * 1e6;
+            println!("{w}x{h}: {t:.2} us, {:.2} ns/px", t * 1e3 / (w * h) as f64);
+        }
     }
 }
