@@ -250,8 +250,9 @@ fn half_row_portable(r0: &[u8], r1: &[u8], out: &mut [u8], cn: usize) {
     }
 }
 
-/// [`half_row`] for one channel with AVX2: 32 source bytes of each row per
-/// step, pair sums with `vpmaddubsw` (weights 1), `(s + 2) >> 2`, packed.
+/// [`half_row`] for one channel with AVX2: 64 source bytes of each row per
+/// step (32 outputs), pair sums with `vpmaddubsw` (weights 1),
+/// `(s + 2) >> 2`, packed and stored as one 32-byte vector.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn half_row_gray_avx2(r0: &[u8], r1: &[u8], out: &mut [u8]) {
@@ -259,10 +260,9 @@ fn half_row_gray_avx2(r0: &[u8], r1: &[u8], out: &mut [u8]) {
     let n = out.len();
     let ones = _mm256_set1_epi8(1);
     let two = _mm256_set1_epi16(2);
-    let mut x = 0;
-    while x + 16 <= n {
-        let (a, b) = (&r0[2 * x..2 * x + 32], &r1[2 * x..2 * x + 32]);
-        // SAFETY: `a` and `b` hold 32 bytes each (sliced just above).
+    // 32 source bytes of each row -> 16 u16 means in 0..=255.
+    let means = |a: &[u8], b: &[u8]| {
+        // SAFETY: `a` and `b` hold at least 32 bytes each (sliced by the caller).
         let (va, vb) = unsafe {
             (
                 _mm256_loadu_si256(a.as_ptr() as *const __m256i),
@@ -273,14 +273,26 @@ fn half_row_gray_avx2(r0: &[u8], r1: &[u8], out: &mut [u8]) {
             _mm256_maddubs_epi16(va, ones),
             _mm256_maddubs_epi16(vb, ones),
         );
-        let s = _mm256_srli_epi16::<2>(_mm256_add_epi16(s, two));
-        // 16 u16 in 0..=255 -> 16 bytes, in order.
+        _mm256_srli_epi16::<2>(_mm256_add_epi16(s, two))
+    };
+    let mut x = 0;
+    while x + 32 <= n {
+        let (a, b) = (&r0[2 * x..2 * x + 64], &r1[2 * x..2 * x + 64]);
+        let (s0, s1) = (means(&a[..32], &b[..32]), means(&a[32..], &b[32..]));
+        // packus interleaves the 128-bit lanes: s0.lo s1.lo s0.hi s1.hi -> reorder.
+        let p = _mm256_permute4x64_epi64::<0b11_01_10_00>(_mm256_packus_epi16(s0, s1));
+        let o = &mut out[x..x + 32];
+        // SAFETY: `o` holds 32 bytes (sliced just above).
+        unsafe { _mm256_storeu_si256(o.as_mut_ptr() as *mut __m256i, p) };
+        x += 32;
+    }
+    if x + 16 <= n {
+        let (a, b) = (&r0[2 * x..2 * x + 32], &r1[2 * x..2 * x + 32]);
+        let s = means(a, b);
         let p = _mm256_permute4x64_epi64::<0b1000>(_mm256_packus_epi16(s, s));
-        let v = _mm256_castsi256_si128(p);
-        let mut bytes = [0u8; 16];
-        // SAFETY: 16-byte store into a 16-byte array.
-        unsafe { _mm_storeu_si128(bytes.as_mut_ptr() as *mut __m128i, v) };
-        out[x..x + 16].copy_from_slice(&bytes);
+        let o = &mut out[x..x + 16];
+        // SAFETY: `o` holds 16 bytes (sliced just above).
+        unsafe { _mm_storeu_si128(o.as_mut_ptr() as *mut __m128i, _mm256_castsi256_si128(p)) };
         x += 16;
     }
     half_row_portable(&r0[2 * x..], &r1[2 * x..], &mut out[x..], 1);
@@ -307,18 +319,9 @@ where
     let cn = P::CHANNELS;
     let (sw, sh) = src.dims();
     let (dw, dh) = dst.dims();
-    let mut tables = crate::scratch::Pooled::<Tables>::take();
-    let t = &mut *tables;
-    taps(sw, dw, &mut t.xt);
-    taps(sh, dh, &mut t.yt);
-    // Channel offsets of the two horizontal taps (the second clamps at the edge).
-    t.xofs.clear();
-    t.xofs.extend(
-        t.xt.iter()
-            .map(|&(s, _)| (s * cn, (s + 1).min(sw - 1) * cn)),
-    );
     if P::Channel::FIXED_POINT && size_of::<P::Channel>() == 1 && sw == 2 * dw && sh == 2 * dh {
-        // FIXED_POINT one-byte channels are `u8`.
+        // FIXED_POINT one-byte channels are `u8`. No tables: the exact half
+        // needs none (building them is O(w + h) work per call).
         crate::warp::for_each_row(
             dst.rb(),
             || (),
@@ -330,6 +333,16 @@ where
         );
         return Ok(());
     }
+    let mut tables = crate::scratch::Pooled::<Tables>::take();
+    let t = &mut *tables;
+    taps(sw, dw, &mut t.xt);
+    taps(sh, dh, &mut t.yt);
+    // Channel offsets of the two horizontal taps (the second clamps at the edge).
+    t.xofs.clear();
+    t.xofs.extend(
+        t.xt.iter()
+            .map(|&(s, _)| (s * cn, (s + 1).min(sw - 1) * cn)),
+    );
     if P::Channel::FIXED_POINT {
         t.xw.clear();
         t.xw.extend(t.xt.iter().map(|&(_, a)| {
@@ -478,9 +491,19 @@ mod tests {
     #[test]
     fn exact_half_is_the_rounded_block_mean_on_every_path() {
         let big =
-            Image::<u8>::from_fn(90, 20, |x, y| ((x * 97 + y * 31 + x * y) % 256) as u8).unwrap();
+            Image::<u8>::from_fn(130, 20, |x, y| ((x * 97 + y * 31 + x * y) % 256) as u8).unwrap();
         let rgb = big.map(|p| [p, 255 - p, p / 3]);
-        for &(x0, w, h) in &[(1, 2, 2), (3, 66, 18), (0, 90, 18), (5, 34, 4), (7, 78, 6)] {
+        // Output widths cover the 32-wide and 16-wide AVX2 steps and the tail.
+        for &(x0, w, h) in &[
+            (1, 2, 2),
+            (3, 66, 18),
+            (0, 90, 18),
+            (5, 34, 4),
+            (7, 78, 6),
+            (1, 100, 4),
+            (2, 128, 2),
+            (0, 130, 6),
+        ] {
             let v = big.view(Rect::new(x0, 1, w, h)).unwrap();
             let want = Image::<u8>::from_fn(w / 2, h / 2, |x, y| {
                 let s: u32 = [(0, 0), (1, 0), (0, 1), (1, 1)]

@@ -12,10 +12,13 @@
 //! stack arrays ([`CoordSource`] fills them), so the kernels allocate nothing.
 //! One-channel `u8` bilinear, the hot case of flow warping and of
 //! `warpAffine`-style use, has an AVX2 build: 8 pixels at a time, positions
-//! split with `vroundps`, taps fetched with two `vpgatherdd` (4 bytes at the
-//! top-left tap of each row: the two taps of that row), blended with the same
-//! `f32` operations in the same order (no FMA) and rounded ties-to-even as
-//! the portable code, so both produce identical bytes.
+//! split with `vroundps`; where the 8 cells lie within a 16 x 3 window (any
+//! warp that does not shrink by more than about 2 along a row) the taps are
+//! picked from three 16-byte row loads by byte shuffles, otherwise fetched
+//! with two `vpgatherdd` (4 bytes at the top-left tap of each row: the two
+//! taps of that row; gathers are slow on AMD Zen 3); then blended with the
+//! same `f32` operations in the same order (no FMA) and rounded ties-to-even
+//! as the portable code, so both produce identical bytes.
 
 use super::{CoordSource, WarpBorder};
 use crate::border::Border;
@@ -495,7 +498,8 @@ mod avx2 {
     }
 
     /// One-channel `u8` bilinear, 8 pixels per step: floor and fractions in
-    /// `f32` vectors, an interior test, two 4-byte gathers per 8 pixels
+    /// `f32` vectors, the shuffled taps of [`local_taps`] where the cells lie
+    /// close together, else an interior test and two 4-byte gathers per 8 pixels
     /// (bytes `v00 v10` of the top row and `v01 v11` of the bottom row in the
     /// low half of each lane), the blend `t + b (u - t)` with
     /// `t = v00 + a (v10 - v00)`, `u = v01 + a (v11 - v01)` as separate
@@ -530,8 +534,6 @@ mod avx2 {
         let vstride = _mm256_set1_epi32(stride as i32);
         let neg1 = _mm256_set1_epi32(-1);
         let bytes = _mm256_set1_epi32(0xFF);
-        let zero = _mm256_setzero_ps();
-        let top = _mm256_set1_ps(255.0);
         let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
         for (ci, oc) in out.chunks_mut(CHUNK).enumerate() {
             let n = oc.len();
@@ -548,52 +550,71 @@ mod avx2 {
                 let (fx, fy) = (_mm256_floor_ps(x), _mm256_floor_ps(yv));
                 let (ix, iy) = (_mm256_cvtps_epi32(fx), _mm256_cvtps_epi32(fy));
                 let (a, b) = (_mm256_sub_ps(x, fx), _mm256_sub_ps(yv, fy));
-                let off = _mm256_add_epi32(_mm256_mullo_epi32(iy, vstride), ix);
-                // 0 <= ix < w - 1, 0 <= iy < h - 1, off <= lim.
-                let inside = _mm256_and_si256(
-                    _mm256_and_si256(_mm256_cmpgt_epi32(ix, neg1), _mm256_cmpgt_epi32(wm1, ix)),
-                    _mm256_and_si256(
-                        _mm256_and_si256(_mm256_cmpgt_epi32(iy, neg1), _mm256_cmpgt_epi32(hm1, iy)),
-                        _mm256_cmpgt_epi32(vlim, off),
-                    ),
-                );
-                let mask = _mm256_movemask_ps(_mm256_castsi256_ps(inside));
-                if mask == 0 {
-                    // No lane reads the interior: e.g. a constant border around a warp.
-                    for k in i..i + 8 {
-                        oc[k] = edge_pixel_u8(src, cval, xs[k], ys[k], border);
-                    }
-                    i += 8;
-                    continue;
-                }
-                let (g0, g1) = {
-                    // SAFETY: the gathers read only lanes whose `inside` bit is set
-                    // (masked lanes keep 0 and touch no memory); for those
-                    // 0 <= off and off + stride + 4 <= data.len() (off <= lim), so
-                    // both read only bytes of `data` (gathers need no alignment).
-                    // (Scalar two-byte loads instead measured 10% slower here.)
-                    unsafe {
-                        let base = data.as_ptr() as *const i32;
-                        let z = _mm256_setzero_si256();
-                        (
-                            _mm256_mask_i32gather_epi32::<1>(z, base, off, inside),
-                            _mm256_mask_i32gather_epi32::<1>(
-                                z,
-                                base,
-                                _mm256_add_epi32(off, vstride),
-                                inside,
+                let (p00, d0, p01, d1, mask) = if let Some((p00, d0, p01, d1)) =
+                    local_taps(data, stride, w, h, ix, iy)
+                {
+                    (p00, d0, p01, d1, 0xFF)
+                } else {
+                    let off = _mm256_add_epi32(_mm256_mullo_epi32(iy, vstride), ix);
+                    // 0 <= ix < w - 1, 0 <= iy < h - 1, off <= lim.
+                    let inside = _mm256_and_si256(
+                        _mm256_and_si256(_mm256_cmpgt_epi32(ix, neg1), _mm256_cmpgt_epi32(wm1, ix)),
+                        _mm256_and_si256(
+                            _mm256_and_si256(
+                                _mm256_cmpgt_epi32(iy, neg1),
+                                _mm256_cmpgt_epi32(hm1, iy),
                             ),
-                        )
+                            _mm256_cmpgt_epi32(vlim, off),
+                        ),
+                    );
+                    let mask = _mm256_movemask_ps(_mm256_castsi256_ps(inside));
+                    if mask == 0 {
+                        // No lane reads the interior: e.g. a constant border around a warp.
+                        for k in i..i + 8 {
+                            oc[k] = edge_pixel_u8(src, cval, xs[k], ys[k], border);
+                        }
+                        i += 8;
+                        continue;
                     }
+                    let (g0, g1) = {
+                        // SAFETY: the gathers read only lanes whose `inside` bit is set
+                        // (masked lanes keep 0 and touch no memory); for those
+                        // 0 <= off and off + stride + 4 <= data.len() (off <= lim), so
+                        // both read only bytes of `data` (gathers need no alignment).
+                        // (Scalar two-byte loads instead measured 10% slower here.)
+                        unsafe {
+                            let base = data.as_ptr() as *const i32;
+                            let z = _mm256_setzero_si256();
+                            (
+                                _mm256_mask_i32gather_epi32::<1>(z, base, off, inside),
+                                _mm256_mask_i32gather_epi32::<1>(
+                                    z,
+                                    base,
+                                    _mm256_add_epi32(off, vstride),
+                                    inside,
+                                ),
+                            )
+                        }
+                    };
+                    let (q00, q01) = (_mm256_and_si256(g0, bytes), _mm256_and_si256(g1, bytes));
+                    let q10 = _mm256_and_si256(_mm256_srli_epi32::<8>(g0), bytes);
+                    let q11 = _mm256_and_si256(_mm256_srli_epi32::<8>(g1), bytes);
+                    (
+                        _mm256_cvtepi32_ps(q00),
+                        _mm256_cvtepi32_ps(_mm256_sub_epi32(q10, q00)),
+                        _mm256_cvtepi32_ps(q01),
+                        _mm256_cvtepi32_ps(_mm256_sub_epi32(q11, q01)),
+                        mask,
+                    )
                 };
-                let p00 = _mm256_cvtepi32_ps(_mm256_and_si256(g0, bytes));
-                let p10 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<8>(g0), bytes));
-                let p01 = _mm256_cvtepi32_ps(_mm256_and_si256(g1, bytes));
-                let p11 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32::<8>(g1), bytes));
-                let t = _mm256_add_ps(p00, _mm256_mul_ps(a, _mm256_sub_ps(p10, p00)));
-                let u = _mm256_add_ps(p01, _mm256_mul_ps(a, _mm256_sub_ps(p11, p01)));
+                // `d0 = p10 - p00` (exact in f32 for bytes, so as the portable
+                // loop's difference of the converted taps).
+                let t = _mm256_add_ps(p00, _mm256_mul_ps(a, d0));
+                let u = _mm256_add_ps(p01, _mm256_mul_ps(a, d1));
                 let r = _mm256_add_ps(t, _mm256_mul_ps(b, _mm256_sub_ps(u, t)));
-                let r = _mm256_cvtps_epi32(_mm256_min_ps(_mm256_max_ps(r, zero), top));
+                // A convex blend of bytes, rounded monotonically, lies in
+                // 0..=255: no clamp before the conversion (and the packs saturate).
+                let r = _mm256_cvtps_epi32(r);
                 // 8 i32 in 0..=255 -> 8 bytes: after the two packs, lane 0
                 // holds r0..r3 in its low dword and lane 1 r4..r7.
                 let p = _mm256_packus_epi16(_mm256_packus_epi32(r, r), _mm256_setzero_si256());
@@ -612,6 +633,92 @@ mod avx2 {
                 oc[k] = edge_pixel_u8(src, cval, xs[k], ys[k], border);
             }
         }
+    }
+
+    /// The taps of 8 pixels whose cells lie close together, without a
+    /// gather, as `(p00, p10 - p00, p01, p11 - p01)` in `f32`: when every
+    /// `ix` is within `bx..=bx + 14` and every `iy` within `by..=by + 1`
+    /// (`bx`, `by` the smaller of lanes 0 and 7, as in any warp that does not
+    /// shrink the image by more than about 2 along the row) and the window is
+    /// interior (`0 <= bx`, `bx + 16 <= w`, `0 <= by`, `by + 3 <= h`, so
+    /// every lane is), the taps are bytes of three 16-byte loads at column
+    /// `bx` of rows `by`, `by + 1`, `by + 2`: one byte shuffle per row picks
+    /// each pixel's pair `(v(ix), v(ix + 1))`, a blend picks its row. The
+    /// same bytes as the gathers, so the same results. `None` (the caller
+    /// tests each lane and gathers) otherwise.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn local_taps(
+        data: &[u8],
+        stride: usize,
+        w: usize,
+        h: usize,
+        ix: __m256i,
+        iy: __m256i,
+    ) -> Option<(__m256, __m256, __m256, __m256)> {
+        let (l0, l7) = (_mm256_setzero_si256(), _mm256_set1_epi32(7));
+        let bxv = _mm256_min_epi32(
+            _mm256_permutevar8x32_epi32(ix, l0),
+            _mm256_permutevar8x32_epi32(ix, l7),
+        );
+        let byv = _mm256_min_epi32(
+            _mm256_permutevar8x32_epi32(iy, l0),
+            _mm256_permutevar8x32_epi32(iy, l7),
+        );
+        // Negative bases become huge and fail the window tests.
+        let (bx, by) = (
+            _mm256_cvtsi256_si32(bxv) as u32 as usize,
+            _mm256_cvtsi256_si32(byv) as u32 as usize,
+        );
+        if bx + 16 > w || by + 3 > h {
+            return None;
+        }
+        let (o0, o2) = (by * stride + bx, (by + 2) * stride + bx);
+        if o2 + 16 > data.len() {
+            return None;
+        }
+        // i16 lanes (per 128-bit half): dx of 4 pixels, then dy of the same 4
+        // (saturated, so anything out of range stays out of range).
+        let d = _mm256_packs_epi32(_mm256_sub_epi32(ix, bxv), _mm256_sub_epi32(iy, byv));
+        let lim = _mm256_setr_epi16(14, 14, 14, 14, 1, 1, 1, 1, 14, 14, 14, 14, 1, 1, 1, 1);
+        // Unsigned 0 <= dx <= 14 and 0 <= dy <= 1.
+        if _mm256_movemask_epi8(_mm256_cmpeq_epi16(_mm256_max_epu16(d, lim), lim)) != -1 {
+            return None;
+        }
+        // Quarters dx0-3, dy0-3, dx4-7, dy4-7 -> dx0-7 | dy0-7.
+        let d = _mm256_permute4x64_epi64::<0b11_01_10_00>(d);
+        let (dx16, dy16) = (_mm256_castsi256_si128(d), _mm256_extracti128_si256::<1>(d));
+        let one = _mm_set1_epi16(1);
+        // Bytes 2k, 2k + 1: dx_k, dx_k + 1 (at most 15).
+        let idx = _mm_or_si128(dx16, _mm_slli_epi16::<8>(_mm_add_epi16(dx16, one)));
+        let sel = _mm_cmpeq_epi16(dy16, one);
+        // SAFETY: o0 < o0 + stride < o2 and o2 + 16 <= data.len() (checked
+        // above), so the three 16-byte unaligned loads read bytes of `data`.
+        let (r0, r1, r2) = unsafe {
+            let p = data.as_ptr();
+            (
+                _mm_loadu_si128(p.add(o0) as *const __m128i),
+                _mm_loadu_si128(p.add(o0 + stride) as *const __m128i),
+                _mm_loadu_si128(p.add(o2) as *const __m128i),
+            )
+        };
+        let (t0, t1, t2) = (
+            _mm_shuffle_epi8(r0, idx),
+            _mm_shuffle_epi8(r1, idx),
+            _mm_shuffle_epi8(r2, idx),
+        );
+        // Per pixel: u16 lanes (v00, v10) of its top row, (v01, v11) of the bottom.
+        let g0 = _mm256_cvtepu8_epi16(_mm_blendv_epi8(t0, t1, sel));
+        let g1 = _mm256_cvtepu8_epi16(_mm_blendv_epi8(t1, t2, sel));
+        let lo = _mm256_set1_epi32(0xFFFF);
+        // `vpmaddwd` with (-1, 1): the high u16 minus the low one.
+        let diff = _mm256_set1_epi32(0x0001_FFFF);
+        Some((
+            _mm256_cvtepi32_ps(_mm256_and_si256(g0, lo)),
+            _mm256_cvtepi32_ps(_mm256_madd_epi16(g0, diff)),
+            _mm256_cvtepi32_ps(_mm256_and_si256(g1, lo)),
+            _mm256_cvtepi32_ps(_mm256_madd_epi16(g1, diff)),
+        ))
     }
 
     /// [`pixel_linear_gray`] with a shortcut for a constant border: a position
@@ -810,6 +917,58 @@ mod tests {
                         flips += d as usize;
                     }
                     assert!(flips * 20 <= n.max(20), "view {vi}: {flips} of {n}");
+                }
+            }
+        }
+    }
+
+    /// Positions along a line, as an affine warp's row gives them: the
+    /// shuffle taps of the AVX2 row (cells close together) take most blocks.
+    #[test]
+    fn warp_like_rows_equal_the_general_loop() {
+        let big = Image::<u8>::from_fn(70, 40, |x, y| ((x * 73 + y * 151) % 251) as u8).unwrap();
+        let views = [
+            big.as_ref(),
+            big.view(Rect::new(3, 2, 60, 30)).unwrap(),
+            big.view(Rect::new(50, 30, 20, 10)).unwrap(), // ends at the buffer's end
+            big.view(Rect::new(0, 38, 70, 2)).unwrap(),
+        ];
+        for (vi, src) in views.into_iter().enumerate() {
+            let (w, h) = (src.width() as f32, src.height() as f32);
+            for (k, &(step, angle)) in [
+                (1.0f32, 0.0f32),
+                (0.9045, -0.1),
+                (1.1, 0.3),
+                (-0.95, 0.05),
+                (1.9, 0.2),
+                (2.5, 0.0),
+                (0.5, 1.2),
+                (1.0, 3.0),
+            ]
+            .iter()
+            .enumerate()
+            {
+                for start in 0..12 {
+                    let (x0, y0) = (
+                        -3.0 + (start as f32 * 7.3) % (w + 3.0),
+                        -1.5 + (start as f32 * 3.7 + k as f32) % (h + 2.0),
+                    );
+                    let (dx, dy) = (step * angle.cos(), step * angle.sin());
+                    let pts: Vec<[f32; 2]> = (0..130)
+                        .map(|i| [x0 + dx * i as f32, y0 + dy * i as f32])
+                        .collect();
+                    let (xs, ys): (Vec<f32>, Vec<f32>) = pts.iter().map(|p| (p[0], p[1])).unzip();
+                    let list = List(pts);
+                    for border in [WarpBorder::Constant(7), WarpBorder::Replicate] {
+                        let mut general = vec![0u8; 130];
+                        row_linear_multi(src, &xs, &ys, &mut general, &border);
+                        for path in crate::simd::paths() {
+                            let _pinned = crate::simd::force(path);
+                            let mut auto = vec![0u8; 130];
+                            row(src, &list, 0, &mut auto, Interpolation::Bilinear, &border);
+                            assert_eq!(auto, general, "{path:?} view {vi}, line {k}/{start}");
+                        }
+                    }
                 }
             }
         }
