@@ -107,81 +107,7 @@ fn sobel3_row_impl(
 }
 isa_fn! {
     fn sobel3_row(r: [&[u8]; 3], buf: &mut [i16], is_dx: bool, pads: (Option<usize>, Option<usize>), out: &mut [i16])
-        => avx2: sobel3_row_avx2, portable: sobel3_row_impl
-}
-
-/// The AVX2 build of [`sobel3_row_impl`]: `d/dx` on rows of at least 34
-/// pixels runs as one fused pass, 32 pixels per step: for each source row
-/// the bytes at `x + 1` and `x - 1` interleaved and multiplied by `(k, -k)`
-/// with `vpmaddubsw` (`k` = 1, 2, 1: exact, at most `2 * 255` per row, the
-/// sum at most `4 * 255`), so the vertical sums never go through `buf`. The
-/// last step is moved back to end at `w - 2` (it recomputes a few pixels,
-/// the same values); columns 0 and `w - 1` use the border columns. The same
-/// integer sums in another order: identical results. Everything else is
-/// [`sobel3_row_impl`].
-#[inline(always)]
-fn sobel3_row_avx2(
-    r: [&[u8]; 3],
-    buf: &mut [i16],
-    is_dx: bool,
-    pads: (Option<usize>, Option<usize>),
-    out: &mut [i16],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if is_dx && out.len() >= 34 {
-        // SAFETY: this body is compiled only inside `sobel3_row`'s AVX2
-        // function, which runs on a CPU with AVX2.
-        return unsafe { sobel3_dx_fused_avx2(r, pads, out) };
-    }
-    sobel3_row_impl(r, buf, is_dx, pads, out)
-}
-
-/// See [`sobel3_row_avx2`]; `out.len() >= 34`.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn sobel3_dx_fused_avx2(r: [&[u8]; 3], pads: (Option<usize>, Option<usize>), out: &mut [i16]) {
-    use std::arch::x86_64::*;
-    let w = out.len();
-    let [r0, r1, r2] = r.map(|r| &r[..w]);
-    let col = |i: usize| r0[i] as i16 + 2 * r1[i] as i16 + r2[i] as i16;
-    let pad = |i: Option<usize>| i.map_or(0, col);
-    out[0] = col(1) - pad(pads.0);
-    out[w - 1] = pad(pads.1) - col(w - 2);
-    // Bytes (k, -k) as i8, pairing (p[x + 1], p[x - 1]).
-    let wk = |k: i16| _mm256_set1_epi16(((-k as u8 as i16) << 8) | k);
-    let (w1, w2) = (wk(1), wk(2));
-    // 32 outputs x..x + 32 (reads x - 1 ..= x + 32 <= w - 1).
-    let step = |x: usize, out: &mut [i16]| {
-        let (mut lo, mut hi) = (_mm256_setzero_si256(), _mm256_setzero_si256());
-        for (row, k) in [(r0, w1), (r1, w2), (r2, w1)] {
-            let (a, b) = (&row[x - 1..x + 31], &row[x + 1..x + 33]);
-            // SAFETY: `a` and `b` hold 32 bytes each (sliced just above).
-            let (a, b) = unsafe {
-                (
-                    _mm256_loadu_si256(a.as_ptr() as *const __m256i),
-                    _mm256_loadu_si256(b.as_ptr() as *const __m256i),
-                )
-            };
-            // In-lane interleave: `lo` holds pixels 0-7 and 16-23, `hi` 8-15 and 24-31.
-            lo = _mm256_add_epi16(lo, _mm256_maddubs_epi16(_mm256_unpacklo_epi8(b, a), k));
-            hi = _mm256_add_epi16(hi, _mm256_maddubs_epi16(_mm256_unpackhi_epi8(b, a), k));
-        }
-        let o = &mut out[x..x + 32];
-        // SAFETY: `o` holds 32 i16 (sliced just above): two 32-byte stores.
-        unsafe {
-            let p = o.as_mut_ptr() as *mut __m256i;
-            _mm256_storeu_si256(p, _mm256_permute2x128_si256::<0x20>(lo, hi));
-            _mm256_storeu_si256(p.add(1), _mm256_permute2x128_si256::<0x31>(lo, hi));
-        }
-    };
-    let mut x = 1;
-    while x + 33 <= w {
-        step(x, out);
-        x += 32;
-    }
-    if x < w - 1 {
-        step(w - 33, out);
-    }
+        => avx2: sobel3_row_impl, portable: sobel3_row_impl
 }
 
 /// The 3x3 first-order Sobel (`is_dx`: `d/dx`, else `d/dy`) row by row,
@@ -781,11 +707,7 @@ mod tests {
             (9, 1),
             (2, 2),
             (3, 5),
-            (33, 3),
-            (34, 3),
             (37, 13),
-            (65, 2),
-            (66, 3),
             (70, 4),
             (203, 170),
         ];
