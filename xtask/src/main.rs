@@ -19,6 +19,8 @@ struct Cli {
     command: Cmd,
 }
 
+// One value, parsed once per run: the size of the largest variant is no cost.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 enum Cmd {
     /// Golden regression suite: run (default), review pending changes, accept them.

@@ -277,9 +277,12 @@ fn preprocess_body(log: bool, win: bool, patch: &mut [f32], window: &[f32]) -> f
     let (head, tail) = patch.split_at_mut(full);
     if win {
         let (wh, wt) = window.split_at(full);
-        for (c, w) in head.chunks_exact_mut(LANES).zip(wh.chunks_exact(LANES)) {
-            let c: &mut [f32; LANES] = c.try_into().expect("lane block");
-            let w: &[f32; LANES] = w.try_into().expect("lane block");
+        for (c, w) in head
+            .as_chunks_mut::<LANES>()
+            .0
+            .iter_mut()
+            .zip(wh.as_chunks::<LANES>().0)
+        {
             for i in 0..LANES {
                 let d = c[i] - mean;
                 acc[i] += d * d;
@@ -292,8 +295,7 @@ fn preprocess_body(log: bool, win: bool, patch: &mut [f32], window: &[f32]) -> f
             *v = d * w;
         }
     } else {
-        for c in head.chunks_exact_mut(LANES) {
-            let c: &mut [f32; LANES] = c.try_into().expect("lane block");
+        for c in head.as_chunks_mut::<LANES>().0.iter_mut() {
             for i in 0..LANES {
                 let d = c[i] - mean;
                 acc[i] += d * d;

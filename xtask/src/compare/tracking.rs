@@ -58,7 +58,14 @@ impl Scored {
 
 /// Our rows: every registry tracker with its defaults, then MOSSE at
 /// OpenCV's window (the box, `padding=1`).
-const EXTRA: &[(&str, &str, &[(&str, &str)])] = &[("mosse/pad1", "mosse", &[("padding", "1")])];
+/// A row: its name, the registry tracker, and its `key=value` settings.
+type ExtraRow = (
+    &'static str,
+    &'static str,
+    &'static [(&'static str, &'static str)],
+);
+
+const EXTRA: &[ExtraRow] = &[("mosse/pad1", "mosse", &[("padding", "1")])];
 
 fn ours(seqs: &[OtbSequence]) -> Result<Vec<Scored>> {
     let mut out = Vec::new();
