@@ -9,6 +9,38 @@ use std::sync::Arc;
 
 use crate::error::{AppearanceError, Result};
 
+/// The four 1-D plans (rows and columns, forward and inverse) and their
+/// shared scratch, planned once per size for [`Fft2`] and [`RealFft2`].
+struct Plans {
+    row_fwd: Arc<dyn Fft<f32>>,
+    row_inv: Arc<dyn Fft<f32>>,
+    col_fwd: Arc<dyn Fft<f32>>,
+    col_inv: Arc<dyn Fft<f32>>,
+    scratch: Vec<Complex32>,
+}
+
+impl Plans {
+    fn new(width: usize, height: usize) -> Self {
+        let mut planner = FftPlanner::<f32>::new();
+        let row_fwd = planner.plan_fft_forward(width);
+        let row_inv = planner.plan_fft_inverse(width);
+        let col_fwd = planner.plan_fft_forward(height);
+        let col_inv = planner.plan_fft_inverse(height);
+        let scratch_len = [&row_fwd, &row_inv, &col_fwd, &col_inv]
+            .iter()
+            .map(|p| p.get_inplace_scratch_len())
+            .max()
+            .unwrap_or(0);
+        Plans {
+            row_fwd,
+            row_inv,
+            col_fwd,
+            col_inv,
+            scratch: vec![Complex32::default(); scratch_len],
+        }
+    }
+}
+
 /// A 2-D complex FFT of a fixed `width x height`, row-major data.
 ///
 /// `forward` computes `F(u, v) = sum_xy f(x, y) e^{-2 pi i (ux/W + vy/H)}`;
@@ -31,11 +63,7 @@ use crate::error::{AppearanceError, Result};
 pub struct Fft2 {
     width: usize,
     height: usize,
-    row_fwd: Arc<dyn Fft<f32>>,
-    row_inv: Arc<dyn Fft<f32>>,
-    col_fwd: Arc<dyn Fft<f32>>,
-    col_inv: Arc<dyn Fft<f32>>,
-    scratch: Vec<Complex32>,
+    p: Plans,
     transposed: Vec<Complex32>,
 }
 
@@ -54,24 +82,10 @@ impl Fft2 {
         if width == 0 || height == 0 {
             return Err(AppearanceError::param("fft size", "must be at least 1x1"));
         }
-        let mut planner = FftPlanner::<f32>::new();
-        let row_fwd = planner.plan_fft_forward(width);
-        let row_inv = planner.plan_fft_inverse(width);
-        let col_fwd = planner.plan_fft_forward(height);
-        let col_inv = planner.plan_fft_inverse(height);
-        let scratch_len = [&row_fwd, &row_inv, &col_fwd, &col_inv]
-            .iter()
-            .map(|p| p.get_inplace_scratch_len())
-            .max()
-            .unwrap_or(0);
         Ok(Fft2 {
             width,
             height,
-            row_fwd,
-            row_inv,
-            col_fwd,
-            col_inv,
-            scratch: vec![Complex32::default(); scratch_len],
+            p: Plans::new(width, height),
             transposed: vec![Complex32::default(); width * height],
         })
     }
@@ -110,16 +124,16 @@ impl Fft2 {
         debug_assert_eq!(data.len(), self.width * self.height);
         let (w, h) = (self.width, self.height);
         let (row, col) = if forward {
-            (&self.row_fwd, &self.col_fwd)
+            (&self.p.row_fwd, &self.p.col_fwd)
         } else {
-            (&self.row_inv, &self.col_inv)
+            (&self.p.row_inv, &self.p.col_inv)
         };
         if w > 1 {
-            row.process_with_scratch(data, &mut self.scratch);
+            row.process_with_scratch(data, &mut self.p.scratch);
         }
         if h > 1 {
             transpose(data, &mut self.transposed, w, h);
-            col.process_with_scratch(&mut self.transposed, &mut self.scratch);
+            col.process_with_scratch(&mut self.transposed, &mut self.p.scratch);
             transpose(&self.transposed, data, h, w);
         }
     }
@@ -156,11 +170,7 @@ impl Fft2 {
 pub struct RealFft2 {
     width: usize,
     height: usize,
-    row_fwd: Arc<dyn Fft<f32>>,
-    row_inv: Arc<dyn Fft<f32>>,
-    col_fwd: Arc<dyn Fft<f32>>,
-    col_inv: Arc<dyn Fft<f32>>,
-    scratch: Vec<Complex32>,
+    p: Plans,
     /// `ceil(height / 2)` packed rows of `width`.
     rows: Vec<Complex32>,
 }
@@ -180,24 +190,10 @@ impl RealFft2 {
         if width == 0 || height == 0 {
             return Err(AppearanceError::param("fft size", "must be at least 1x1"));
         }
-        let mut planner = FftPlanner::<f32>::new();
-        let row_fwd = planner.plan_fft_forward(width);
-        let row_inv = planner.plan_fft_inverse(width);
-        let col_fwd = planner.plan_fft_forward(height);
-        let col_inv = planner.plan_fft_inverse(height);
-        let scratch_len = [&row_fwd, &row_inv, &col_fwd, &col_inv]
-            .iter()
-            .map(|p| p.get_inplace_scratch_len())
-            .max()
-            .unwrap_or(0);
         Ok(RealFft2 {
             width,
             height,
-            row_fwd,
-            row_inv,
-            col_fwd,
-            col_inv,
-            scratch: vec![Complex32::default(); scratch_len],
+            p: Plans::new(width, height),
             rows: vec![Complex32::default(); height.div_ceil(2) * width],
         })
     }
@@ -244,8 +240,9 @@ impl RealFft2 {
             }
         }
         if w > 1 {
-            self.row_fwd
-                .process_with_scratch(&mut self.rows, &mut self.scratch);
+            self.p
+                .row_fwd
+                .process_with_scratch(&mut self.rows, &mut self.p.scratch);
         }
         for (j, z) in self.rows.chunks_exact(w).take(pairs).enumerate() {
             let (y0, y1) = (2 * j, 2 * j + 1);
@@ -266,7 +263,9 @@ impl RealFft2 {
             }
         }
         if h > 1 {
-            self.col_fwd.process_with_scratch(spec, &mut self.scratch);
+            self.p
+                .col_fwd
+                .process_with_scratch(spec, &mut self.p.scratch);
         }
     }
 
@@ -278,7 +277,9 @@ impl RealFft2 {
         debug_assert_eq!(out.len(), w * h);
         debug_assert_eq!(spec.len(), wc * h);
         if h > 1 {
-            self.col_inv.process_with_scratch(spec, &mut self.scratch);
+            self.p
+                .col_inv
+                .process_with_scratch(spec, &mut self.p.scratch);
         }
         let pairs = h.div_ceil(2);
         // the DC and (even width) Nyquist terms of a real row are real
@@ -304,8 +305,9 @@ impl RealFft2 {
             }
         }
         if w > 1 {
-            self.row_inv
-                .process_with_scratch(&mut self.rows, &mut self.scratch);
+            self.p
+                .row_inv
+                .process_with_scratch(&mut self.rows, &mut self.p.scratch);
         }
         let s = 1.0 / (w * h) as f32;
         for (j, z) in self.rows.chunks_exact(w).take(pairs).enumerate() {
