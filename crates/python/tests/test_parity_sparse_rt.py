@@ -174,6 +174,10 @@ def _ids(path):
     return pursuit.read_object_ids(path)
 
 
+# Rows of the legend `pursuit recognize-track --viz` draws over figure 18.
+LEGEND_ROWS = 2 + 10 * 5
+
+
 @pytest.mark.parametrize("variant", ["thesis", "best"])
 def test_recognize_track_equals_cli(cli, davis_seq, tmp_path, variant):
     out, viz, model = tmp_path / "ids", tmp_path / "viz", tmp_path / "m.model"
@@ -199,7 +203,11 @@ def test_recognize_track_equals_cli(cli, davis_seq, tmp_path, variant):
         assert ids.dtype == np.uint16 and ids.shape == f.shape[:2]
         assert np.array_equal(ids, _ids(out / f"{stem(name)}.png")), name
         fig = rt.figure18(f)
-        assert np.array_equal(fig, pursuit.read_image(viz / f"{stem(name)}.png")), name
+        # The CLI's --viz frame is figure18 with a legend drawn over its top
+        # rows (a title and four swatch lines, 10 px each from y = 2).
+        png = pursuit.read_image(viz / f"{stem(name)}.png")
+        assert np.array_equal(fig[LEGEND_ROWS:], png[LEGEND_ROWS:]), name
+        assert not np.array_equal(fig[:LEGEND_ROWS], png[:LEGEND_ROWS]), "legend drawn"
         moved |= not np.array_equal(ids, first)
     assert moved, "the objects move"
 
