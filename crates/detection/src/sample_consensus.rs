@@ -454,14 +454,17 @@ impl Detector for SampleConsensus {
                 for x in 0..w {
                     let r = rand(seed, fi, x, y);
                     let ms = &mut model[x * n * cn..(x + 1) * n * cn];
-                    let moved = still && {
+                    // Changed since the previous frame (read only when it decides).
+                    let moved = || {
                         let (a, b) = (
                             &src[x * cn..(x + 1) * cn],
                             &prev[(y * w + x) * cn..(y * w + x + 1) * cn],
                         );
                         (0..cn).map(|c| a[c].abs_diff(b[c]) as u32).sum::<u32>() >= radius
                     };
-                    if ((blind && !moved) || upd[y * w + x] == 0) && r.is_multiple_of(phi) {
+                    if r.is_multiple_of(phi)
+                        && (upd[y * w + x] == 0 || (blind && !(still && moved())))
+                    {
                         let k = ((r >> 16) % n as u64) as usize;
                         ms[k * cn..(k + 1) * cn].copy_from_slice(&src[x * cn..(x + 1) * cn]);
                     }
@@ -477,7 +480,7 @@ impl Detector for SampleConsensus {
                     }
                 }
             });
-        if blind {
+        if still {
             for (y, d) in self.prev.chunks_exact_mut(w * cn).enumerate() {
                 d.copy_from_slice(&frame.row(y)[..w * cn]);
             }

@@ -227,9 +227,7 @@ fn write_atomic(path: &Path, text: &str) -> Result<()> {
     if let Some(d) = path.parent() {
         std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
     }
-    let tmp = path.with_extension("md.partial");
-    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
+    formats::write_atomic_io(path, |w| std::io::Write::write_all(w, text.as_bytes()))?;
     Ok(())
 }
 
