@@ -182,7 +182,7 @@ pub struct PostProcess {
     stats: Vec<BlobStats>,
     morph: MorphWorkspace<u8>,
     holes: HoleFiller,
-    columns: Vec<u16>,
+    columns: MedianScratch,
 }
 
 impl PostProcess {
@@ -211,7 +211,7 @@ impl PostProcess {
             stats: Vec::new(),
             morph: MorphWorkspace::new(),
             holes: HoleFiller::new(),
-            columns: Vec::new(),
+            columns: MedianScratch::default(),
         })
     }
 
@@ -326,6 +326,15 @@ impl MaskStage for PostProcess {
     }
 }
 
+/// Reusable buffers of [`binary_median_into`] (they grow only with the width).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct MedianScratch {
+    /// Column counts of the general path.
+    columns: Vec<u16>,
+    /// Padded column counts of the 3x3 path.
+    counts: Vec<u8>,
+}
+
 /// The `k x k` median (odd `k`, replicated border) of a mask whose pixels
 /// are all 0 or 255: 255 where at least `(k * k + 1) / 2` pixels of the
 /// window are 255, i.e. `filter::median_blur_into(src, dst, k,
@@ -337,9 +346,13 @@ pub(crate) fn binary_median_into(
     src: ImageRef<'_, u8>,
     mut dst: ImageMut<'_, u8>,
     k: usize,
-    columns: &mut Vec<u16>,
+    scratch: &mut MedianScratch,
 ) {
     let (w, h) = src.dims();
+    if k == 3 {
+        return majority3_into(src, dst, &mut scratch.counts);
+    }
+    let columns = &mut scratch.columns;
     let r = (k / 2) as isize;
     let need = (k * k).div_ceil(2) as u32;
     let clamp = |i: isize, n: usize| i.clamp(0, n as isize - 1) as usize;
@@ -374,6 +387,37 @@ pub(crate) fn binary_median_into(
     }
 }
 
+/// The 3x3 case of [`binary_median_into`], the spatial vote that
+/// sample-consensus iterates 8 times per frame: per row, the column counts
+/// of the three rows (0..=3, in `u8`) go into a buffer padded by one
+/// replicated column each side, and the output is the sum of three
+/// neighbouring counts against 5. Straight-line `u8` arithmetic over
+/// contiguous rows, which the compiler vectorises (32 pixels per AVX2
+/// instruction, 16 with SSE2); the general sliding-sum path has a serial
+/// dependency along the row. Same output (the tests compare both with
+/// `filter::median_blur`).
+fn majority3_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>, counts: &mut Vec<u8>) {
+    let (w, h) = src.dims();
+    counts.clear();
+    counts.resize(w + 2, 0);
+    let cols = &mut counts[..];
+    for y in 0..h {
+        let a = src.row(y.saturating_sub(1));
+        let b = src.row(y);
+        let c = src.row((y + 1).min(h - 1));
+        for (((d, &a), &b), &c) in cols[1..=w].iter_mut().zip(a).zip(b).zip(c) {
+            *d = (a >> 7) + (b >> 7) + (c >> 7);
+        }
+        cols[0] = cols[1];
+        cols[w + 1] = cols[w];
+        let out = dst.row_mut(y);
+        for (x, o) in out.iter_mut().enumerate() {
+            let s = cols[x] + cols[x + 1] + cols[x + 2];
+            *o = if s >= 5 { 255 } else { 0 };
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -381,7 +425,7 @@ mod tests {
     #[test]
     fn binary_median_is_the_median_filter_on_masks() {
         let mut s = 0x2545_f491_4f6c_dd1du64;
-        let mut columns = Vec::new();
+        let mut columns = MedianScratch::default();
         for (w, h, k, density) in [
             (17, 13, 3, 128u8),
             (17, 13, 5, 100),
@@ -389,6 +433,13 @@ mod tests {
             (9, 1, 7, 160),
             (40, 31, 9, 90),
             (6, 5, 15, 128), // window larger than the image
+            // The vectorised 3x3 path: widths past one and two SIMD blocks,
+            // one pixel, one column.
+            (77, 19, 3, 128),
+            (33, 4, 3, 60),
+            (1, 1, 3, 128),
+            (1, 6, 3, 128),
+            (2, 2, 3, 100),
         ] {
             let m = Image::<u8>::from_fn(w, h, |_, _| {
                 s ^= s << 13;

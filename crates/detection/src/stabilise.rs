@@ -11,6 +11,11 @@
 //! pull the estimate. The reference is the first frame (the model's own
 //! coordinate frame), so the estimate does not drift; a camera that pans
 //! for good is outside what this compensates.
+//!
+//! Speed: the grid takes every second column, so each luma row is kept
+//! split into its even and its odd columns; every candidate shift then
+//! compares two contiguous runs, which the compiler vectorises (the plain
+//! strided loop is kept as the test reference, same estimate).
 
 use crate::error::{Result, param};
 use crate::frame::{Frame, FrameBuf};
@@ -62,6 +67,9 @@ pub struct Stabilised<D> {
     p: StabiliseParams,
     reference: Vec<u8>,
     gray: Vec<u8>,
+    /// `gray` and `reference` with each row split into even then odd columns.
+    gray_split: Vec<u8>,
+    reference_split: Vec<u8>,
     aligned: FrameBuf,
     mask: Image<u8>,
     shift: (isize, isize),
@@ -81,6 +89,8 @@ impl<D: Detector> Stabilised<D> {
             p,
             reference: Vec::new(),
             gray: Vec::new(),
+            gray_split: Vec::new(),
+            reference_split: Vec::new(),
             aligned: FrameBuf::default(),
             mask: Image::new(1, 1)?,
             shift: (0, 0),
@@ -94,6 +104,48 @@ impl<D: Detector> Stabilised<D> {
     }
 
     fn estimate(&self, w: usize, h: usize) -> (isize, isize) {
+        let r = self.p.max_shift as isize;
+        let m = self.p.max_shift;
+        if r == 0 || w <= 2 * m + 2 || h <= 2 * m + 2 {
+            return (0, 0);
+        }
+        let t = self.p.truncate;
+        let (g, rf) = (&self.gray_split, &self.reference_split);
+        // Column `x` of a split row: evens first, then odds.
+        let evens = w.div_ceil(2);
+        let at = |x: usize| if x % 2 == 0 { x / 2 } else { evens + x / 2 };
+        // Grid columns m, m + 2, ... below w - m.
+        let count = (w - 2 * m).div_ceil(2);
+        let side = 2 * r + 1;
+        let shift = |i: isize| (i % side - r, i / side - r);
+        let cost = |(dx, dy): (isize, isize)| -> (u64, u64, isize, isize) {
+            let mut s = 0u64;
+            let (c0, r0) = (at((m as isize + dx) as usize), at(m));
+            for y in (m..h - m).step_by(2) {
+                let yy = (y as isize + dy) as usize;
+                let cur = &g[yy * w + c0..][..count];
+                let refr = &rf[y * w + r0..][..count];
+                let row: u32 = cur
+                    .iter()
+                    .zip(refr)
+                    .map(|(a, b)| u32::from(a.abs_diff(*b).min(t)))
+                    .sum();
+                s += row as u64;
+            }
+            // Ties go to the smallest shift.
+            (s, (dx * dx + dy * dy) as u64, dx, dy)
+        };
+        let best = (0..side * side)
+            .into_par_iter()
+            .map(|i| cost(shift(i)))
+            .min()
+            .expect("at least one shift");
+        (best.2, best.3)
+    }
+
+    /// The plain strided estimate [`Self::estimate`] is tested against.
+    #[cfg(test)]
+    fn estimate_reference(&self, w: usize, h: usize) -> (isize, isize) {
         let r = self.p.max_shift as isize;
         let m = self.p.max_shift;
         if r == 0 || w <= 2 * m + 2 || h <= 2 * m + 2 {
@@ -131,6 +183,21 @@ impl<D: Detector> Stabilised<D> {
     }
 }
 
+/// `src`'s rows (`w` wide) with each row's even columns first, then its odd ones.
+fn split_columns(src: &[u8], w: usize, dst: &mut Vec<u8>) {
+    dst.resize(src.len(), 0);
+    let evens = w.div_ceil(2);
+    for (s, d) in src.chunks_exact(w).zip(dst.chunks_exact_mut(w)) {
+        let (e, o) = d.split_at_mut(evens);
+        for (e, &v) in e.iter_mut().zip(s.iter().step_by(2)) {
+            *e = v;
+        }
+        for (o, &v) in o.iter_mut().zip(s.iter().skip(1).step_by(2)) {
+            *o = v;
+        }
+    }
+}
+
 fn gray_of(frame: Frame<'_>, dst: &mut Vec<u8>) {
     let cn = frame.channels();
     dst.clear();
@@ -150,8 +217,10 @@ impl<D: Detector> Detector for Stabilised<D> {
         mask.expect_dims((w, h), "foreground mask")?;
         let first = self.reference.is_empty() || self.reference.len() != w * h;
         gray_of(frame, &mut self.gray);
+        split_columns(&self.gray, w, &mut self.gray_split);
         if first {
             self.reference.clone_from(&self.gray);
+            self.reference_split.clone_from(&self.gray_split);
             self.shift = (0, 0);
         } else {
             self.shift = self.estimate(w, h);
@@ -201,5 +270,52 @@ impl<D: Detector> Detector for Stabilised<D> {
         self.reference.clear();
         self.shift = (0, 0);
         self.detector.reset();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::FrameDifference;
+
+    /// The split-column estimate equals the strided reference on textured
+    /// frames shifted by every offset in range (and one beyond), with a
+    /// moving block, at even and odd widths.
+    #[test]
+    fn the_split_estimate_equals_the_strided_reference() {
+        let mut s = 0x1234_5678_9abc_def1u64;
+        let mut noise = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 56) as u8
+        };
+        for (w, h) in [(61usize, 40usize), (64, 37)] {
+            let base: Vec<u8> = (0..(w + 16) * (h + 16)).map(|_| noise()).collect();
+            let view = |dx: usize, dy: usize| -> Image<u8> {
+                Image::from_fn(w, h, |x, y| base[(y + dy) * (w + 16) + x + dx]).unwrap()
+            };
+            let mut d = Stabilised::new(
+                FrameDifference::new(Default::default()).unwrap(),
+                StabiliseParams::default(),
+            )
+            .unwrap();
+            d.apply_new((&view(8, 8)).into()).unwrap();
+            for (dx, dy) in [(8, 8), (5, 11), (11, 5), (9, 6), (12, 8), (6, 10)] {
+                let mut f = view(dx, dy);
+                for y in 10..20 {
+                    for x in 20..30 {
+                        f.set(x, y, 255);
+                    }
+                }
+                d.apply_new((&f).into()).unwrap();
+                let fast = d.estimate(w, h);
+                assert_eq!(fast, d.estimate_reference(w, h), "{w}x{h} at ({dx}, {dy})");
+                if (dx as isize - 8).abs() <= 3 && (dy as isize - 8).abs() <= 3 {
+                    // frame(x + sx, y + sy) = first(x, y): content moved by -(d - 8).
+                    assert_eq!(fast, (8 - dx as isize, 8 - dy as isize), "{w}x{h}");
+                }
+            }
+        }
     }
 }

@@ -60,6 +60,15 @@ pub(crate) fn avx2() -> bool {
     avx2_available()
 }
 
+/// Whether the AVX2 builds should run: [`avx2_available`], unless a test
+/// pinned the portable path with `force` (`reference` feature). The one
+/// switch for the dispatched kernels of the crates above too, so their
+/// tests can run the portable build on an AVX2 machine.
+#[inline]
+pub fn avx2_enabled() -> bool {
+    avx2()
+}
+
 /// Whether this CPU can run the AVX2 paths: AVX2 and FMA (every AVX2 CPU
 /// of Intel and AMD has both; the warp coordinates use fused multiply-adds).
 #[inline]

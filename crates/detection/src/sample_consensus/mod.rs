@@ -43,6 +43,16 @@
 //! 0.444 / 0.465 raw, bgsegm MOG 0.261 / 0.6795, GSOC 0.966 on highway.
 //! Randomness is a hash of (frame, x, y), so runs are reproducible and
 //! identical at any thread count.
+//!
+//! Speed: the samples are stored as planes (one contiguous row of values
+//! per row, sample and channel, see [`matching`]) so that matching runs
+//! 32 pixels per vector instruction with a per-block early exit; the 3x3
+//! votes are vectorised `u8` sums. `cargo xtask compare --job-only` times
+//! the whole `pursuit detect` job against OpenCV's MOG2.
+
+mod matching;
+
+use matching::{matches_at, own_matches};
 
 use crate::Detector;
 use crate::error::{Result, param};
@@ -155,7 +165,10 @@ impl Default for SampleConsensusParams {
 pub struct SampleConsensus {
     p: SampleConsensusParams,
     guard: SequenceGuard,
+    /// Row blocks of `n * cn` planes of `w` samples (see [`matching`]).
     samples: Vec<u8>,
+    /// The frame split into channel planes, row by row.
+    planar: Vec<u8>,
     raw: Vec<u8>,
     out: Vec<u8>,
     upd: Vec<u8>,
@@ -165,7 +178,7 @@ pub struct SampleConsensus {
     /// The previous frame (during the fast start, for `fast_start_still`).
     prev: Vec<u8>,
     /// Column counts of the majority vote.
-    columns: Vec<u16>,
+    columns: crate::postprocess::MedianScratch,
     frame_index: u64,
 }
 
@@ -182,34 +195,27 @@ fn rand(seed: u64, frame: u64, x: usize, y: usize) -> u64 {
     mix(seed ^ frame.wrapping_mul(0x9e3779b97f4a7c15) ^ ((y as u64) << 32) ^ x as u64)
 }
 
-/// Whether at least `min` of the samples `ms` lie within L1 `radius` of `px`.
+/// Whether at least `min` of pixel `x`'s RGB samples in `block` (planes,
+/// see [`matching`]) explain `px` as a cast shadow on them: `px ~ a s` with
+/// `a = px.s / s.s` in `[tau, 1)` and `|px - a s|_1 < radius` (see
+/// [`SampleConsensusParams::shadows`]).
 #[inline]
-fn matches(px: &[u8], ms: &[u8], cn: usize, radius: u32, min: usize) -> bool {
-    let mut n = 0;
-    for s in ms.chunks_exact(cn) {
-        let mut d = 0u32;
-        for c in 0..cn {
-            d += px[c].abs_diff(s[c]) as u32;
-        }
-        if d < radius {
-            n += 1;
-            if n >= min {
-                return true;
-            }
-        }
-    }
-    false
-}
-
-/// Whether at least `min` of the RGB samples `ms` explain `px` as a cast
-/// shadow on them: `px ~ a s` with `a = px.s / s.s` in `[tau, 1)` and
-/// `|px - a s|_1 < radius` (see [`SampleConsensusParams::shadows`]).
-#[inline]
-fn shadow_matches(px: &[u8], ms: &[u8], tau: f32, radius: f32, min: usize) -> bool {
+#[allow(clippy::too_many_arguments)]
+fn shadow_matches(
+    px: &[u8],
+    block: &[u8],
+    x: usize,
+    w: usize,
+    samples: usize,
+    tau: f32,
+    radius: f32,
+    min: usize,
+) -> bool {
     let p = [px[0] as f32, px[1] as f32, px[2] as f32];
     let mut n = 0;
-    for s in ms.chunks_exact(3) {
-        let s = [s[0] as f32, s[1] as f32, s[2] as f32];
+    for k in 0..samples {
+        let at = |c: usize| block[(k * 3 + c) * w + x] as f32;
+        let s = [at(0), at(1), at(2)];
         let ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
         if ss <= 0.0 {
             continue;
@@ -242,6 +248,35 @@ fn edge_strength(frame: Frame<'_>, x: usize, y: usize, cn: usize) -> u32 {
             + rb[x * cn + c].abs_diff(ra[x * cn + c]) as u32;
     }
     s
+}
+
+/// `x % d` by one multiplication, exact for `x < 2^48` and `d < 2^16`
+/// (Lemire, Kaser, Kurz, *Faster remainder by direct computation*, 2019:
+/// with `M = ceil(2^64 / d)` the fractional part of `x M / 2^64` gives the
+/// remainder when 64 >= 48 + log2 d). The model's random sample choices
+/// take the remainder of hash bits by N per pixel, where a division
+/// would cost more than everything else the update does.
+#[derive(Debug, Clone, Copy)]
+struct FastMod {
+    d: u64,
+    m: u64,
+}
+
+impl FastMod {
+    fn new(d: u64) -> FastMod {
+        debug_assert!((1..1 << 16).contains(&d));
+        // d = 1: M would be 2^64; the remainder is 0 (m = 0 gives it).
+        let m = if d == 1 { 0 } else { u64::MAX / d + 1 };
+        FastMod { d, m }
+    }
+
+    /// `x % d` for `x < 2^48`.
+    #[inline]
+    fn rem(self, x: u64) -> u64 {
+        debug_assert!(x < 1 << 48);
+        let frac = self.m.wrapping_mul(x);
+        ((frac as u128 * self.d as u128) >> 64) as u64
+    }
 }
 
 const NEIGHBOURS: [(isize, isize); 8] = [
@@ -278,13 +313,14 @@ impl SampleConsensus {
             p,
             guard: SequenceGuard::default(),
             samples: Vec::new(),
+            planar: Vec::new(),
             raw: Vec::new(),
             out: Vec::new(),
             upd: Vec::new(),
             shadow_raw: Vec::new(),
             shadow: Vec::new(),
             prev: Vec::new(),
-            columns: Vec::new(),
+            columns: Default::default(),
             frame_index: 0,
         })
     }
@@ -299,7 +335,7 @@ impl SampleConsensus {
         self.samples
             .par_chunks_mut(w * n * cn)
             .enumerate()
-            .for_each(|(y, row)| {
+            .for_each(|(y, block)| {
                 for x in 0..w {
                     for k in 0..n {
                         let r = rand(seed, u64::MAX - k as u64, x, y);
@@ -309,7 +345,9 @@ impl SampleConsensus {
                         let ny = (y as isize + ((r >> 8) % 3) as isize - 1).clamp(0, h as isize - 1)
                             as usize;
                         let src = &frame.row(ny)[nx * cn..(nx + 1) * cn];
-                        row[(x * n + k) * cn..(x * n + k + 1) * cn].copy_from_slice(src);
+                        for (c, &v) in src.iter().enumerate() {
+                            block[(k * cn + c) * w + x] = v;
+                        }
                     }
                 }
             });
@@ -343,29 +381,39 @@ impl Detector for SampleConsensus {
         let shadow_radius = p.shadow_radius as f32;
         // 1. Classification against the samples (read-only model).
         self.raw.resize(w * h, 0);
+        self.planar.resize(w * h * cn, 0);
         let samples = &self.samples;
+        let avx2 = imaging::simd::avx2_enabled();
+        let block_len = w * n * cn;
         self.raw
             .par_chunks_mut(w)
+            .zip(self.planar.par_chunks_mut(w * cn))
             .enumerate()
             .with_min_len(rows_per_task(w))
-            .for_each(|(y, raw)| {
+            .for_each(|(y, (raw, plane))| {
                 let src = frame.row(y);
-                let model = &samples[y * w * n * cn..(y + 1) * w * n * cn];
-                let _ = h;
+                for (c, plane) in plane.chunks_exact_mut(w).enumerate() {
+                    for (d, px) in plane.iter_mut().zip(src.chunks_exact(cn)) {
+                        *d = px[c];
+                    }
+                }
+                let block = &samples[y * block_len..(y + 1) * block_len];
+                own_matches(avx2, plane, block, w, n, cn, radius, p.min_matches, raw);
                 for (x, r) in raw.iter_mut().enumerate() {
+                    let own = *r != 0;
+                    if own {
+                        *r = 0;
+                        continue;
+                    }
+                    // The few unmatched pixels: neighbours' samples, shadows.
                     let px = &src[x * cn..(x + 1) * cn];
-                    let ms = &model[x * n * cn..(x + 1) * n * cn];
-                    let own = matches(px, ms, cn, radius, p.min_matches);
-                    let mut bg = own;
-                    if !bg
-                        && p.neighbour_matching
-                        && edge_strength(frame, x, y, cn) >= p.edge_threshold
-                    {
+                    let mut bg = false;
+                    if p.neighbour_matching && edge_strength(frame, x, y, cn) >= p.edge_threshold {
                         for (dx, dy) in NEIGHBOURS {
                             let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
                             let ny = (y as isize + dy).clamp(0, h as isize - 1) as usize;
-                            let o = (ny * w + nx) * n * cn;
-                            if matches(px, &samples[o..o + n * cn], cn, radius, p.min_matches) {
+                            let nb = &samples[ny * block_len..(ny + 1) * block_len];
+                            if matches_at(px, nb, nx, w, n, radius, p.min_matches) {
                                 bg = true;
                                 break;
                             }
@@ -373,12 +421,20 @@ impl Detector for SampleConsensus {
                     }
                     let shadow = !bg
                         && shadows
-                        && shadow_matches(px, ms, p.shadow_tau, shadow_radius, p.min_matches);
+                        && shadow_matches(
+                            px,
+                            block,
+                            x,
+                            w,
+                            n,
+                            p.shadow_tau,
+                            shadow_radius,
+                            p.min_matches,
+                        );
                     // Bit 0: foreground for the output; bit 1: foreground
-                    // for the update; bit 2: shadow (then not bit 0).
-                    *r = if bg || shadow { 0 } else { 1 }
-                        | if own { 0 } else { 2 }
-                        | if shadow { 4 } else { 0 };
+                    // for the update (not own-matched); bit 2: shadow (then
+                    // not bit 0).
+                    *r = if bg || shadow { 0 } else { 1 } | 2 | if shadow { 4 } else { 0 };
                 }
             });
         // 2. Spatial consistency.
@@ -398,32 +454,33 @@ impl Detector for SampleConsensus {
         for r in self.raw.iter_mut() {
             *r = if *r & 1 != 0 { 255 } else { 0 };
         }
-        self.out.copy_from_slice(&self.raw);
         // The 3x3 majority vote of a 0/255 mask (its 3x3 median: the median
         // of 9 binary values is 255 iff at least 5 are), borders replicated
-        // as the vote always did.
+        // as the vote always did. Each pass reads `raw` and writes `out`,
+        // then the two swap; `out` holds the result.
         for _ in 0..p.spatial_passes {
-            self.raw.copy_from_slice(&self.out);
             crate::postprocess::binary_median_into(
                 imaging::ImageRef::from_slice(&self.raw, w, h, w)?,
                 imaging::ImageMut::from_slice(&mut self.out, w, h, w)?,
                 3,
                 &mut self.columns,
             );
+            std::mem::swap(&mut self.raw, &mut self.out);
         }
+        std::mem::swap(&mut self.raw, &mut self.out);
         // Shadows get the same spatial vote; foreground wins where both do.
         if any_shadow {
             self.shadow.resize(w * h, 0);
-            self.shadow.copy_from_slice(&self.shadow_raw);
             for _ in 0..p.spatial_passes {
-                self.shadow_raw.copy_from_slice(&self.shadow);
                 crate::postprocess::binary_median_into(
                     imaging::ImageRef::from_slice(&self.shadow_raw, w, h, w)?,
                     imaging::ImageMut::from_slice(&mut self.shadow, w, h, w)?,
                     3,
                     &mut self.columns,
                 );
+                std::mem::swap(&mut self.shadow_raw, &mut self.shadow);
             }
+            std::mem::swap(&mut self.shadow_raw, &mut self.shadow);
             for (o, &s) in self.out.iter_mut().zip(&self.shadow) {
                 if *o == 0 && s != 0 {
                     *o = crate::SHADOW;
@@ -444,38 +501,64 @@ impl Detector for SampleConsensus {
         let blind = fi < p.fast_start as u64;
         let upd = &self.upd;
         let still = blind && p.fast_start_still;
-        let prev = &self.prev;
+        let prev: &[u8] = if still { &self.prev } else { &[] };
+        // `r % phi == 0` without a division when phi is a power of two (the
+        // defaults 16 and 2): a mask, the same test.
+        let every = |r: u64| {
+            if phi.is_power_of_two() {
+                r & (phi - 1) == 0
+            } else {
+                r.is_multiple_of(phi)
+            }
+        };
+        let modn = FastMod::new(n as u64);
         self.samples
             .par_chunks_mut(w * n * cn)
             .enumerate()
             .with_min_len(rows_per_task(w))
-            .for_each(|(y, model)| {
-                let src = frame.row(y);
-                for x in 0..w {
-                    let r = rand(seed, fi, x, y);
-                    let ms = &mut model[x * n * cn..(x + 1) * n * cn];
-                    // Changed since the previous frame (read only when it decides).
-                    let moved = || {
-                        let (a, b) = (
-                            &src[x * cn..(x + 1) * cn],
-                            &prev[(y * w + x) * cn..(y * w + x + 1) * cn],
-                        );
-                        (0..cn).map(|c| a[c].abs_diff(b[c]) as u32).sum::<u32>() >= radius
-                    };
-                    if r.is_multiple_of(phi)
-                        && (upd[y * w + x] == 0 || (blind && !(still && moved())))
-                    {
-                        let k = ((r >> 16) % n as u64) as usize;
-                        ms[k * cn..(k + 1) * cn].copy_from_slice(&src[x * cn..(x + 1) * cn]);
-                    }
-                    if (r >> 8).is_multiple_of(phi) {
+            .for_each(|(y, block)| {
+                // Rows y - 1, y, y + 1 (replicated at the borders).
+                let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| frame.row(r));
+                let ups = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| &upd[r * w..][..w]);
+                let prev: &[u8] = if still {
+                    &prev[y * w * cn..][..w * cn]
+                } else {
+                    &[]
+                };
+                // During the fast start half of the pixels update at
+                // random, where a branch per choice mispredicts half the
+                // time: the choices of a chunk of pixels are listed first
+                // without branches, then the listed writes are made, the
+                // pixel's own update before its pull (the diffusion wins
+                // when both pick sample k, the order the model always used).
+                const CHUNK: usize = 64;
+                let mut writes = [(0usize, 0usize, 0usize); 2 * CHUNK];
+                for x0 in (0..w).step_by(CHUNK) {
+                    let (mut n_own, mut n_pull) = (0, CHUNK);
+                    for x in x0..(x0 + CHUNK).min(w) {
+                        let r = rand(seed, fi, x, y);
+                        let v = &rows[1][x * cn..(x + 1) * cn];
+                        // Changed since the previous frame (`prev` is only
+                        // kept, and only read, while `still` is on).
+                        let moved = still && {
+                            let b = &prev[x * cn..(x + 1) * cn];
+                            (0..cn).map(|c| v[c].abs_diff(b[c]) as u32).sum::<u32>() >= radius
+                        };
+                        let own = every(r) && (ups[1][x] == 0 || (blind && !moved));
+                        writes[n_own] = (x, modn.rem(r >> 16) as usize, 1 + 3 * x);
+                        n_own += usize::from(own);
                         let (dx, dy) = NEIGHBOURS[((r >> 24) % 8) as usize];
                         let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
-                        let ny = (y as isize + dy).clamp(0, h as isize - 1) as usize;
-                        if upd[ny * w + nx] == 0 {
-                            let k = ((r >> 32) % n as u64) as usize;
-                            ms[k * cn..(k + 1) * cn]
-                                .copy_from_slice(&frame.row(ny)[nx * cn..(nx + 1) * cn]);
+                        let row = (dy + 1) as usize;
+                        let pull = every(r >> 8) && ups[row][nx] == 0;
+                        writes[n_pull] = (x, modn.rem(r >> 32) as usize, row + 3 * nx);
+                        n_pull += usize::from(pull);
+                    }
+                    for &(x, k, at) in writes[..n_own].iter().chain(&writes[CHUNK..n_pull]) {
+                        let (row, sx) = (at % 3, at / 3);
+                        let v = &rows[row][sx * cn..(sx + 1) * cn];
+                        for (c, &v) in v.iter().enumerate() {
+                            block[(k * cn + c) * w + x] = v;
                         }
                     }
                 }
@@ -495,10 +578,10 @@ impl Detector for SampleConsensus {
         let n = self.p.samples;
         // The background image is the per-channel mean of the samples.
         dst.fill_rows(w, h, cn, |y, out| {
+            let block = &self.samples[y * w * n * cn..(y + 1) * w * n * cn];
             for x in 0..w {
-                let ms = &self.samples[(y * w + x) * n * cn..(y * w + x + 1) * n * cn];
                 for c in 0..cn {
-                    let s: u32 = ms.chunks_exact(cn).map(|s| s[c] as u32).sum();
+                    let s: u32 = (0..n).map(|k| block[(k * cn + c) * w + x] as u32).sum();
                     out[x * cn + c] = ((s + n as u32 / 2) / n as u32) as u8;
                 }
             }
@@ -542,6 +625,26 @@ mod tests {
         (y0..y1)
             .map(|y| mask.row(y)[x0..x1].iter().filter(|&&m| m == v).count())
             .sum()
+    }
+
+    #[test]
+    fn the_fast_remainder_is_the_remainder() {
+        let mut s = 0x0123_4567_89ab_cdefu64;
+        for d in (1..=255).chain([256, 1000, 65535]) {
+            let m = FastMod::new(d);
+            for i in 0..2000u64 {
+                s = mix(s.wrapping_add(i));
+                let x = match i {
+                    0 => 0,
+                    1 => (1 << 48) - 1,
+                    2 => d - 1,
+                    3 => d,
+                    4 => ((1 << 48) - 1) / d * d,
+                    _ => s >> 16,
+                };
+                assert_eq!(m.rem(x), x % d, "{x} % {d}");
+            }
+        }
     }
 
     #[test]

@@ -1,0 +1,235 @@
+//! The sample-matching kernel of [`super::SampleConsensus`]: how many of a
+//! pixel's N samples lie within the L1 radius, for a whole row at once.
+//!
+//! The model is stored as planes (structure of arrays): for each row `y`,
+//! sample `k` and channel `c`, the `w` values of that sample are contiguous
+//! (`block[(k * cn + c) * w + x]`), as is the frame row after it is split
+//! into channel planes. Then one sample is compared with 32 pixels in a
+//! few `u8` vector instructions: per channel `|p - s|`, added with
+//! saturation (exact for the comparison while the radius is at most 255),
+//! compared with the radius, and counted. A block of 32 pixels stops as
+//! soon as every pixel of it has `min` matches, which is where a background
+//! pixel ends early (ViBe's early exit, taken per block). The plain
+//! per-pixel count [`matches_at`] is the reference, and serves the row's
+//! tail and the neighbour and shadow tests of the few unmatched pixels.
+
+/// Pixels per block of the vector kernel (one AVX2 register of `u8`).
+const LANES: usize = 32;
+
+/// Whether at least `min` of pixel `x`'s samples in `block` lie within L1
+/// `radius` of `px` (the plain reference; `block` as in the module docs).
+#[inline]
+pub(super) fn matches_at(
+    px: &[u8],
+    block: &[u8],
+    x: usize,
+    w: usize,
+    n: usize,
+    radius: u32,
+    min: usize,
+) -> bool {
+    let cn = px.len();
+    let mut count = 0;
+    for k in 0..n {
+        let mut d = 0u32;
+        for (c, &p) in px.iter().enumerate() {
+            d += p.abs_diff(block[(k * cn + c) * w + x]) as u32;
+        }
+        if d < radius {
+            count += 1;
+            if count >= min {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Writes `own[x] = 1` where pixel `x` of the row matches at least `min`
+/// of its own samples within L1 `radius`, else 0. `plane` is the row split
+/// into `cn` channel planes of `w` values; `block` the row's samples (see
+/// the module docs). `avx2` selects the AVX2 build of the same code (it
+/// must be true only on a CPU with AVX2: pass
+/// `imaging::simd::avx2_enabled()`).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn own_matches(
+    avx2: bool,
+    plane: &[u8],
+    block: &[u8],
+    w: usize,
+    n: usize,
+    cn: usize,
+    radius: u32,
+    min: usize,
+    own: &mut [u8],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        #[allow(clippy::too_many_arguments)]
+        fn avx2_build(
+            plane: &[u8],
+            block: &[u8],
+            w: usize,
+            n: usize,
+            cn: usize,
+            radius: u32,
+            min: usize,
+            own: &mut [u8],
+        ) {
+            own_matches_body(plane, block, w, n, cn, radius, min, own)
+        }
+        if avx2 && imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2_build(plane, block, w, n, cn, radius, min, own) };
+        }
+    }
+    let _ = avx2;
+    own_matches_body(plane, block, w, n, cn, radius, min, own)
+}
+
+/// The body of [`own_matches`], compiled for the baseline and for AVX2.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn own_matches_body(
+    plane: &[u8],
+    block: &[u8],
+    w: usize,
+    n: usize,
+    cn: usize,
+    radius: u32,
+    min: usize,
+    own: &mut [u8],
+) {
+    debug_assert!(plane.len() >= w * cn && block.len() >= w * n * cn && own.len() >= w);
+    // The vector path needs the radius and the counts in u8.
+    let blocks = if radius <= 255 && n <= 255 && (cn == 1 || cn == 3) {
+        w / LANES
+    } else {
+        0
+    };
+    for b in 0..blocks {
+        let x0 = b * LANES;
+        let out: &mut [u8; LANES] = (&mut own[x0..x0 + LANES]).try_into().expect("a block");
+        if cn == 3 {
+            block_counts::<3>(plane, block, w, x0, n, radius as u8, min as u8, out);
+        } else {
+            block_counts::<1>(plane, block, w, x0, n, radius as u8, min as u8, out);
+        }
+    }
+    let mut px = [0u8; 4];
+    for x in blocks * LANES..w {
+        for c in 0..cn.min(4) {
+            px[c] = plane[c * w + x];
+        }
+        let px = &px[..cn.min(4)];
+        own[x] = u8::from(matches_at(px, block, x, w, n, radius, min));
+    }
+}
+
+/// One block of 32 pixels from `x0`: `out[i] = 1` where pixel `x0 + i` has
+/// at least `min` samples within `radius`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn block_counts<const CN: usize>(
+    plane: &[u8],
+    block: &[u8],
+    w: usize,
+    x0: usize,
+    n: usize,
+    radius: u8,
+    min: u8,
+    out: &mut [u8; LANES],
+) {
+    let p: [&[u8; LANES]; CN] =
+        std::array::from_fn(|c| plane[c * w + x0..][..LANES].try_into().expect("a block"));
+    let mut count = [0u8; LANES];
+    for k in 0..n {
+        let mut d = [0u8; LANES];
+        for (c, p) in p.iter().enumerate() {
+            let s: &[u8; LANES] = block[(k * CN + c) * w + x0..][..LANES]
+                .try_into()
+                .expect("a block");
+            for i in 0..LANES {
+                d[i] = d[i].saturating_add(p[i].abs_diff(s[i]));
+            }
+        }
+        for i in 0..LANES {
+            count[i] += u8::from(d[i] < radius);
+        }
+        // Every pixel of the block decided: the rest cannot change a count
+        // that has reached `min` into a miss.
+        if k + 1 >= min as usize && count.iter().fold(u8::MAX, |m, &c| m.min(c)) >= min {
+            break;
+        }
+    }
+    for i in 0..LANES {
+        out[i] = u8::from(count[i] >= min);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The row kernel, AVX2 and portable builds, against the per-pixel
+    /// reference: widths with and without a tail, gray and colour, radii at
+    /// and past the u8 limit, samples clustered near the pixels so both
+    /// outcomes occur.
+    #[test]
+    fn the_row_kernel_matches_the_per_pixel_reference_on_both_builds() {
+        let mut s = 0x243f_6a88_85a3_08d3u64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let builds = [false, imaging::simd::avx2_available()];
+        for (w, n, cn, radius, min) in [
+            (70, 20, 3, 46, 2),
+            (64, 20, 1, 20, 2),
+            (31, 5, 3, 30, 1),
+            (96, 8, 3, 255, 3),
+            (40, 7, 3, 300, 2),
+            (33, 255, 1, 10, 255),
+            (1, 1, 1, 1, 1),
+        ] {
+            let mut outcomes = [false; 2];
+            for round in 0..4 {
+                let plane: Vec<u8> = (0..w * cn).map(|_| next() as u8).collect();
+                let spread = [8u64, 40, 120][round.min(2)];
+                let block: Vec<u8> = (0..w * n * cn)
+                    .map(|i| {
+                        let (c, x) = ((i / w) % cn, i % w);
+                        let base = plane[c * w + x] as i64;
+                        let off = if round < 3 {
+                            (next() % spread) as i64 - spread as i64 / 2
+                        } else {
+                            // Far: a sample 100..=127 away in each channel.
+                            let o = 100 + (next() % 28) as i64;
+                            if base < 128 { o } else { -o }
+                        };
+                        (base + off).clamp(0, 255) as u8
+                    })
+                    .collect();
+                let want: Vec<u8> = (0..w)
+                    .map(|x| {
+                        let px: Vec<u8> = (0..cn).map(|c| plane[c * w + x]).collect();
+                        u8::from(matches_at(&px, &block, x, w, n, radius, min))
+                    })
+                    .collect();
+                for avx2 in builds {
+                    let mut got = vec![9u8; w];
+                    own_matches(avx2, &plane, &block, w, n, cn, radius, min, &mut got);
+                    assert_eq!(got, want, "w {w} n {n} cn {cn} r {radius} avx2 {avx2}");
+                }
+                for v in want {
+                    outcomes[v as usize] = true;
+                }
+            }
+            // Both outcomes occur (the test could not fail otherwise).
+            assert!(w == 1 || outcomes == [true, true], "w {w} n {n}");
+        }
+    }
+}
