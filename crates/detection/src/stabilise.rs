@@ -113,7 +113,13 @@ impl<D: Detector> Stabilised<D> {
         let (g, rf) = (&self.gray_split, &self.reference_split);
         // Column `x` of a split row: evens first, then odds.
         let evens = w.div_ceil(2);
-        let at = |x: usize| if x % 2 == 0 { x / 2 } else { evens + x / 2 };
+        let at = |x: usize| {
+            if x.is_multiple_of(2) {
+                x / 2
+            } else {
+                evens + x / 2
+            }
+        };
         // Grid columns m, m + 2, ... below w - m.
         let count = (w - 2 * m).div_ceil(2);
         let side = 2 * r + 1;

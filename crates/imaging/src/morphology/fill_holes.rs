@@ -125,9 +125,12 @@ impl HoleFiller {
         for y in 0..h {
             let out = dst.row_mut(y);
             out.fill(255);
-            for i in self.row_start[y] as usize..self.row_start[y + 1] as usize {
-                if self.border[find(parent, i as u32) as usize] {
-                    let (x0, x1) = runs[i];
+            let first = self.row_start[y] as usize;
+            for (i, &(x0, x1)) in runs[first..self.row_start[y + 1] as usize]
+                .iter()
+                .enumerate()
+            {
+                if self.border[find(parent, (first + i) as u32) as usize] {
                     out[x0 as usize..x1 as usize].fill(0);
                 }
             }
