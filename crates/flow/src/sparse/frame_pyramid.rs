@@ -6,6 +6,7 @@ use imaging::pyramid::GaussianPyramid;
 use imaging::{Border, Image, ImageRef};
 use rayon::prelude::*;
 
+use super::patch::padded_stride;
 use crate::error::FlowError;
 
 /// One pyramid level: intensities and their derivatives, all `f32` in
@@ -209,8 +210,9 @@ impl FramePyramid {
 
     /// Rebuilds from `frame`: levels `0..=max_level`, each kept only while
     /// both its sides are larger than `win_size`, each padded by
-    /// `win_size + 1` pixels (every window the tracker samples then lies in
-    /// the buffer).
+    /// `padded_stride(win_size) + 1` pixels (`win_size` rounded up to whole
+    /// vectors of 8, plus one): every window the tracker samples, rows of
+    /// whole vectors included, then lies in the buffer.
     ///
     /// # Errors
     /// [`FlowError::Imaging`] from the kernels (not expected for a
@@ -226,8 +228,9 @@ impl FramePyramid {
         while self.levels.len() < n {
             self.levels.push(LkLevel::new()?);
         }
+        let pad = padded_stride(win_size.max(1)) + 1;
         for k in 0..n {
-            self.levels[k].fill(self.gauss.level(k).as_ref(), win_size + 1)?;
+            self.levels[k].fill(self.gauss.level(k).as_ref(), pad)?;
         }
         self.len = n;
         Ok(())

@@ -12,6 +12,7 @@
 pub mod align;
 mod frame_pyramid;
 pub mod klt;
+mod lanes;
 mod params;
 mod patch;
 mod pyr_lk;

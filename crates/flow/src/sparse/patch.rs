@@ -104,6 +104,7 @@ pub(crate) fn gradient_matrix(gx: &[f32], gy: &[f32]) -> (f32, f32, f32) {
 /// `J` are multiplied by zero gradients, so the sums are those over the
 /// window, in whole vectors, lane `k` holding the columns `= k mod LANES`
 /// as [`mismatch`] does.
+#[cfg(test)]
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn mismatch_fused(
@@ -190,8 +191,8 @@ pub(crate) fn abs_diff_sum(j: &[f32], i: &[f32]) -> f32 {
 }
 
 /// Pairwise sum of the lanes (fixed order).
-#[inline]
-fn hsum(v: &[f32; LANES]) -> f32 {
+#[inline(always)]
+pub(crate) fn hsum(v: &[f32; LANES]) -> f32 {
     ((v[0] + v[4]) + (v[1] + v[5])) + ((v[2] + v[6]) + (v[3] + v[7]))
 }
 

@@ -25,10 +25,9 @@ use imaging::{Border, ImageRef, Point2};
 use rayon::prelude::*;
 
 use super::frame_pyramid::FramePyramid;
+use super::lanes::{self, Lanes, Portable};
 use super::params::LkParams;
-use super::patch::{
-    abs_diff_sum, gradient_matrix, mismatch, mismatch_fused, padded_stride, sample_patch,
-};
+use super::patch::{abs_diff_sum, gradient_matrix, mismatch, padded_stride, sample_patch};
 use super::types::{PointStatus, SparseFlow, TrackedPoint};
 use crate::error::FlowError;
 
@@ -309,7 +308,7 @@ fn track_chunk(
             s: &mut Scratch,
             out: &mut [TrackedPoint],
         ) {
-            track_chunk_impl(from, to, pts, guesses, prm, s, out);
+            track_chunk_impl::<lanes::Avx>(from, to, pts, guesses, prm, s, out);
         }
         if use_avx2() {
             // SAFETY: the CPU supports AVX2, checked by `use_avx2`.
@@ -317,11 +316,11 @@ fn track_chunk(
             return;
         }
     }
-    track_chunk_impl(from, to, pts, guesses, prm, s, out);
+    track_chunk_impl::<Portable>(from, to, pts, guesses, prm, s, out);
 }
 
 #[inline(always)]
-fn track_chunk_impl(
+fn track_chunk_impl<L: Lanes>(
     from: &FramePyramid,
     to: &FramePyramid,
     pts: &[Point2],
@@ -331,7 +330,7 @@ fn track_chunk_impl(
     out: &mut [TrackedPoint],
 ) {
     for (i, o) in out.iter_mut().enumerate() {
-        *o = track_point(from, to, pts[i], guesses.map(|g| g[i]), prm, s);
+        *o = track_point::<L>(from, to, pts[i], guesses.map(|g| g[i]), prm, s);
     }
 }
 
@@ -346,7 +345,7 @@ fn window_outside(x0: f32, y0: f32, win: usize, w: usize, h: usize) -> bool {
 
 /// One point through the pyramid (see the module docs).
 #[inline(always)]
-fn track_point(
+fn track_point<L: Lanes>(
     from: &FramePyramid,
     to: &FramePyramid,
     p: Point2,
@@ -395,10 +394,18 @@ fn track_point(
             continue;
         }
         let (im, gx, gy, pad) = lf.padded();
-        sample_patch(im, pad, x0, y0, win, stride, Border::Reflect101, &mut s.i);
-        sample_patch(gx, pad, x0, y0, win, stride, Border::Zero, &mut s.gx);
-        sample_patch(gy, pad, x0, y0, win, stride, Border::Zero, &mut s.gy);
-        let (a11, a12, a22) = gradient_matrix(&s.gx, &s.gy);
+        let (a11, a12, a22) = match lanes::in_buffer(im.dims(), pad, x0, y0, win, stride) {
+            Some(at) => {
+                let (i, x, y) = (&mut s.i, &mut s.gx, &mut s.gy);
+                lanes::template::<L>((im, gx, gy), &at, win, stride, i, x, y)
+            }
+            None => {
+                sample_patch(im, pad, x0, y0, win, stride, Border::Reflect101, &mut s.i);
+                sample_patch(gx, pad, x0, y0, win, stride, Border::Zero, &mut s.gx);
+                sample_patch(gy, pad, x0, y0, win, stride, Border::Zero, &mut s.gy);
+                gradient_matrix(&s.gx, &s.gy)
+            }
+        };
         let det = a11 * a22 - a12 * a12;
         let min_eig = (a22 + a11 - ((a11 - a22) * (a11 - a22) + 4.0 * a12 * a12).sqrt())
             / (2.0 * n * CV_GRAD_SCALE2);
@@ -424,9 +431,8 @@ fn track_point(
                 }
                 break;
             }
-            let fused = mismatch_fused(jm, jpad, q.x, q.y, win, stride, &s.i, &s.gx, &s.gy);
-            let (b1, b2) = match fused {
-                Some(b) => b,
+            let (b1, b2) = match lanes::in_buffer(jm.dims(), jpad, q.x, q.y, win, stride) {
+                Some(at) => lanes::mismatch::<L>(jm, &at, win, stride, (&s.i, &s.gx, &s.gy)),
                 None => {
                     let b = Border::Reflect101;
                     sample_patch(jm, jpad, q.x, q.y, win, stride, b, &mut s.j);
@@ -467,17 +473,15 @@ fn track_point(
             status = PointStatus::LeftImage;
         } else if !prm.get_min_eigenvals {
             let (jm, _, _, jpad) = to.level(0).padded();
-            sample_patch(
-                jm,
-                jpad,
-                q.x,
-                q.y,
-                win,
-                stride,
-                Border::Reflect101,
-                &mut s.j,
-            );
-            error = abs_diff_sum(&s.j, &s.i) / n;
+            let sum = match lanes::in_buffer(jm.dims(), jpad, q.x, q.y, win, stride) {
+                Some(at) => lanes::abs_residual::<L>(jm, &at, win, stride, &s.i),
+                None => {
+                    let b = Border::Reflect101;
+                    sample_patch(jm, jpad, q.x, q.y, win, stride, b, &mut s.j);
+                    abs_diff_sum(&s.j, &s.i)
+                }
+            };
+            error = sum / n;
         }
     }
     TrackedPoint {
