@@ -22,6 +22,9 @@ pub struct LkLevel {
     grad_y: Image<f32>,
     pad: usize,
     dims: (usize, usize),
+    /// Whether `grad_x`, `grad_y` hold this level's derivatives (they are
+    /// built on demand, see [`FramePyramid::build_gradients`]).
+    grads: bool,
 }
 
 impl LkLevel {
@@ -32,46 +35,27 @@ impl LkLevel {
             grad_y: Image::new(1, 1)?,
             pad: 0,
             dims: (1, 1),
+            grads: false,
         })
     }
 
-    /// Fills the padded intensities and the Scharr gradients in one pass
-    /// per padded row (rows in parallel for large levels, each row written
-    /// by one task: identical at any thread count). The derivative is
-    /// computed from the 8-bit rows directly, exactly `scharr_into` (sums
-    /// of small integers, exact in `f32`) divided by 32.
-    fn fill(&mut self, src: ImageRef<'_, u8>, pad: usize) -> Result<(), FlowError> {
-        let (w, h) = src.dims();
-        let (pw, ph) = (w + 2 * pad, h + 2 * pad);
-        for im in [&mut self.image, &mut self.grad_x, &mut self.grad_y] {
-            im.ensure_size(pw, ph)?;
-        }
+    /// Fills the padded intensities (see [`fill_image`]) and marks the
+    /// gradients as not built.
+    fn fill_image(&mut self, src: ImageRef<'_, u8>, pad: usize) -> Result<(), FlowError> {
+        fill_image(src, pad, &mut self.image)?;
         self.pad = pad;
-        self.dims = (w, h);
-        let row = |py: usize, ir: &mut [f32], gx: &mut [f32], gy: &mut [f32]| {
-            fill_row(src, pad, py, ir, gx, gy);
-        };
-        let (im, gx, gy) = (
-            self.image.as_mut_slice(),
-            self.grad_x.as_mut_slice(),
-            self.grad_y.as_mut_slice(),
-        );
-        if pw * ph >= PAR_MIN_PIXELS && rayon::current_num_threads() > 1 {
-            im.par_chunks_exact_mut(pw)
-                .zip(gx.par_chunks_exact_mut(pw))
-                .zip(gy.par_chunks_exact_mut(pw))
-                .enumerate()
-                .for_each(|(py, ((ir, gx), gy))| row(py, ir, gx, gy));
-        } else {
-            for (py, ((ir, gx), gy)) in im
-                .chunks_exact_mut(pw)
-                .zip(gx.chunks_exact_mut(pw))
-                .zip(gy.chunks_exact_mut(pw))
-                .enumerate()
-            {
-                row(py, ir, gx, gy);
-            }
-        }
+        self.dims = src.dims();
+        self.grads = false;
+        Ok(())
+    }
+
+    /// Fills the padded Scharr gradients of `src` (the 8-bit level this
+    /// level's intensities came from): computed in integers, exactly
+    /// `scharr_into`, then divided by 32 (exact in `f32`).
+    fn fill_gradients(&mut self, src: ImageRef<'_, u8>) -> Result<(), FlowError> {
+        debug_assert_eq!(src.dims(), self.dims);
+        fill_gradients(src, self.pad, &mut self.grad_x, &mut self.grad_y)?;
+        self.grads = true;
         Ok(())
     }
 
@@ -88,19 +72,33 @@ impl LkLevel {
 
     /// `dI/dx`: the Scharr derivative (`[-1 0 1] x [3 10 3]`, reflect-101,
     /// exactly OpenCV's `calcSharrDeriv`) divided by its gain 32.
+    ///
+    /// Panics if the gradients were not built (see
+    /// [`FramePyramid::has_gradients`]): reading another frame's
+    /// derivatives would be a silent bug.
     pub fn grad_x(&self) -> ImageRef<'_, f32> {
+        assert!(self.grads, "LkLevel::grad_x: gradients not built");
         self.interior(&self.grad_x)
     }
 
-    /// `dI/dy`, likewise.
+    /// `dI/dy`, likewise (and likewise panics if not built).
     pub fn grad_y(&self) -> ImageRef<'_, f32> {
+        assert!(self.grads, "LkLevel::grad_y: gradients not built");
         self.interior(&self.grad_y)
     }
 
     /// The padded buffers `(image, grad_x, grad_y)` and the border width:
-    /// interior pixel `(x, y)` is at `(x + pad, y + pad)`.
+    /// interior pixel `(x, y)` is at `(x + pad, y + pad)`. Panics if the
+    /// gradients were not built.
+    #[cfg(test)]
     pub(crate) fn padded(&self) -> (&Image<f32>, &Image<f32>, &Image<f32>, usize) {
+        assert!(self.grads, "LkLevel::padded: gradients not built");
         (&self.image, &self.grad_x, &self.grad_y, self.pad)
+    }
+
+    /// The padded intensities and the border width (no gradients needed).
+    pub(crate) fn padded_image(&self) -> (&Image<f32>, usize) {
+        (&self.image, self.pad)
     }
 
     /// `(width, height)` of the level (without the border).
@@ -112,43 +110,102 @@ impl LkLevel {
 /// Padded levels of at least this many pixels are filled in parallel.
 const PAR_MIN_PIXELS: usize = 1 << 15;
 
-/// Padded row `py` of a level: the intensities (reflect-101 beyond the
-/// frame), and, on the frame's rows, the Scharr derivatives `[-1 0 1] x
-/// [3 10 3]` (reflect-101, OpenCV's `calcSharrDeriv`) over 32, zero on the
-/// border (the derivative images OpenCV pads with zeros).
-fn fill_row(
+/// What a level stores: `f32` in intensity units (the public
+/// [`LkLevel`]), or the compact `u8` intensities and raw `i16` Scharr
+/// sums of the tracker's [`CompactLevel`]. Both convert exactly.
+pub(crate) trait Store: Copy + Default + Send + Sync + 'static {
+    /// An 8-bit intensity.
+    fn intensity(v: u8) -> Self;
+    /// A raw Scharr sum (`32 x` the derivative, at most `16 * 255`).
+    fn derivative(raw: i16) -> Self;
+}
+
+impl Store for f32 {
+    #[inline(always)]
+    fn intensity(v: u8) -> Self {
+        v as f32
+    }
+    #[inline(always)]
+    fn derivative(raw: i16) -> Self {
+        raw as f32 * (1.0 / 32.0)
+    }
+}
+
+impl Store for u8 {
+    #[inline(always)]
+    fn intensity(v: u8) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn derivative(_: i16) -> Self {
+        unreachable!("u8 stores intensities only")
+    }
+}
+
+impl Store for i16 {
+    #[inline(always)]
+    fn intensity(v: u8) -> Self {
+        v as i16
+    }
+    #[inline(always)]
+    fn derivative(raw: i16) -> Self {
+        raw
+    }
+}
+
+/// Padded row `py` of a level's intensities: the frame's row,
+/// reflect-101 beyond the frame.
+fn image_row<T: Store>(src: ImageRef<'_, u8>, pad: usize, py: usize, ir: &mut [T]) {
+    let (w, h) = src.dims();
+    let refl = |i: isize, n: usize| Border::Reflect101.index(i, n).unwrap_or(0);
+    let s = src.row(refl(py as isize - pad as isize, h));
+    for (d, &v) in ir[pad..pad + w].iter_mut().zip(s) {
+        *d = T::intensity(v);
+    }
+    for px in (0..pad).chain(pad + w..ir.len()) {
+        ir[px] = T::intensity(s[refl(px as isize - pad as isize, w)]);
+    }
+}
+
+/// Padded row `py` of a level's derivatives: on the frame's rows the
+/// Scharr derivatives `[-1 0 1] x [3 10 3]` (reflect-101, OpenCV's
+/// `calcSharrDeriv`; stored as [`Store::derivative`]), zero on the border
+/// (the derivative images OpenCV pads with zeros). The interior columns
+/// are integer sums of shifted row slices (`i16`: at most `16 * 255`),
+/// vectorised by the compiler.
+fn gradient_row<T: Store>(
     src: ImageRef<'_, u8>,
     pad: usize,
     py: usize,
-    ir: &mut [f32],
-    gx: &mut [f32],
-    gy: &mut [f32],
+    gx: &mut [T],
+    gy: &mut [T],
 ) {
-    const INV_GAIN: f32 = 1.0 / 32.0;
     let (w, h) = src.dims();
-    let refl = |i: isize, n: usize| Border::Reflect101.index(i, n).unwrap_or(0);
     let y = py as isize - pad as isize;
-    let s = src.row(refl(y, h));
-    for (d, &v) in ir[pad..pad + w].iter_mut().zip(s) {
-        *d = v as f32;
-    }
-    for px in (0..pad).chain(pad + w..ir.len()) {
-        ir[px] = s[refl(px as isize - pad as isize, w)] as f32;
-    }
-    gx.fill(0.0);
-    gy.fill(0.0);
+    let zero = T::derivative(0);
     if !(0..h as isize).contains(&y) {
+        gx.fill(zero);
+        gy.fill(zero);
         return;
     }
-    let (r0, r1, r2) = (src.row(refl(y - 1, h)), s, src.row(refl(y + 1, h)));
+    for g in [&mut *gx, &mut *gy] {
+        g[..pad].fill(zero);
+        g[pad + w..].fill(zero);
+    }
+    let refl = |i: isize, n: usize| Border::Reflect101.index(i, n).unwrap_or(0);
+    let (r0, r1, r2) = (
+        src.row(refl(y - 1, h)),
+        src.row(y as usize),
+        src.row(refl(y + 1, h)),
+    );
     // Vertical smoothing (for d/dx) and difference (for d/dy) at column x.
-    let vs = |x: usize| 3.0 * (r0[x] as f32 + r2[x] as f32) + 10.0 * r1[x] as f32;
-    let vd = |x: usize| r2[x] as f32 - r0[x] as f32;
+    let vs = |x: usize| 3 * (r0[x] as i16 + r2[x] as i16) + 10 * r1[x] as i16;
+    let vd = |x: usize| r2[x] as i16 - r0[x] as i16;
     let (gx, gy) = (&mut gx[pad..pad + w], &mut gy[pad..pad + w]);
-    let edge = |x: usize, gx: &mut [f32], gy: &mut [f32]| {
+    let edge = |x: usize, gx: &mut [T], gy: &mut [T]| {
         let (l, r) = (refl(x as isize - 1, w), refl(x as isize + 1, w));
-        gx[x] = (vs(r) - vs(l)) * INV_GAIN;
-        gy[x] = (3.0 * (vd(l) + vd(r)) + 10.0 * vd(x)) * INV_GAIN;
+        gx[x] = T::derivative(vs(r) - vs(l));
+        gy[x] = T::derivative(3 * (vd(l) + vd(r)) + 10 * vd(x));
     };
     if w < 3 {
         for x in 0..w {
@@ -160,19 +217,198 @@ fn fill_row(
     edge(w - 1, gx, gy);
     // Interior columns: shifted row slices, vectorised.
     let n = w - 2;
-    let (a0, b0, c0) = (&r0[..n], &r0[1..n + 1], &r0[2..]);
-    let (a1, c1) = (&r1[..n], &r1[2..]);
-    let (a2, b2, c2) = (&r2[..n], &r2[1..n + 1], &r2[2..]);
+    let (a0, b0, c0) = (&r0[..n], &r0[1..n + 1], &r0[2..n + 2]);
+    let (a1, c1) = (&r1[..n], &r1[2..n + 2]);
+    let (a2, b2, c2) = (&r2[..n], &r2[1..n + 1], &r2[2..n + 2]);
+    let (ox, oy) = (&mut gx[1..n + 1], &mut gy[1..n + 1]);
     for i in 0..n {
-        let sl = 3.0 * (a0[i] as f32 + a2[i] as f32) + 10.0 * a1[i] as f32;
-        let sr = 3.0 * (c0[i] as f32 + c2[i] as f32) + 10.0 * c1[i] as f32;
-        gx[i + 1] = (sr - sl) * INV_GAIN;
+        let sl = 3 * (a0[i] as i16 + a2[i] as i16) + 10 * a1[i] as i16;
+        let sr = 3 * (c0[i] as i16 + c2[i] as i16) + 10 * c1[i] as i16;
+        ox[i] = T::derivative(sr - sl);
         let (dl, dm, dr) = (
-            a2[i] as f32 - a0[i] as f32,
-            b2[i] as f32 - b0[i] as f32,
-            c2[i] as f32 - c0[i] as f32,
+            a2[i] as i16 - a0[i] as i16,
+            b2[i] as i16 - b0[i] as i16,
+            c2[i] as i16 - c0[i] as i16,
         );
-        gy[i + 1] = (3.0 * (dl + dr) + 10.0 * dm) * INV_GAIN;
+        oy[i] = T::derivative(3 * (dl + dr) + 10 * dm);
+    }
+}
+
+/// Fills `im` (padded `src`, reflect-101) row by row, rows in parallel for
+/// large levels (each row written by one task: identical at any thread
+/// count).
+fn fill_image<T: Store + imaging::Pixel>(
+    src: ImageRef<'_, u8>,
+    pad: usize,
+    im: &mut Image<T>,
+) -> Result<(), FlowError> {
+    let (w, h) = src.dims();
+    let (pw, ph) = (w + 2 * pad, h + 2 * pad);
+    im.ensure_size(pw, ph)?;
+    let im = im.as_mut_slice();
+    if pw * ph >= PAR_MIN_PIXELS && rayon::current_num_threads() > 1 {
+        im.par_chunks_exact_mut(pw)
+            .enumerate()
+            .for_each(|(py, ir)| image_row(src, pad, py, ir));
+    } else {
+        for (py, ir) in im.chunks_exact_mut(pw).enumerate() {
+            image_row(src, pad, py, ir);
+        }
+    }
+    Ok(())
+}
+
+/// Fills the padded gradients of `src` into `gx`, `gy`, rows as
+/// [`fill_image`].
+fn fill_gradients<T: Store + imaging::Pixel>(
+    src: ImageRef<'_, u8>,
+    pad: usize,
+    gx: &mut Image<T>,
+    gy: &mut Image<T>,
+) -> Result<(), FlowError> {
+    let (w, h) = src.dims();
+    let (pw, ph) = (w + 2 * pad, h + 2 * pad);
+    gx.ensure_size(pw, ph)?;
+    gy.ensure_size(pw, ph)?;
+    let (gx, gy) = (gx.as_mut_slice(), gy.as_mut_slice());
+    if pw * ph >= PAR_MIN_PIXELS && rayon::current_num_threads() > 1 {
+        gx.par_chunks_exact_mut(pw)
+            .zip(gy.par_chunks_exact_mut(pw))
+            .enumerate()
+            .for_each(|(py, (gx, gy))| gradient_row(src, pad, py, gx, gy));
+    } else {
+        for (py, (gx, gy)) in gx
+            .chunks_exact_mut(pw)
+            .zip(gy.chunks_exact_mut(pw))
+            .enumerate()
+        {
+            gradient_row(src, pad, py, gx, gy);
+        }
+    }
+    Ok(())
+}
+
+/// One level as the tracker stores it: the padded 8-bit intensities and
+/// the padded raw Scharr sums (`i16`, 32 times the derivative), what
+/// OpenCV keeps; a quarter and a half of the `f32` bytes, so a frame is
+/// prepared with far less memory traffic. Converted to `f32` as they are
+/// sampled (exactly: the same values as an [`LkLevel`]'s).
+#[derive(Debug, Clone)]
+pub(crate) struct CompactLevel {
+    image: Image<u8>,
+    grad_x: Image<i16>,
+    grad_y: Image<i16>,
+    pad: usize,
+    dims: (usize, usize),
+}
+
+impl CompactLevel {
+    fn new() -> Result<Self, FlowError> {
+        Ok(CompactLevel {
+            image: Image::new(1, 1)?,
+            grad_x: Image::new(1, 1)?,
+            grad_y: Image::new(1, 1)?,
+            pad: 0,
+            dims: (1, 1),
+        })
+    }
+
+    /// The padded intensities and the border width: interior pixel `(x,
+    /// y)` at `(x + pad, y + pad)`.
+    pub(crate) fn image(&self) -> (&Image<u8>, usize) {
+        (&self.image, self.pad)
+    }
+
+    /// The padded raw Scharr sums `(d/dx, d/dy)` (valid once the pyramid's
+    /// gradients are built).
+    pub(crate) fn grads(&self) -> (&Image<i16>, &Image<i16>) {
+        (&self.grad_x, &self.grad_y)
+    }
+
+    /// `(width, height)` of the level (without the border).
+    pub(crate) fn dims(&self) -> (usize, usize) {
+        self.dims
+    }
+}
+
+/// The tracker's pyramid of one frame: [`FramePyramid`]'s levels (same
+/// sizes, same values) in the compact storage of [`CompactLevel`], the
+/// gradients built on demand.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct CompactPyramid {
+    gauss: GaussianPyramid<u8>,
+    levels: Vec<CompactLevel>,
+    len: usize,
+    grads: bool,
+}
+
+impl CompactPyramid {
+    /// Rebuilds the intensities from `frame` as
+    /// [`FramePyramid::build_images`] (the gradients are marked unbuilt).
+    pub(crate) fn build_images(
+        &mut self,
+        frame: ImageRef<'_, u8>,
+        max_level: usize,
+        win_size: usize,
+    ) -> Result<(), FlowError> {
+        self.gauss.build(frame, max_level + 1, win_size + 1)?;
+        let n = self.gauss.len();
+        while self.levels.len() < n {
+            self.levels.push(CompactLevel::new()?);
+        }
+        let pad = padded_stride(win_size.max(1)) + 1;
+        for k in 0..n {
+            let src = self.gauss.level(k).as_ref();
+            let lv = &mut self.levels[k];
+            fill_image(src, pad, &mut lv.image)?;
+            lv.pad = pad;
+            lv.dims = src.dims();
+        }
+        self.len = n;
+        self.grads = false;
+        Ok(())
+    }
+
+    /// Builds the gradients of every level (nothing if built).
+    pub(crate) fn build_gradients(&mut self) -> Result<(), FlowError> {
+        if !self.grads {
+            for k in 0..self.len {
+                let lv = &mut self.levels[k];
+                fill_gradients(
+                    self.gauss.level(k).as_ref(),
+                    lv.pad,
+                    &mut lv.grad_x,
+                    &mut lv.grad_y,
+                )?;
+            }
+            self.grads = true;
+        }
+        Ok(())
+    }
+
+    /// Whether the gradients are built.
+    pub(crate) fn has_gradients(&self) -> bool {
+        self.grads
+    }
+
+    /// Number of levels built.
+    pub(crate) fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Level `k`. Panics if `k >= len()` (an indexing bug).
+    pub(crate) fn level(&self, k: usize) -> &CompactLevel {
+        assert!(k < self.len, "pyramid level {k} of {}", self.len);
+        &self.levels[k]
+    }
+
+    /// Size of level 0, `(0, 0)` before the first build.
+    pub(crate) fn dims(&self) -> (usize, usize) {
+        if self.len == 0 {
+            (0, 0)
+        } else {
+            self.levels[0].dims
+        }
     }
 }
 
@@ -200,6 +436,7 @@ pub struct FramePyramid {
     gauss: GaussianPyramid<u8>,
     levels: Vec<LkLevel>,
     len: usize,
+    grads: bool,
 }
 
 impl FramePyramid {
@@ -212,12 +449,31 @@ impl FramePyramid {
     /// both its sides are larger than `win_size`, each padded by
     /// `padded_stride(win_size) + 1` pixels (`win_size` rounded up to whole
     /// vectors of 8, plus one): every window the tracker samples, rows of
-    /// whole vectors included, then lies in the buffer.
+    /// whole vectors included, then lies in the buffer. Intensities and
+    /// gradients: [`FramePyramid::build_images`] then
+    /// [`FramePyramid::build_gradients`].
     ///
     /// # Errors
     /// [`FlowError::Imaging`] from the kernels (not expected for a
     /// non-empty frame).
     pub fn build(
+        &mut self,
+        frame: ImageRef<'_, u8>,
+        max_level: usize,
+        win_size: usize,
+    ) -> Result<(), FlowError> {
+        self.build_images(frame, max_level, win_size)?;
+        self.build_gradients()
+    }
+
+    /// As [`FramePyramid::build`] without the gradients: a frame that is
+    /// only tracked *to* never needs them (the tracker samples the
+    /// previous frame's gradients), so [`PyramidLk`](super::PyramidLk)
+    /// builds them only when a frame is first tracked *from*.
+    ///
+    /// # Errors
+    /// As [`FramePyramid::build`].
+    pub fn build_images(
         &mut self,
         frame: ImageRef<'_, u8>,
         max_level: usize,
@@ -230,10 +486,33 @@ impl FramePyramid {
         }
         let pad = padded_stride(win_size.max(1)) + 1;
         for k in 0..n {
-            self.levels[k].fill(self.gauss.level(k).as_ref(), pad)?;
+            self.levels[k].fill_image(self.gauss.level(k).as_ref(), pad)?;
         }
         self.len = n;
+        self.grads = false;
         Ok(())
+    }
+
+    /// Builds the Scharr gradients of every level (nothing if they are
+    /// already built for this frame).
+    ///
+    /// # Errors
+    /// [`FlowError::Imaging`] from the buffers (not expected).
+    pub fn build_gradients(&mut self) -> Result<(), FlowError> {
+        if !self.grads {
+            for k in 0..self.len {
+                self.levels[k].fill_gradients(self.gauss.level(k).as_ref())?;
+            }
+            self.grads = true;
+        }
+        Ok(())
+    }
+
+    /// Whether the levels' gradients are built (always after
+    /// [`FramePyramid::build`]; after [`FramePyramid::build_images`] only
+    /// once [`FramePyramid::build_gradients`] ran).
+    pub fn has_gradients(&self) -> bool {
+        self.grads
     }
 
     /// Number of levels built (0 before the first build).
@@ -290,7 +569,11 @@ mod tests {
                     .num_threads(threads)
                     .build()
                     .unwrap()
-                    .install(|| lv.fill(src.as_ref(), pad).unwrap());
+                    .install(|| {
+                        lv.fill_image(src.as_ref(), pad).unwrap();
+                        assert!(!lv.grads);
+                        lv.fill_gradients(src.as_ref()).unwrap();
+                    });
                 let (im, gx, gy, p) = lv.padded();
                 assert_eq!(p, pad);
                 for py in 0..h + 2 * pad {

@@ -31,6 +31,7 @@ use imaging::corners::{Corner, GoodFeatures, GoodFeaturesParams};
 use imaging::{Border, Image, ImageRef, Point2, Rect};
 
 use super::align::{AlignMethod, AlignParams, Aligner, WarpModel};
+use super::frame_pyramid::FramePyramid;
 use super::params::{LkParams, invalid};
 use super::patch::sample_patch;
 use super::pyr_lk::PyramidLk;
@@ -349,6 +350,10 @@ pub struct KillCounts {
 pub struct KltTracker {
     params: KltParams,
     lk: PyramidLk,
+    /// Level 0 of the previous and current frames (`f32`, gradients), the
+    /// current one at `cur`.
+    level0: [FramePyramid; 2],
+    cur: usize,
     frame: usize,
     next_id: u64,
     tracklets: Vec<Tracklet>,
@@ -385,6 +390,8 @@ impl KltTracker {
         Ok(KltTracker {
             params,
             lk: PyramidLk::new(params.lk)?,
+            level0: [FramePyramid::new(), FramePyramid::new()],
+            cur: 0,
             frame: 0,
             next_id: 0,
             tracklets: Vec::with_capacity(n),
@@ -474,6 +481,12 @@ impl KltTracker {
     /// [`FlowError::Imaging`] from the corner detector.
     pub fn push_frame(&mut self, frame: ImageRef<'_, u8>) -> Result<(), FlowError> {
         self.lk.push_frame(frame)?;
+        // The checks (residuals, affine alignment, templates of new corners)
+        // read the previous and current frames at full resolution in `f32`
+        // with gradients: the tracker keeps its pyramids in its own compact
+        // storage, so the two levels are kept here.
+        self.cur = 1 - self.cur;
+        self.level0[self.cur].build(frame, 0, self.params.patch)?;
         self.records.clear();
         if !self.tracklets.is_empty() {
             self.track()?;
@@ -533,10 +546,10 @@ impl KltTracker {
                 }
             }
             if end.is_none() && p.check_previous {
-                let pl = self.lk.previous().level(0);
-                let cl = self.lk.current().level(0);
-                let (pim, _, _, ppad) = pl.padded();
-                let (cim, _, _, cpad) = cl.padded();
+                let pl = self.level0[1 - self.cur].level(0);
+                let cl = self.level0[self.cur].level(0);
+                let (pim, ppad) = pl.padded_image();
+                let (cim, cpad) = cl.padded_image();
                 sample_patch(
                     pim,
                     ppad,
@@ -567,7 +580,7 @@ impl KltTracker {
                 // Translation from the tracker, shape from the last frame.
                 init[4] = (f.pt.x - t.start.x) as f64;
                 init[5] = (f.pt.y - t.start.y) as f64;
-                let cl = self.lk.current().level(0);
+                let cl = self.level0[self.cur].level(0);
                 let r = self.templates[i].align_level(cl, &init)?;
                 // The alignment's estimate is used whether or not it met its
                 // stopping rule within its iterations: the residual decides.
@@ -639,7 +652,7 @@ impl KltTracker {
         let half = ((p - 1) / 2) as f64;
         let t = &self.tracklets[i];
         let (sx, sy) = (t.start.x as f64, t.start.y as f64);
-        let cl = self.lk.current().level(0);
+        let cl = self.level0[self.cur].level(0);
         let al = &self.templates[i];
         for (k, o) in self.pb.iter_mut().enumerate() {
             let (u, v) = ((k % p) as f64 - half, (k / p) as f64 - half);
@@ -682,7 +695,7 @@ impl KltTracker {
         let gf = GoodFeaturesParams::new(need, p.quality_level, p.min_distance);
         self.detector
             .detect_into(frame, &gf, Some(self.mask.as_ref()), &mut self.corners)?;
-        let level = self.lk.current().level(0);
+        let level = self.level0[self.cur].level(0);
         for &Corner { pt: c, .. } in &self.corners {
             let (x, y) = (c.x as usize, c.y as usize);
             if x < half || y < half || x + half >= w || y + half >= h {

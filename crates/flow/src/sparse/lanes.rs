@@ -28,6 +28,10 @@ pub(crate) trait Lanes: Copy {
     fn splat(v: f32) -> Self;
     /// `s[i..i + 8]` (panics past the end).
     fn load(s: &[f32], i: usize) -> Self;
+    /// `s[i..i + 8]` converted to `f32` (exact; panics past the end).
+    fn load_u8(s: &[u8], i: usize) -> Self;
+    /// `s[i..i + 8]` converted to `f32` (exact; panics past the end).
+    fn load_i16(s: &[i16], i: usize) -> Self;
     /// Writes the lanes to `s[i..i + 8]` (panics past the end).
     fn store(self, s: &mut [f32], i: usize);
     /// Lane-wise `self + o`.
@@ -69,6 +73,16 @@ impl Lanes for Portable {
     fn load(s: &[f32], i: usize) -> Self {
         let a: &[f32; 8] = s[i..i + 8].try_into().expect("8 lanes");
         Portable(*a)
+    }
+    #[inline(always)]
+    fn load_u8(s: &[u8], i: usize) -> Self {
+        let a: &[u8; 8] = s[i..i + 8].try_into().expect("8 lanes");
+        Portable(a.map(|v| v as f32))
+    }
+    #[inline(always)]
+    fn load_i16(s: &[i16], i: usize) -> Self {
+        let a: &[i16; 8] = s[i..i + 8].try_into().expect("8 lanes");
+        Portable(a.map(|v| v as f32))
     }
     #[inline(always)]
     fn store(self, s: &mut [f32], i: usize) {
@@ -127,6 +141,24 @@ mod avx {
             let a: &[f32; 8] = s[i..i + 8].try_into().expect("8 lanes");
             // SAFETY: `a` is 8 readable f32 (unaligned load); AVX as above.
             Avx(unsafe { _mm256_loadu_ps(a.as_ptr()) })
+        }
+        #[inline(always)]
+        fn load_u8(s: &[u8], i: usize) -> Self {
+            let a: &[u8; 8] = s[i..i + 8].try_into().expect("8 lanes");
+            // SAFETY: `a` is 8 readable bytes (`loadl` reads 8); AVX2 as above.
+            Avx(unsafe {
+                let v = _mm_loadl_epi64(a.as_ptr() as *const __m128i);
+                _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(v))
+            })
+        }
+        #[inline(always)]
+        fn load_i16(s: &[i16], i: usize) -> Self {
+            let a: &[i16; 8] = s[i..i + 8].try_into().expect("8 lanes");
+            // SAFETY: `a` is 16 readable bytes (unaligned load); AVX2 as above.
+            Avx(unsafe {
+                let v = _mm_loadu_si128(a.as_ptr() as *const __m128i);
+                _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(v))
+            })
         }
         #[inline(always)]
         fn store(self, s: &mut [f32], i: usize) {
@@ -220,34 +252,47 @@ fn tail_mask<L: Lanes>(win: usize, stride: usize) -> L {
 }
 
 /// Bilinear samples `c..c + 8` of the row pair `r0, r1` (each starting at
-/// the window's first column): `((w00 r0 + w01 r0') + w10 r1) + w11 r1'`,
-/// the order of `sample_patch`.
+/// the window's first column), loaded by `load` (as `f32`): `((w00 r0 +
+/// w01 r0') + w10 r1) + w11 r1'`, the order of `sample_patch`.
 #[inline(always)]
-fn bilerp<L: Lanes>(r0: &[f32], r1: &[f32], c: usize, w: &[L; 4]) -> L {
-    w[0].mul(L::load(r0, c))
-        .add(w[1].mul(L::load(r0, c + 1)))
-        .add(w[2].mul(L::load(r1, c)))
-        .add(w[3].mul(L::load(r1, c + 1)))
+fn bilerp<L: Lanes, T>(r0: &[T], r1: &[T], c: usize, w: &[L; 4], load: fn(&[T], usize) -> L) -> L {
+    w[0].mul(load(r0, c))
+        .add(w[1].mul(load(r0, c + 1)))
+        .add(w[2].mul(load(r1, c)))
+        .add(w[3].mul(load(r1, c + 1)))
 }
 
 /// The rows `iy + j` and `iy + j + 1` of `img` from column `ix`, `stride +
 /// 1` samples each.
 #[inline(always)]
-fn rows<'a>(img: &'a Image<f32>, win: &Window, j: usize, stride: usize) -> (&'a [f32], &'a [f32]) {
+fn rows<'a, T: imaging::Pixel>(
+    img: &'a Image<T>,
+    win: &Window,
+    j: usize,
+    stride: usize,
+) -> (&'a [T], &'a [T]) {
     let pw = img.width();
     let s = img.as_slice();
     let o = (win.iy + j) * pw + win.ix;
     (&s[o..o + stride + 1], &s[o + pw..o + pw + stride + 1])
 }
 
+/// A level in the tracker's compact storage: padded 8-bit intensities and
+/// raw `i16` Scharr sums (32 times the derivative), as
+/// `frame_pyramid::CompactLevel` holds them.
+pub(crate) type Sources<'a> = (&'a Image<u8>, &'a Image<i16>, &'a Image<i16>);
+
 /// Samples the previous frame's patch and its gradients at `at` into `i`,
 /// `gx`, `gy` (`win` rows of `stride`, zero tails) and returns the
 /// spatial-gradient matrix `(sum gx^2, sum gx gy, sum gy^2)`: what
-/// `sample_patch` three times then `gradient_matrix` compute, in one pass.
+/// `sample_patch` three times then `gradient_matrix` compute on the `f32`
+/// level (intensities, derivatives = raw / 32), in one pass. The raw sums
+/// are interpolated then scaled by `1/32`: a power of two, so exactly the
+/// interpolation of the scaled values.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn template<L: Lanes>(
-    (im, gxm, gym): (&Image<f32>, &Image<f32>, &Image<f32>),
+    (im, gxm, gym): Sources<'_>,
     at: &Window,
     win: usize,
     stride: usize,
@@ -259,6 +304,7 @@ pub(crate) fn template<L: Lanes>(
     let w = at.w.map(L::splat);
     let mask = tail_mask::<L>(win, stride);
     let zero = L::splat(0.0);
+    let inv_gain = L::splat(1.0 / 32.0);
     let (mut xx, mut xy, mut yy) = (zero, zero, zero);
     for j in 0..win {
         let (a0, a1) = rows(im, at, j, stride);
@@ -267,11 +313,9 @@ pub(crate) fn template<L: Lanes>(
         let o = j * stride;
         let mut c = 0;
         while c < stride {
-            let (mut iv, mut xv, mut yv) = (
-                bilerp(a0, a1, c, &w),
-                bilerp(b0, b1, c, &w),
-                bilerp(c0, c1, c, &w),
-            );
+            let mut iv = bilerp(a0, a1, c, &w, L::load_u8);
+            let mut xv = bilerp(b0, b1, c, &w, L::load_i16).mul(inv_gain);
+            let mut yv = bilerp(c0, c1, c, &w, L::load_i16).mul(inv_gain);
             if c + 8 == stride {
                 (iv, xv, yv) = (iv.and(mask), xv.and(mask), yv.and(mask));
             }
@@ -296,7 +340,7 @@ pub(crate) fn template<L: Lanes>(
 /// The tail samples of `J` meet zero gradients, so they add nothing.
 #[inline(always)]
 pub(crate) fn mismatch<L: Lanes>(
-    jm: &Image<f32>,
+    jm: &Image<u8>,
     at: &Window,
     win: usize,
     stride: usize,
@@ -311,7 +355,7 @@ pub(crate) fn mismatch<L: Lanes>(
         let o = j * stride;
         let mut c = 0;
         while c < stride {
-            let d = bilerp(r0, r1, c, &w).sub(L::load(i, o + c));
+            let d = bilerp(r0, r1, c, &w, L::load_u8).sub(L::load(i, o + c));
             bx = bx.add(d.mul(L::load(gx, o + c)));
             by = by.add(d.mul(L::load(gy, o + c)));
             c += 8;
@@ -325,7 +369,7 @@ pub(crate) fn mismatch<L: Lanes>(
 /// `patch::abs_diff_sum`.
 #[inline(always)]
 pub(crate) fn abs_residual<L: Lanes>(
-    jm: &Image<f32>,
+    jm: &Image<u8>,
     at: &Window,
     win: usize,
     stride: usize,
@@ -339,7 +383,7 @@ pub(crate) fn abs_residual<L: Lanes>(
         let o = j * stride;
         let mut c = 0;
         while c < stride {
-            let mut jv = bilerp(r0, r1, c, &w);
+            let mut jv = bilerp(r0, r1, c, &w, L::load_u8);
             if c + 8 == stride {
                 jv = jv.and(mask);
             }
@@ -368,20 +412,24 @@ mod tests {
         p
     }
 
-    /// The lane kernels equal the scalar kernels of `patch` bit for bit
-    /// (same operations, same order), on non-dyadic data and offsets where
-    /// any change of order would show, for several window widths (tails of
+    /// The lane kernels on the compact storage (`u8` intensities, raw `i16`
+    /// Scharr sums) equal the scalar kernels of `patch` on the same level in
+    /// `f32` (intensities, sums / 32) bit for bit (same operations, same
+    /// order), on non-dyadic offsets where any change of order would show, for several window widths (tails of
     /// 0 to 7 lanes).
     #[test]
     fn lane_kernels_equal_the_scalar_kernels() {
-        let val = |x: usize, y: usize, s: usize| {
-            ((x * 37 + y * 91 + s * 13 + x * y) % 251) as f32 * 0.731 - 40.0
-        };
+        let byte = |x: usize, y: usize, s: usize| ((x * 37 + y * 91 + s * 13 + x * y) % 251) as u8;
+        let raw = |x: usize, y: usize, s: usize| byte(x, y, s) as i16 * 16 - 2000;
         let (pw, ph) = (70, 60);
-        let im = Image::<f32>::from_fn(pw, ph, |x, y| val(x, y, 0)).unwrap();
-        let gxm = Image::<f32>::from_fn(pw, ph, |x, y| val(x, y, 1) * 0.1).unwrap();
-        let gym = Image::<f32>::from_fn(pw, ph, |x, y| val(x, y, 2) * 0.07).unwrap();
-        let jm = Image::<f32>::from_fn(pw, ph, |x, y| val(x, y, 3)).unwrap();
+        let im8 = Image::<u8>::from_fn(pw, ph, |x, y| byte(x, y, 0)).unwrap();
+        let gx16 = Image::<i16>::from_fn(pw, ph, |x, y| raw(x, y, 1)).unwrap();
+        let gy16 = Image::<i16>::from_fn(pw, ph, |x, y| raw(x, y, 2)).unwrap();
+        let jm8 = Image::<u8>::from_fn(pw, ph, |x, y| byte(x, y, 3)).unwrap();
+        let im = im8.map(|v| v as f32);
+        let gxm = gx16.map(|v| v as f32 / 32.0);
+        let gym = gy16.map(|v| v as f32 / 32.0);
+        let jm = jm8.map(|v| v as f32);
         let pad = 3;
         for win in [3usize, 7, 8, 9, 15, 21, 31] {
             let stride = padded_stride(win);
@@ -406,14 +454,14 @@ mod tests {
                     let (mut i2, mut gx2, mut gy2) = (vec![1.0; n], vec![1.0; n], vec![1.0; n]);
                     let g = template_any(
                         avx,
-                        (&im, &gxm, &gym),
+                        (&im8, &gx16, &gy16),
                         &at,
                         win,
                         stride,
                         (&mut i2, &mut gx2, &mut gy2),
                     );
-                    let b = mismatch_any(avx, &jm, &jt, win, stride, (&i2, &gx2, &gy2));
-                    let e = abs_any(avx, &jm, &jt, win, stride, &i2);
+                    let b = mismatch_any(avx, &jm8, &jt, win, stride, (&i2, &gx2, &gy2));
+                    let e = abs_any(avx, &jm8, &jt, win, stride, &i2);
                     (g, b, e, i2, gx2, gy2)
                 });
                 let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
@@ -435,7 +483,7 @@ mod tests {
 
     fn template_any(
         avx: bool,
-        src: (&Image<f32>, &Image<f32>, &Image<f32>),
+        src: Sources<'_>,
         at: &Window,
         win: usize,
         stride: usize,
@@ -445,7 +493,7 @@ mod tests {
         if avx {
             #[target_feature(enable = "avx2")]
             fn run(
-                src: (&Image<f32>, &Image<f32>, &Image<f32>),
+                src: Sources<'_>,
                 at: &Window,
                 win: usize,
                 stride: usize,
@@ -462,7 +510,7 @@ mod tests {
 
     fn mismatch_any(
         avx: bool,
-        jm: &Image<f32>,
+        jm: &Image<u8>,
         at: &Window,
         win: usize,
         stride: usize,
@@ -472,7 +520,7 @@ mod tests {
         if avx {
             #[target_feature(enable = "avx2")]
             fn run(
-                jm: &Image<f32>,
+                jm: &Image<u8>,
                 at: &Window,
                 win: usize,
                 stride: usize,
@@ -489,7 +537,7 @@ mod tests {
 
     fn abs_any(
         avx: bool,
-        jm: &Image<f32>,
+        jm: &Image<u8>,
         at: &Window,
         win: usize,
         stride: usize,
@@ -498,7 +546,7 @@ mod tests {
         #[cfg(target_arch = "x86_64")]
         if avx {
             #[target_feature(enable = "avx2")]
-            fn run(jm: &Image<f32>, at: &Window, win: usize, stride: usize, i: &[f32]) -> f32 {
+            fn run(jm: &Image<u8>, at: &Window, win: usize, stride: usize, i: &[f32]) -> f32 {
                 abs_residual::<Avx>(jm, at, win, stride, i)
             }
             // SAFETY: as in `template_any`.

@@ -1,5 +1,7 @@
-//! Square patches sampled bilinearly at a sub-pixel offset, and the lane
-//! sums the Lucas-Kanade kernels reduce them with.
+//! Square patches sampled bilinearly at a sub-pixel offset (the KLT
+//! residual checks use [`sample_patch`]), and the scalar lane sums that
+//! are the referees of the tracker's vector kernels (`lanes`, tested to be
+//! bit-identical to these; compiled for tests only).
 //!
 //! A window whose top-left corner is `(x0, y0) = (ix + a, iy + b)` (`a, b`
 //! in `[0, 1)`) has the same bilinear weights `(1-a)(1-b), a(1-b), (1-a)b,
@@ -75,6 +77,7 @@ pub(crate) fn padded_stride(win: usize) -> usize {
 }
 
 /// `(sum gx^2, sum gx gy, sum gy^2)`: the spatial-gradient matrix of a window.
+#[cfg(test)]
 #[inline(always)]
 pub(crate) fn gradient_matrix(gx: &[f32], gy: &[f32]) -> (f32, f32, f32) {
     let (mut xx, mut xy, mut yy) = ([0f32; LANES], [0f32; LANES], [0f32; LANES]);
@@ -150,6 +153,7 @@ pub(crate) fn mismatch_fused(
 }
 
 /// `(sum (j - i) gx, sum (j - i) gy)`: the mismatch vector of one step.
+#[cfg(test)]
 #[inline(always)]
 pub(crate) fn mismatch(j: &[f32], i: &[f32], gx: &[f32], gy: &[f32]) -> (f32, f32) {
     let (mut bx, mut by) = ([0f32; LANES], [0f32; LANES]);
@@ -174,6 +178,7 @@ pub(crate) fn mismatch(j: &[f32], i: &[f32], gx: &[f32], gy: &[f32]) -> (f32, f3
 }
 
 /// `sum |j - i|`.
+#[cfg(test)]
 #[inline(always)]
 pub(crate) fn abs_diff_sum(j: &[f32], i: &[f32]) -> f32 {
     let mut s = [0f32; LANES];

@@ -21,13 +21,13 @@
 //! the previous frame, so no gradient of the current frame is sampled in
 //! the loop.
 
-use imaging::{Border, ImageRef, Point2};
+use imaging::{ImageRef, Point2};
 use rayon::prelude::*;
 
-use super::frame_pyramid::FramePyramid;
+use super::frame_pyramid::CompactPyramid;
 use super::lanes::{self, Lanes, Portable};
 use super::params::LkParams;
-use super::patch::{abs_diff_sum, gradient_matrix, mismatch, padded_stride, sample_patch};
+use super::patch::padded_stride;
 use super::types::{PointStatus, SparseFlow, TrackedPoint};
 use crate::error::FlowError;
 
@@ -46,12 +46,11 @@ struct Scratch {
     i: Vec<f32>,
     gx: Vec<f32>,
     gy: Vec<f32>,
-    j: Vec<f32>,
 }
 
 impl Scratch {
     fn fit(&mut self, n: usize) {
-        for v in [&mut self.i, &mut self.gx, &mut self.gy, &mut self.j] {
+        for v in [&mut self.i, &mut self.gx, &mut self.gy] {
             v.resize(n, 0.0);
         }
     }
@@ -83,7 +82,7 @@ impl Scratch {
 #[derive(Debug, Clone)]
 pub struct PyramidLk {
     params: LkParams,
-    pyr: [FramePyramid; 2],
+    pyr: [CompactPyramid; 2],
     /// Index in `pyr` of the current (newest) frame.
     cur: usize,
     frames: usize,
@@ -99,7 +98,7 @@ impl PyramidLk {
         params.validate()?;
         Ok(PyramidLk {
             params,
-            pyr: [FramePyramid::new(), FramePyramid::new()],
+            pyr: [CompactPyramid::default(), CompactPyramid::default()],
             cur: 0,
             frames: 0,
             scratch: Vec::new(),
@@ -120,16 +119,6 @@ impl PyramidLk {
     /// Frames pushed since creation or the last [`PyramidLk::reset`].
     pub fn frames(&self) -> usize {
         self.frames
-    }
-
-    /// The current frame's pyramid (empty before the first frame).
-    pub fn current(&self) -> &FramePyramid {
-        &self.pyr[self.cur]
-    }
-
-    /// The previous frame's pyramid (empty before the second frame).
-    pub fn previous(&self) -> &FramePyramid {
-        &self.pyr[1 - self.cur]
     }
 
     /// Tracks `points` from `prev` to `next` in one call (resets the
@@ -178,11 +167,9 @@ impl PyramidLk {
                 right: g.len(),
             });
         }
-        let (from, to) = if backward {
-            (&self.pyr[self.cur], &self.pyr[1 - self.cur])
-        } else {
-            (&self.pyr[1 - self.cur], &self.pyr[self.cur])
-        };
+        let from_slot = if backward { self.cur } else { 1 - self.cur };
+        self.pyr[from_slot].build_gradients()?;
+        let (from, to) = (&self.pyr[from_slot], &self.pyr[1 - from_slot]);
         let nchunks = points.len().div_ceil(CHUNK);
         if self.scratch.len() < nchunks {
             self.scratch.resize(nchunks, Scratch::default());
@@ -219,9 +206,11 @@ impl SparseFlow for PyramidLk {
         "pyrlk"
     }
 
-    /// Builds the frame's pyramid and gradients into the buffers of the
-    /// frame before the previous one (so nothing is rebuilt and, once both
-    /// buffers have the frame size, nothing is allocated).
+    /// Builds the frame's pyramid into the buffers of the frame before the
+    /// previous one (so nothing is rebuilt and, once both buffers have the
+    /// frame size, nothing is allocated); its gradients are built when it
+    /// is first tracked from (the next frame's forward tracking or a
+    /// backward tracking), since tracking *to* a frame never reads them.
     ///
     /// # Errors
     /// [`FlowError::WindowTooLarge`] if the window is wider or taller than
@@ -244,7 +233,7 @@ impl SparseFlow for PyramidLk {
             });
         }
         let slot = 1 - self.cur;
-        self.pyr[slot].build(frame, self.params.max_level, win)?;
+        self.pyr[slot].build_images(frame, self.params.max_level, win)?;
         self.cur = slot;
         self.frames += 1;
         Ok(())
@@ -288,8 +277,8 @@ pub(crate) static FORCE_PORTABLE: std::sync::atomic::AtomicBool =
 /// has it (wider vectors for the lane sums; no FMA, so both builds round
 /// identically) and for the baseline otherwise.
 fn track_chunk(
-    from: &FramePyramid,
-    to: &FramePyramid,
+    from: &CompactPyramid,
+    to: &CompactPyramid,
     pts: &[Point2],
     guesses: Option<&[Point2]>,
     prm: &LkParams,
@@ -300,8 +289,8 @@ fn track_chunk(
     {
         #[target_feature(enable = "avx2")]
         fn avx2(
-            from: &FramePyramid,
-            to: &FramePyramid,
+            from: &CompactPyramid,
+            to: &CompactPyramid,
             pts: &[Point2],
             guesses: Option<&[Point2]>,
             prm: &LkParams,
@@ -321,8 +310,8 @@ fn track_chunk(
 
 #[inline(always)]
 fn track_chunk_impl<L: Lanes>(
-    from: &FramePyramid,
-    to: &FramePyramid,
+    from: &CompactPyramid,
+    to: &CompactPyramid,
     pts: &[Point2],
     guesses: Option<&[Point2]>,
     prm: &LkParams,
@@ -346,8 +335,8 @@ fn window_outside(x0: f32, y0: f32, win: usize, w: usize, h: usize) -> bool {
 /// One point through the pyramid (see the module docs).
 #[inline(always)]
 fn track_point<L: Lanes>(
-    from: &FramePyramid,
-    to: &FramePyramid,
+    from: &CompactPyramid,
+    to: &CompactPyramid,
     p: Point2,
     guess: Option<Point2>,
     prm: &LkParams,
@@ -393,19 +382,27 @@ fn track_point<L: Lanes>(
             }
             continue;
         }
-        let (im, gx, gy, pad) = lf.padded();
-        let (a11, a12, a22) = match lanes::in_buffer(im.dims(), pad, x0, y0, win, stride) {
-            Some(at) => {
-                let (i, x, y) = (&mut s.i, &mut s.gx, &mut s.gy);
-                lanes::template::<L>((im, gx, gy), &at, win, stride, i, x, y)
+        debug_assert!(from.has_gradients());
+        let (im, pad) = lf.image();
+        let (gx, gy) = lf.grads();
+        // Every window `window_outside` lets through lies in the padded
+        // buffer (`FramePyramid::build`'s padding), so `None` is not
+        // expected: it is handled as a window outside the level.
+        let Some(at) = lanes::in_buffer(im.dims(), pad, x0, y0, win, stride) else {
+            if level == 0 {
+                status = PointStatus::OutsideImage;
             }
-            None => {
-                sample_patch(im, pad, x0, y0, win, stride, Border::Reflect101, &mut s.i);
-                sample_patch(gx, pad, x0, y0, win, stride, Border::Zero, &mut s.gx);
-                sample_patch(gy, pad, x0, y0, win, stride, Border::Zero, &mut s.gy);
-                gradient_matrix(&s.gx, &s.gy)
-            }
+            continue;
         };
+        let (a11, a12, a22) = lanes::template::<L>(
+            (im, gx, gy),
+            &at,
+            win,
+            stride,
+            &mut s.i,
+            &mut s.gx,
+            &mut s.gy,
+        );
         let det = a11 * a22 - a12 * a12;
         let min_eig = (a22 + a11 - ((a11 - a22) * (a11 - a22) + 4.0 * a12 * a12).sqrt())
             / (2.0 * n * CV_GRAD_SCALE2);
@@ -421,24 +418,23 @@ fn track_point<L: Lanes>(
         }
         let inv_det = 1.0 / det;
         let (wt, ht) = lt.dims();
-        let (jm, _, _, jpad) = lt.padded();
+        let (jm, jpad) = lt.image();
         let mut q = Point2::new(next.x - half, next.y - half);
         let mut prev_delta = (0.0f32, 0.0f32);
         for it in 0..prm.max_iter {
-            if window_outside(q.x, q.y, win, wt, ht) {
+            let at = if window_outside(q.x, q.y, win, wt, ht) {
+                None
+            } else {
+                lanes::in_buffer(jm.dims(), jpad, q.x, q.y, win, stride)
+            };
+            // `None` past the level, or for a non-finite estimate.
+            let Some(at) = at else {
                 if level == 0 {
                     status = PointStatus::LeftImage;
                 }
                 break;
-            }
-            let (b1, b2) = match lanes::in_buffer(jm.dims(), jpad, q.x, q.y, win, stride) {
-                Some(at) => lanes::mismatch::<L>(jm, &at, win, stride, (&s.i, &s.gx, &s.gy)),
-                None => {
-                    let b = Border::Reflect101;
-                    sample_patch(jm, jpad, q.x, q.y, win, stride, b, &mut s.j);
-                    mismatch(&s.j, &s.i, &s.gx, &s.gy)
-                }
             };
+            let (b1, b2) = lanes::mismatch::<L>(jm, &at, win, stride, (&s.i, &s.gx, &s.gy));
             let delta = (
                 (a12 * b2 - a22 * b1) * inv_det,
                 (a12 * b1 - a11 * b2) * inv_det,
@@ -463,25 +459,22 @@ fn track_point<L: Lanes>(
     if status.is_tracked() {
         let (wt, ht) = to.dims();
         let q = Point2::new(next.x - half, next.y - half);
-        if !finite(next)
-            || window_outside(q.x, q.y, win, wt, ht)
-            || next.x < -0.5
-            || next.y < -0.5
-            || next.x >= wt as f32 - 0.5
-            || next.y >= ht as f32 - 0.5
-        {
-            status = PointStatus::LeftImage;
-        } else if !prm.get_min_eigenvals {
-            let (jm, _, _, jpad) = to.level(0).padded();
-            let sum = match lanes::in_buffer(jm.dims(), jpad, q.x, q.y, win, stride) {
-                Some(at) => lanes::abs_residual::<L>(jm, &at, win, stride, &s.i),
-                None => {
-                    let b = Border::Reflect101;
-                    sample_patch(jm, jpad, q.x, q.y, win, stride, b, &mut s.j);
-                    abs_diff_sum(&s.j, &s.i)
+        let (jm, jpad) = to.level(0).image();
+        let at = lanes::in_buffer(jm.dims(), jpad, q.x, q.y, win, stride);
+        match at {
+            Some(at)
+                if finite(next)
+                    && !window_outside(q.x, q.y, win, wt, ht)
+                    && next.x >= -0.5
+                    && next.y >= -0.5
+                    && next.x < wt as f32 - 0.5
+                    && next.y < ht as f32 - 0.5 =>
+            {
+                if !prm.get_min_eigenvals {
+                    error = lanes::abs_residual::<L>(jm, &at, win, stride, &s.i) / n;
                 }
-            };
-            error = sum / n;
+            }
+            _ => status = PointStatus::LeftImage,
         }
     }
     TrackedPoint {
