@@ -5,8 +5,14 @@ Reads a JSON job from --job: accuracy pairs (gray PNGs and point files, one
 `x y` per line) and timing cases; runs cv2.calcOpticalFlowPyrLK with the
 given parameters; prints JSON: tracked points per pair and the fastest time
 per timing case (with pyramid building: the images are passed; without:
-estimated as that time minus cv2.buildOpticalFlowPyramid of both frames,
-since the Python binding cannot take prebuilt pyramids).
+estimated, since the Python binding cannot take prebuilt pyramids, as that
+time minus the same call with the first point only: both calls build the
+same pyramids and derivatives, so the difference is the tracking of the
+other points. The former estimate, the time minus
+cv2.buildOpticalFlowPyramid of both frames, is kept as
+"without_pyr_build": that call returns the levels as new Python arrays
+and often costs more than the pair call's own building, which made
+"without" near zero or negative for 100 points).
 """
 import argparse
 import json
@@ -54,23 +60,31 @@ def main():
 
         # The Python binding takes images only (no prebuilt pyramids), so
         # the time without pyramid building is estimated: the pair call
-        # minus building both frames' pyramids (the previous one with
-        # derivatives, as the call does internally).
+        # minus the same call with one point (identical pyramid and
+        # derivative work, one point's tracking).
+        one = pts[:1].copy()
+
+        def pair_one():
+            cv2.calcOpticalFlowPyrLK(f0, f1, one, None, **kw)
+
         def build():
             cv2.buildOpticalFlowPyramid(f0, win, p["max_level"], withDerivatives=True)
             cv2.buildOpticalFlowPyramid(f1, win, p["max_level"], withDerivatives=False)
 
-        res = {}
-        for name, f in (("with_pyr", with_pyr), ("build", build)):
+        # The three are timed in turn, run by run, so that a load change on
+        # the shared machine affects each alike.
+        cases = (("with_pyr", with_pyr), ("pair_one", pair_one), ("build", build))
+        for _, f in cases:
             for _ in range(2):
                 f()
-            best = float("inf")
-            for _ in range(a.runs):
+        res = {name: float("inf") for name, _ in cases}
+        for _ in range(a.runs):
+            for name, f in cases:
                 t = time.perf_counter()
                 f()
-                best = min(best, time.perf_counter() - t)
-            res[name] = best
-        res["without_pyr"] = max(res["with_pyr"] - res["build"], 0.0)
+                res[name] = min(res[name], time.perf_counter() - t)
+        res["without_pyr"] = max(res["with_pyr"] - res["pair_one"], 0.0)
+        res["without_pyr_build"] = max(res["with_pyr"] - res["build"], 0.0)
         out["timing"][case["name"]] = res
     print(json.dumps(out))
 

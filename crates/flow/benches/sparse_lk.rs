@@ -1,11 +1,11 @@
 //! `cargo bench -p flow --bench sparse_lk`: pyramidal Lucas-Kanade on a
 //! 640x480 synthetic pair (a smooth texture moved by (1.3, -0.7) px), 100,
 //! 500 and 2000 points, pyramid building included and excluded, one thread;
-//! and one frame's pyramid alone (intensities only, and with gradients).
+//! and the pair's preparation alone (both pyramids, one point tracked).
 //! Prints the fastest of 20 runs; the OpenCV comparison is `cargo xtask
 //! compare --points-only`.
 
-use flow::sparse::{FramePyramid, LkParams, PyramidLk, SparseFlow};
+use flow::sparse::{LkParams, PyramidLk, SparseFlow};
 use imaging::{Image, Point2};
 use std::time::{Duration, Instant};
 
@@ -36,16 +36,19 @@ fn main() {
         .build()
         .unwrap();
     pool.install(|| {
-        let mut pyr = FramePyramid::new();
-        let images = fastest(20, || pyr.build_images(f0.as_ref(), 3, 21).unwrap());
-        let full = fastest(20, || pyr.build(f0.as_ref(), 3, 21).unwrap());
-        println!(
-            "one frame's pyramid: {:>8.3} ms intensities only, {:>8.3} ms with gradients",
-            images.as_secs_f64() * 1e3,
-            full.as_secs_f64() * 1e3
-        );
         let mut lk = PyramidLk::new(LkParams::default()).unwrap();
         let mut out = Vec::new();
+        let one = [Point2::new(320.0, 240.0)];
+        let pair = fastest(20, || {
+            lk.reset();
+            lk.push_frame(f0.as_ref()).unwrap();
+            lk.push_frame(f1.as_ref()).unwrap();
+            lk.track_into(&one, None, &mut out).unwrap();
+        });
+        println!(
+            "pair prepared (both pyramids, the first's gradients) and one point tracked: {:>8.3} ms",
+            pair.as_secs_f64() * 1e3
+        );
         for n in [100usize, 500, 2000] {
             let pts: Vec<Point2> = (0..n)
                 .map(|k| Point2::new(20.0 + (k * 37 % 600) as f32, 20.0 + (k * 53 % 440) as f32))

@@ -9,9 +9,12 @@
 //!   tracked from frame10 to frame11, pyramid building included (both
 //!   frames prepared, as a pair call) and excluded (ours: both frames
 //!   pushed beforehand; OpenCV's Python binding cannot take prebuilt
-//!   pyramids, so its time is estimated as the pair call minus
-//!   `cv2.buildOpticalFlowPyramid` of both frames), one thread and all,
-//!   fastest of `--runs`.
+//!   pyramids, so its time is estimated as the pair call minus the same
+//!   call with one point, which builds the same pyramids: the former
+//!   estimate, minus `cv2.buildOpticalFlowPyramid` of both frames, came
+//!   out near zero for 100 points since that call, returning new Python
+//!   arrays, costs more than the pair call's own building), one thread
+//!   and all, fastest of `--runs`.
 
 use crate::eval::points::{MIDDLEBURY, endpoint_errors, middlebury_pair};
 use crate::timing::{fastest_time, with_threads};
@@ -253,7 +256,7 @@ pub fn run(root: &Path, python: &str, data: &Path, runs: usize) -> Result<()> {
         }
     }
     println!(
-        "(* OpenCV's time without pyramids is its pair call minus buildOpticalFlowPyramid of both frames)"
+        "(* OpenCV's time without pyramids is its pair call minus the same call with one point)"
     );
     Ok(())
 }

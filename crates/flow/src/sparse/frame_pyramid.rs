@@ -162,8 +162,20 @@ fn image_row<T: Store>(src: ImageRef<'_, u8>, pad: usize, py: usize, ir: &mut [T
     for (d, &v) in ir[pad..pad + w].iter_mut().zip(s) {
         *d = T::intensity(v);
     }
-    for px in (0..pad).chain(pad + w..ir.len()) {
-        ir[px] = T::intensity(s[refl(px as isize - pad as isize, w)]);
+    if pad < w {
+        // Reflect-101 without wrapping: `x = -1 - k` reads `1 + k`, `x = w
+        // + k` reads `w - 2 - k` (plain reversed copies).
+        let (left, rest) = ir.split_at_mut(pad);
+        for (d, &v) in left.iter_mut().rev().zip(&s[1..]) {
+            *d = T::intensity(v);
+        }
+        for (d, &v) in rest[w..].iter_mut().zip(s[..w - 1].iter().rev()) {
+            *d = T::intensity(v);
+        }
+    } else {
+        for px in (0..pad).chain(pad + w..ir.len()) {
+            ir[px] = T::intensity(s[refl(px as isize - pad as isize, w)]);
+        }
     }
 }
 
@@ -594,6 +606,39 @@ mod tests {
                             "{w}x{h} ({px}, {py})"
                         );
                     }
+                }
+            }
+        }
+    }
+
+    /// The tracker's compact pyramid holds the same levels as the `f32`
+    /// [`FramePyramid`]: same sizes and padding, intensities equal, raw
+    /// sums equal to 32 times the derivatives, at every padded pixel; the
+    /// gradients only once asked for.
+    #[test]
+    fn compact_pyramid_equals_the_f32_pyramid() {
+        let src =
+            Image::<u8>::from_fn(203, 151, |x, y| ((x * 29 + y * 53 + x * y * 3) % 256) as u8)
+                .unwrap();
+        let (mut full, mut compact) = (FramePyramid::new(), CompactPyramid::default());
+        full.build(src.as_ref(), 3, 9).unwrap();
+        compact.build_images(src.as_ref(), 3, 9).unwrap();
+        assert!(!compact.has_gradients());
+        compact.build_gradients().unwrap();
+        assert!(compact.has_gradients());
+        assert_eq!((compact.len(), compact.dims()), (full.len(), full.dims()));
+        for k in 0..full.len() {
+            let (a, b) = (full.level(k), compact.level(k));
+            let (im, gx, gy, pad) = a.padded();
+            let (im8, pad8) = b.image();
+            let (gx16, gy16) = b.grads();
+            assert_eq!((pad, a.dims()), (pad8, b.dims()));
+            assert_eq!(im8.dims(), im.dims());
+            for y in 0..im.height() {
+                for x in 0..im.width() {
+                    assert_eq!(im8.get(x, y) as f32, im.get(x, y), "level {k} ({x}, {y})");
+                    assert_eq!(gx16.get(x, y) as f32 / 32.0, gx.get(x, y));
+                    assert_eq!(gy16.get(x, y) as f32 / 32.0, gy.get(x, y));
                 }
             }
         }

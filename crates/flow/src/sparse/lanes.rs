@@ -301,6 +301,14 @@ pub(crate) fn template<L: Lanes>(
     gy: &mut [f32],
 ) -> (f32, f32, f32) {
     debug_assert!(stride.is_multiple_of(8) && stride >= win && i.len() == win * stride);
+    let src = (im, gxm, gym);
+    match stride / 8 {
+        1 => return template_rows::<L, 1>(src, at, win, i, gx, gy),
+        2 => return template_rows::<L, 2>(src, at, win, i, gx, gy),
+        3 => return template_rows::<L, 3>(src, at, win, i, gx, gy),
+        4 => return template_rows::<L, 4>(src, at, win, i, gx, gy),
+        _ => {}
+    }
     let w = at.w.map(L::splat);
     let mask = tail_mask::<L>(win, stride);
     let zero = L::splat(0.0);
@@ -335,6 +343,97 @@ pub(crate) fn template<L: Lanes>(
     )
 }
 
+/// The `CH` vector pairs `(s[o + 8k..], s[o + 8k + 1..])`, `k < CH`, of
+/// the row starting at `s[o]`, converted by `load`: one row of a window's
+/// bilinear taps (a plain function, not a closure, so it is compiled into
+/// the AVX2 build with its intrinsics).
+#[inline(always)]
+fn pairs<L: Lanes, T, const CH: usize>(
+    s: &[T],
+    o: usize,
+    load: fn(&[T], usize) -> L,
+) -> [(L, L); CH] {
+    let r = &s[o..o + 8 * CH + 1];
+    let z = L::splat(0.0);
+    let mut v = [(z, z); CH];
+    for (k, v) in v.iter_mut().enumerate() {
+        *v = (load(r, 8 * k), load(r, 8 * k + 1));
+    }
+    v
+}
+
+/// `((w00 a + w01 b) + w10 c) + w11 d` for the upper pair `(a, b)` and the
+/// lower pair `(c, d)`: [`bilerp`]'s order.
+#[inline(always)]
+fn lerp<L: Lanes>(w: &[L; 4], (a, b): (L, L), (c, d): (L, L)) -> L {
+    w[0].mul(a)
+        .add(w[1].mul(b))
+        .add(w[2].mul(c))
+        .add(w[3].mul(d))
+}
+
+/// [`template`] for rows of exactly `CH` vectors, as [`mismatch_rows`]:
+/// unrolled rows, each source row loaded and converted once. The same
+/// operations in the same order as the general loop.
+#[inline(always)]
+fn template_rows<L: Lanes, const CH: usize>(
+    (im, gxm, gym): Sources<'_>,
+    at: &Window,
+    win: usize,
+    i: &mut [f32],
+    gx: &mut [f32],
+    gy: &mut [f32],
+) -> (f32, f32, f32) {
+    let stride = 8 * CH;
+    let w = at.w.map(L::splat);
+    let mask = tail_mask::<L>(win, stride);
+    let zero = L::splat(0.0);
+    let inv_gain = L::splat(1.0 / 32.0);
+    let (mut xx, mut xy, mut yy) = (zero, zero, zero);
+    let pw = im.width();
+    let (si, sx, sy) = (im.as_slice(), gxm.as_slice(), gym.as_slice());
+    let row0 = at.iy * pw + at.ix;
+    let mut upper = (
+        pairs::<L, u8, CH>(si, row0, L::load_u8),
+        pairs::<L, i16, CH>(sx, row0, L::load_i16),
+        pairs::<L, i16, CH>(sy, row0, L::load_i16),
+    );
+    for j in 0..win {
+        let o1 = row0 + (j + 1) * pw;
+        let lower = (
+            pairs::<L, u8, CH>(si, o1, L::load_u8),
+            pairs::<L, i16, CH>(sx, o1, L::load_i16),
+            pairs::<L, i16, CH>(sy, o1, L::load_i16),
+        );
+        let o = j * stride;
+        let (io, xo, yo) = (
+            &mut i[o..o + 8 * CH],
+            &mut gx[o..o + 8 * CH],
+            &mut gy[o..o + 8 * CH],
+        );
+        for k in 0..CH {
+            let mut iv = lerp(&w, upper.0[k], lower.0[k]);
+            let mut xv = lerp(&w, upper.1[k], lower.1[k]).mul(inv_gain);
+            let mut yv = lerp(&w, upper.2[k], lower.2[k]).mul(inv_gain);
+            if k + 1 == CH {
+                (iv, xv, yv) = (iv.and(mask), xv.and(mask), yv.and(mask));
+            }
+            iv.store(io, 8 * k);
+            xv.store(xo, 8 * k);
+            yv.store(yo, 8 * k);
+            xx = xx.add(xv.mul(xv));
+            xy = xy.add(xv.mul(yv));
+            yy = yy.add(yv.mul(yv));
+        }
+        upper = lower;
+    }
+    (
+        hsum(&xx.to_array()),
+        hsum(&xy.to_array()),
+        hsum(&yy.to_array()),
+    )
+}
+
 /// The mismatch vector `(sum (J - i) gx, sum (J - i) gy)` of one step,
 /// `J` sampled bilinearly at `at` on the fly: `patch::mismatch_fused`.
 /// The tail samples of `J` meet zero gradients, so they add nothing.
@@ -347,6 +446,14 @@ pub(crate) fn mismatch<L: Lanes>(
     (i, gx, gy): (&[f32], &[f32], &[f32]),
 ) -> (f32, f32) {
     debug_assert!(stride.is_multiple_of(8) && i.len() == win * stride);
+    let p = (i, gx, gy);
+    match stride / 8 {
+        1 => return mismatch_rows::<L, 1>(jm, at, win, p),
+        2 => return mismatch_rows::<L, 2>(jm, at, win, p),
+        3 => return mismatch_rows::<L, 3>(jm, at, win, p),
+        4 => return mismatch_rows::<L, 4>(jm, at, win, p),
+        _ => {}
+    }
     let w = at.w.map(L::splat);
     let zero = L::splat(0.0);
     let (mut bx, mut by) = (zero, zero);
@@ -360,6 +467,42 @@ pub(crate) fn mismatch<L: Lanes>(
             by = by.add(d.mul(L::load(gy, o + c)));
             c += 8;
         }
+    }
+    (hsum(&bx.to_array()), hsum(&by.to_array()))
+}
+
+/// [`mismatch`] for rows of exactly `CH` vectors (windows up to 32 wide):
+/// the loop over a row unrolled (the slice lengths are constants, so the
+/// bounds checks go), and each row of `J` loaded and converted once, not
+/// twice (row `j + 1`'s two shifted vectors are kept for the next row,
+/// where they are the upper pair). The same operations in the same order
+/// as the general loop, so the same sums.
+#[inline(always)]
+fn mismatch_rows<L: Lanes, const CH: usize>(
+    jm: &Image<u8>,
+    at: &Window,
+    win: usize,
+    (i, gx, gy): (&[f32], &[f32], &[f32]),
+) -> (f32, f32) {
+    let stride = 8 * CH;
+    let w = at.w.map(L::splat);
+    let zero = L::splat(0.0);
+    let (mut bx, mut by) = (zero, zero);
+    let pw = jm.width();
+    let s = jm.as_slice();
+    let row0 = at.iy * pw + at.ix;
+    let mut upper = pairs::<L, u8, CH>(s, row0, L::load_u8);
+    for j in 0..win {
+        let lower = pairs::<L, u8, CH>(s, row0 + (j + 1) * pw, L::load_u8);
+        let o = j * stride;
+        let (ir, xr, yr) = (&i[o..o + 8 * CH], &gx[o..o + 8 * CH], &gy[o..o + 8 * CH]);
+        for k in 0..CH {
+            let jv = lerp(&w, upper[k], lower[k]);
+            let dv = jv.sub(L::load(ir, 8 * k));
+            bx = bx.add(dv.mul(L::load(xr, 8 * k)));
+            by = by.add(dv.mul(L::load(yr, 8 * k)));
+        }
+        upper = lower;
     }
     (hsum(&bx.to_array()), hsum(&by.to_array()))
 }
@@ -431,7 +574,7 @@ mod tests {
         let gym = gy16.map(|v| v as f32 / 32.0);
         let jm = jm8.map(|v| v as f32);
         let pad = 3;
-        for win in [3usize, 7, 8, 9, 15, 21, 31] {
+        for win in [3usize, 7, 8, 9, 15, 21, 31, 33, 41] {
             let stride = padded_stride(win);
             let n = win * stride;
             for &(x0, y0, u0, v0) in &[
