@@ -255,8 +255,19 @@ pub fn run(root: &Path, python: &str, data: &Path, runs: usize) -> Result<()> {
             );
         }
     }
+    let former: Vec<String> = sets
+        .iter()
+        .map(|(n, _)| {
+            let v = c1["timing"][n.to_string()]["without_pyr_build"]
+                .as_f64()
+                .unwrap_or(f64::NAN);
+            format!("{n}: {:.3}", v * 1e3)
+        })
+        .collect();
     println!(
-        "(* OpenCV's time without pyramids is its pair call minus the same call with one point)"
+        "(* OpenCV's time without pyramids is its pair call minus the same call with one point; \
+         the former estimate, minus buildOpticalFlowPyramid of both frames, 1T ms: {})",
+        former.join(", ")
     );
     Ok(())
 }

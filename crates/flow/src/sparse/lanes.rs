@@ -56,11 +56,7 @@ pub(crate) struct Portable([f32; 8]);
 impl Portable {
     #[inline(always)]
     fn map2(self, o: Self, f: impl Fn(f32, f32) -> f32) -> Self {
-        let mut r = [0f32; 8];
-        for k in 0..8 {
-            r[k] = f(self.0[k], o.0[k]);
-        }
-        Portable(r)
+        Portable(std::array::from_fn(|k| f(self.0[k], o.0[k])))
     }
 }
 
@@ -71,18 +67,18 @@ impl Lanes for Portable {
     }
     #[inline(always)]
     fn load(s: &[f32], i: usize) -> Self {
-        let a: &[f32; 8] = s[i..i + 8].try_into().expect("8 lanes");
-        Portable(*a)
+        let a = &s[i..i + 8];
+        Portable(std::array::from_fn(|k| a[k]))
     }
     #[inline(always)]
     fn load_u8(s: &[u8], i: usize) -> Self {
-        let a: &[u8; 8] = s[i..i + 8].try_into().expect("8 lanes");
-        Portable(a.map(|v| v as f32))
+        let a = &s[i..i + 8];
+        Portable(std::array::from_fn(|k| a[k] as f32))
     }
     #[inline(always)]
     fn load_i16(s: &[i16], i: usize) -> Self {
-        let a: &[i16; 8] = s[i..i + 8].try_into().expect("8 lanes");
-        Portable(a.map(|v| v as f32))
+        let a = &s[i..i + 8];
+        Portable(std::array::from_fn(|k| a[k] as f32))
     }
     #[inline(always)]
     fn store(self, s: &mut [f32], i: usize) {
@@ -138,13 +134,13 @@ mod avx {
         }
         #[inline(always)]
         fn load(s: &[f32], i: usize) -> Self {
-            let a: &[f32; 8] = s[i..i + 8].try_into().expect("8 lanes");
+            let a = &s[i..i + 8];
             // SAFETY: `a` is 8 readable f32 (unaligned load); AVX as above.
             Avx(unsafe { _mm256_loadu_ps(a.as_ptr()) })
         }
         #[inline(always)]
         fn load_u8(s: &[u8], i: usize) -> Self {
-            let a: &[u8; 8] = s[i..i + 8].try_into().expect("8 lanes");
+            let a = &s[i..i + 8];
             // SAFETY: `a` is 8 readable bytes (`loadl` reads 8); AVX2 as above.
             Avx(unsafe {
                 let v = _mm_loadl_epi64(a.as_ptr() as *const __m128i);
@@ -153,7 +149,7 @@ mod avx {
         }
         #[inline(always)]
         fn load_i16(s: &[i16], i: usize) -> Self {
-            let a: &[i16; 8] = s[i..i + 8].try_into().expect("8 lanes");
+            let a = &s[i..i + 8];
             // SAFETY: `a` is 16 readable bytes (unaligned load); AVX2 as above.
             Avx(unsafe {
                 let v = _mm_loadu_si128(a.as_ptr() as *const __m128i);
@@ -162,7 +158,7 @@ mod avx {
         }
         #[inline(always)]
         fn store(self, s: &mut [f32], i: usize) {
-            let a: &mut [f32; 8] = (&mut s[i..i + 8]).try_into().expect("8 lanes");
+            let a = &mut s[i..i + 8];
             // SAFETY: `a` is 8 writable f32 (unaligned store); AVX as above.
             unsafe { _mm256_storeu_ps(a.as_mut_ptr(), self.0) }
         }

@@ -19,7 +19,19 @@
 //!
 //! `G` is computed once per point and level: the gradients are those of
 //! the previous frame, so no gradient of the current frame is sampled in
-//! the loop.
+//! the loop (nor built: a frame's gradients are built when it is first
+//! tracked from).
+//!
+//! Speed (issue 9: at least as fast as OpenCV): the pyramids are kept as
+//! OpenCV keeps them, `u8` intensities and raw `i16` Scharr sums (a
+//! quarter and a half of the `f32` bytes, so a frame is prepared with
+//! little memory traffic), converted exactly to `f32` as they are sampled;
+//! the per-point loops are `lanes`: 8 x `f32` in whole
+//! vectors, compiled for AVX2 (runtime dispatch) and portably with the same
+//! operations in the same order, so both builds and any thread count give
+//! bit-identical results, equal to the plain `f32` kernels. Measured by
+//! `cargo xtask compare --points-only --runs 15` (Grove2 640x480, 2 shared
+//! cores, fastest of 15): see the README's sparse-flow table.
 
 use imaging::{ImageRef, Point2};
 use rayon::prelude::*;
