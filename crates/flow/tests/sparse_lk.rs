@@ -8,6 +8,10 @@ use flow::sparse::{LkParams, PointStatus, PyramidLk, SparseFlow, TrackedPoint, r
 use imaging::{Image, Point2};
 use sparse_support::{Affine, grid, pair, render, texture};
 
+/// Held by the tests that pin the portable build, so that one test's
+/// unpinning cannot cut another's portable run short.
+static PINNED: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 const W: usize = 240;
 const H: usize = 180;
 
@@ -274,17 +278,27 @@ fn fast_kernel_agrees_with_the_reference() {
     // Points everywhere, the borders included (per-pixel border path), under
     // a rotation + zoom: same status and positions within 1e-3 px (f32 lane
     // sums against f64 sums over at most 441 terms per step).
+    // Both builds of the kernels (the AVX2 one where the CPU has it, and
+    // the portable one, pinned), window widths of 3 and 1 vectors (the
+    // unrolled row kernels) and 6 (their general loop).
     let m = Affine::rot_zoom(3.0, 1.03, [70.0, 50.0]);
     let (f0, f1) = pair(W, H, &m);
     let pts = grid(W, H, 9, 1);
-    for params in [
-        LkParams::default(),
-        LkParams::new(7, 2).with_min_eigenvals(true),
+    let _pinned = PINNED.lock().unwrap_or_else(|e| e.into_inner());
+    for (params, portable) in [
+        (LkParams::default(), false),
+        (LkParams::default(), true),
+        (LkParams::new(7, 2).with_min_eigenvals(true), false),
+        (LkParams::new(7, 2).with_min_eigenvals(true), true),
+        (LkParams::new(41, 1), false),
+        (LkParams::new(41, 1), true),
     ] {
+        reference::force_portable(portable);
         let fast = PyramidLk::new(params)
             .unwrap()
             .track_pair(f0.as_ref(), f1.as_ref(), &pts)
             .unwrap();
+        reference::force_portable(false);
         let slow = reference::pyr_lk(f0.as_ref(), f1.as_ref(), &pts, None, &params).unwrap();
         let mut tracked = 0;
         for (k, (a, b)) in fast.iter().zip(&slow).enumerate() {
@@ -364,6 +378,7 @@ fn avx2_and_portable_builds_give_identical_results() {
     // The same code compiled twice (no FMA, fixed lane order): bit-identical.
     let (f0, f1) = pair(W, H, &Affine::rot_zoom(1.0, 1.01, [100.0, 80.0]));
     let pts = grid(W, H, 7, 1);
+    let _pinned = PINNED.lock().unwrap_or_else(|e| e.into_inner());
     let run = |portable: bool| {
         reference::force_portable(portable);
         let out = PyramidLk::new(LkParams::default())
