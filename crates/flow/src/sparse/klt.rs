@@ -486,7 +486,11 @@ impl KltTracker {
         // with gradients: the tracker keeps its pyramids in its own compact
         // storage, so the two levels are kept here.
         self.cur = 1 - self.cur;
-        self.level0[self.cur].build(frame, 0, self.params.patch)?;
+        // Padded as the tracker pads its levels (the residual patches are
+        // read from the same buffer layout as before the tracker kept its
+        // own storage).
+        let pad_win = self.params.lk.win_size.max(self.params.patch);
+        self.level0[self.cur].build(frame, 0, pad_win)?;
         self.records.clear();
         if !self.tracklets.is_empty() {
             self.track()?;
