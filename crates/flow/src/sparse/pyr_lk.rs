@@ -19,16 +19,27 @@
 //!
 //! `G` is computed once per point and level: the gradients are those of
 //! the previous frame, so no gradient of the current frame is sampled in
-//! the loop.
+//! the loop (nor built: a frame's gradients are built when it is first
+//! tracked from).
+//!
+//! Speed (issue 9: at least as fast as OpenCV): the pyramids are kept as
+//! OpenCV keeps them, `u8` intensities and raw `i16` Scharr sums (a
+//! quarter and a half of the `f32` bytes, so a frame is prepared with
+//! little memory traffic), converted exactly to `f32` as they are sampled;
+//! the per-point loops are `lanes`: 8 x `f32` in whole
+//! vectors, compiled for AVX2 (runtime dispatch) and portably with the same
+//! operations in the same order, so both builds and any thread count give
+//! bit-identical results, equal to the plain `f32` kernels. Measured by
+//! `cargo xtask compare --points-only --runs 15` (Grove2 640x480, 2 shared
+//! cores, fastest of 15): see the README's sparse-flow table.
 
-use imaging::{Border, ImageRef, Point2};
+use imaging::{ImageRef, Point2};
 use rayon::prelude::*;
 
-use super::frame_pyramid::FramePyramid;
+use super::frame_pyramid::CompactPyramid;
+use super::lanes::{self, Lanes, Portable};
 use super::params::LkParams;
-use super::patch::{
-    abs_diff_sum, gradient_matrix, mismatch, mismatch_fused, padded_stride, sample_patch,
-};
+use super::patch::padded_stride;
 use super::types::{PointStatus, SparseFlow, TrackedPoint};
 use crate::error::FlowError;
 
@@ -47,12 +58,11 @@ struct Scratch {
     i: Vec<f32>,
     gx: Vec<f32>,
     gy: Vec<f32>,
-    j: Vec<f32>,
 }
 
 impl Scratch {
     fn fit(&mut self, n: usize) {
-        for v in [&mut self.i, &mut self.gx, &mut self.gy, &mut self.j] {
+        for v in [&mut self.i, &mut self.gx, &mut self.gy] {
             v.resize(n, 0.0);
         }
     }
@@ -84,7 +94,7 @@ impl Scratch {
 #[derive(Debug, Clone)]
 pub struct PyramidLk {
     params: LkParams,
-    pyr: [FramePyramid; 2],
+    pyr: [CompactPyramid; 2],
     /// Index in `pyr` of the current (newest) frame.
     cur: usize,
     frames: usize,
@@ -100,7 +110,7 @@ impl PyramidLk {
         params.validate()?;
         Ok(PyramidLk {
             params,
-            pyr: [FramePyramid::new(), FramePyramid::new()],
+            pyr: [CompactPyramid::default(), CompactPyramid::default()],
             cur: 0,
             frames: 0,
             scratch: Vec::new(),
@@ -121,16 +131,6 @@ impl PyramidLk {
     /// Frames pushed since creation or the last [`PyramidLk::reset`].
     pub fn frames(&self) -> usize {
         self.frames
-    }
-
-    /// The current frame's pyramid (empty before the first frame).
-    pub fn current(&self) -> &FramePyramid {
-        &self.pyr[self.cur]
-    }
-
-    /// The previous frame's pyramid (empty before the second frame).
-    pub fn previous(&self) -> &FramePyramid {
-        &self.pyr[1 - self.cur]
     }
 
     /// Tracks `points` from `prev` to `next` in one call (resets the
@@ -179,11 +179,9 @@ impl PyramidLk {
                 right: g.len(),
             });
         }
-        let (from, to) = if backward {
-            (&self.pyr[self.cur], &self.pyr[1 - self.cur])
-        } else {
-            (&self.pyr[1 - self.cur], &self.pyr[self.cur])
-        };
+        let from_slot = if backward { self.cur } else { 1 - self.cur };
+        self.pyr[from_slot].build_gradients()?;
+        let (from, to) = (&self.pyr[from_slot], &self.pyr[1 - from_slot]);
         let nchunks = points.len().div_ceil(CHUNK);
         if self.scratch.len() < nchunks {
             self.scratch.resize(nchunks, Scratch::default());
@@ -220,9 +218,11 @@ impl SparseFlow for PyramidLk {
         "pyrlk"
     }
 
-    /// Builds the frame's pyramid and gradients into the buffers of the
-    /// frame before the previous one (so nothing is rebuilt and, once both
-    /// buffers have the frame size, nothing is allocated).
+    /// Builds the frame's pyramid into the buffers of the frame before the
+    /// previous one (so nothing is rebuilt and, once both buffers have the
+    /// frame size, nothing is allocated); its gradients are built when it
+    /// is first tracked from (the next frame's forward tracking or a
+    /// backward tracking), since tracking *to* a frame never reads them.
     ///
     /// # Errors
     /// [`FlowError::WindowTooLarge`] if the window is wider or taller than
@@ -245,7 +245,7 @@ impl SparseFlow for PyramidLk {
             });
         }
         let slot = 1 - self.cur;
-        self.pyr[slot].build(frame, self.params.max_level, win)?;
+        self.pyr[slot].build_images(frame, self.params.max_level, win)?;
         self.cur = slot;
         self.frames += 1;
         Ok(())
@@ -289,8 +289,8 @@ pub(crate) static FORCE_PORTABLE: std::sync::atomic::AtomicBool =
 /// has it (wider vectors for the lane sums; no FMA, so both builds round
 /// identically) and for the baseline otherwise.
 fn track_chunk(
-    from: &FramePyramid,
-    to: &FramePyramid,
+    from: &CompactPyramid,
+    to: &CompactPyramid,
     pts: &[Point2],
     guesses: Option<&[Point2]>,
     prm: &LkParams,
@@ -301,15 +301,15 @@ fn track_chunk(
     {
         #[target_feature(enable = "avx2")]
         fn avx2(
-            from: &FramePyramid,
-            to: &FramePyramid,
+            from: &CompactPyramid,
+            to: &CompactPyramid,
             pts: &[Point2],
             guesses: Option<&[Point2]>,
             prm: &LkParams,
             s: &mut Scratch,
             out: &mut [TrackedPoint],
         ) {
-            track_chunk_impl(from, to, pts, guesses, prm, s, out);
+            track_chunk_impl::<lanes::Avx>(from, to, pts, guesses, prm, s, out);
         }
         if use_avx2() {
             // SAFETY: the CPU supports AVX2, checked by `use_avx2`.
@@ -317,13 +317,13 @@ fn track_chunk(
             return;
         }
     }
-    track_chunk_impl(from, to, pts, guesses, prm, s, out);
+    track_chunk_impl::<Portable>(from, to, pts, guesses, prm, s, out);
 }
 
 #[inline(always)]
-fn track_chunk_impl(
-    from: &FramePyramid,
-    to: &FramePyramid,
+fn track_chunk_impl<L: Lanes>(
+    from: &CompactPyramid,
+    to: &CompactPyramid,
     pts: &[Point2],
     guesses: Option<&[Point2]>,
     prm: &LkParams,
@@ -331,7 +331,7 @@ fn track_chunk_impl(
     out: &mut [TrackedPoint],
 ) {
     for (i, o) in out.iter_mut().enumerate() {
-        *o = track_point(from, to, pts[i], guesses.map(|g| g[i]), prm, s);
+        *o = track_point::<L>(from, to, pts[i], guesses.map(|g| g[i]), prm, s);
     }
 }
 
@@ -346,9 +346,9 @@ fn window_outside(x0: f32, y0: f32, win: usize, w: usize, h: usize) -> bool {
 
 /// One point through the pyramid (see the module docs).
 #[inline(always)]
-fn track_point(
-    from: &FramePyramid,
-    to: &FramePyramid,
+fn track_point<L: Lanes>(
+    from: &CompactPyramid,
+    to: &CompactPyramid,
     p: Point2,
     guess: Option<Point2>,
     prm: &LkParams,
@@ -394,11 +394,27 @@ fn track_point(
             }
             continue;
         }
-        let (im, gx, gy, pad) = lf.padded();
-        sample_patch(im, pad, x0, y0, win, stride, Border::Reflect101, &mut s.i);
-        sample_patch(gx, pad, x0, y0, win, stride, Border::Zero, &mut s.gx);
-        sample_patch(gy, pad, x0, y0, win, stride, Border::Zero, &mut s.gy);
-        let (a11, a12, a22) = gradient_matrix(&s.gx, &s.gy);
+        debug_assert!(from.has_gradients());
+        let (im, pad) = lf.image();
+        let (gx, gy) = lf.grads();
+        // Every window `window_outside` lets through lies in the padded
+        // buffer (`FramePyramid::build`'s padding), so `None` is not
+        // expected: it is handled as a window outside the level.
+        let Some(at) = lanes::in_buffer(im.dims(), pad, x0, y0, win, stride) else {
+            if level == 0 {
+                status = PointStatus::OutsideImage;
+            }
+            continue;
+        };
+        let (a11, a12, a22) = lanes::template::<L>(
+            (im, gx, gy),
+            &at,
+            win,
+            stride,
+            &mut s.i,
+            &mut s.gx,
+            &mut s.gy,
+        );
         let det = a11 * a22 - a12 * a12;
         let min_eig = (a22 + a11 - ((a11 - a22) * (a11 - a22) + 4.0 * a12 * a12).sqrt())
             / (2.0 * n * CV_GRAD_SCALE2);
@@ -414,25 +430,23 @@ fn track_point(
         }
         let inv_det = 1.0 / det;
         let (wt, ht) = lt.dims();
-        let (jm, _, _, jpad) = lt.padded();
+        let (jm, jpad) = lt.image();
         let mut q = Point2::new(next.x - half, next.y - half);
         let mut prev_delta = (0.0f32, 0.0f32);
         for it in 0..prm.max_iter {
-            if window_outside(q.x, q.y, win, wt, ht) {
+            let at = if window_outside(q.x, q.y, win, wt, ht) {
+                None
+            } else {
+                lanes::in_buffer(jm.dims(), jpad, q.x, q.y, win, stride)
+            };
+            // `None` past the level, or for a non-finite estimate.
+            let Some(at) = at else {
                 if level == 0 {
                     status = PointStatus::LeftImage;
                 }
                 break;
-            }
-            let fused = mismatch_fused(jm, jpad, q.x, q.y, win, stride, &s.i, &s.gx, &s.gy);
-            let (b1, b2) = match fused {
-                Some(b) => b,
-                None => {
-                    let b = Border::Reflect101;
-                    sample_patch(jm, jpad, q.x, q.y, win, stride, b, &mut s.j);
-                    mismatch(&s.j, &s.i, &s.gx, &s.gy)
-                }
             };
+            let (b1, b2) = lanes::mismatch::<L>(jm, &at, win, stride, (&s.i, &s.gx, &s.gy));
             let delta = (
                 (a12 * b2 - a22 * b1) * inv_det,
                 (a12 * b1 - a11 * b2) * inv_det,
@@ -457,27 +471,22 @@ fn track_point(
     if status.is_tracked() {
         let (wt, ht) = to.dims();
         let q = Point2::new(next.x - half, next.y - half);
-        if !finite(next)
-            || window_outside(q.x, q.y, win, wt, ht)
-            || next.x < -0.5
-            || next.y < -0.5
-            || next.x >= wt as f32 - 0.5
-            || next.y >= ht as f32 - 0.5
-        {
-            status = PointStatus::LeftImage;
-        } else if !prm.get_min_eigenvals {
-            let (jm, _, _, jpad) = to.level(0).padded();
-            sample_patch(
-                jm,
-                jpad,
-                q.x,
-                q.y,
-                win,
-                stride,
-                Border::Reflect101,
-                &mut s.j,
-            );
-            error = abs_diff_sum(&s.j, &s.i) / n;
+        let (jm, jpad) = to.level(0).image();
+        let at = lanes::in_buffer(jm.dims(), jpad, q.x, q.y, win, stride);
+        match at {
+            Some(at)
+                if finite(next)
+                    && !window_outside(q.x, q.y, win, wt, ht)
+                    && next.x >= -0.5
+                    && next.y >= -0.5
+                    && next.x < wt as f32 - 0.5
+                    && next.y < ht as f32 - 0.5 =>
+            {
+                if !prm.get_min_eigenvals {
+                    error = lanes::abs_residual::<L>(jm, &at, win, stride, &s.i) / n;
+                }
+            }
+            _ => status = PointStatus::LeftImage,
         }
     }
     TrackedPoint {
