@@ -342,7 +342,102 @@ fn horiz_u16_impl(buf: &[u16], k: &[u32], cn: usize, acc: &mut [u32], out: &mut 
         *o = ((a + (1 << 15)) >> 16).min(255) as u8;
     }
 }
-dispatch_avx2!(fn horiz_u16(buf: &[u16], k: &[u32], cn: usize, acc: &mut [u32], out: &mut [u8]) => horiz_u16_impl);
+
+/// The horizontal pass of the fixed-point path: the AVX2 build of
+/// [`avx2_fixed::horiz_u16`] for the 16-pixel blocks of the row (kernels of
+/// up to `2 avx2_fixed::PAIRS` taps), the plain loop for the rest.
+fn horiz_u16(buf: &[u16], k: &[u32], cn: usize, acc: &mut [u32], out: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::avx2() && k.len() <= 2 * avx2_fixed::PAIRS {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        let done = unsafe { avx2_fixed::horiz_u16(buf, k, cn, out) };
+        if done < out.len() {
+            horiz_u16_impl(&buf[done..], k, cn, acc, &mut out[done..]);
+        }
+        return;
+    }
+    horiz_u16_impl(buf, k, cn, acc, out)
+}
+
+/// AVX2 horizontal pass of the 8-bit fixed-point path, in 16-bit lanes.
+///
+/// The vertical sums `b` (at most `255 * 256`) do not fit `i16`, so they are
+/// biased, `b - 2^15` (a flip of the top bit), and two taps at a time are
+/// multiplied and added in 32 bits by `vpmaddwd` on the interleaved biased
+/// values of taps `2p` and `2p + 1` with the pair `(k_2p, k_2p+1)`; the bias
+/// comes back as the constant `2^15 sum k`. Every sum is exact, so the
+/// result equals the plain loop's `(sum k b + 2^15) >> 16` (saturated to
+/// 255 by the packs), 16 outputs per step instead of 8 per `vpmulld` pass.
+#[cfg(target_arch = "x86_64")]
+mod avx2_fixed {
+    use std::arch::x86_64::*;
+
+    /// Tap pairs held in registers (kernels up to 32 taps).
+    pub(super) const PAIRS: usize = 16;
+
+    /// Writes the outputs of the whole 16-pixel blocks of `out` (from `buf`,
+    /// padded by `k.len() / 2` pixels of `cn` channels on each side, as
+    /// [`super::horiz_u16_impl`] reads it) and returns how many it wrote.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn horiz_u16(buf: &[u16], k: &[u32], cn: usize, out: &mut [u8]) -> usize {
+        let n = out.len();
+        let kt = k.len();
+        debug_assert!(kt <= 2 * PAIRS);
+        // Tap t reads buf[x + t cn ..][..16]; the last one ends at
+        // x + (kt - 1) cn + 16 <= n + (kt - 1) cn <= buf.len().
+        if kt == 0 || buf.len() < n + (kt - 1) * cn {
+            return 0;
+        }
+        let np = kt.div_ceil(2);
+        let mut kp = [_mm256_setzero_si256(); PAIRS];
+        for (p, v) in kp.iter_mut().enumerate().take(np) {
+            let lo = k[2 * p] as i32;
+            let hi = k.get(2 * p + 1).map_or(0, |&v| v as i32);
+            *v = _mm256_set1_epi32(lo | (hi << 16));
+        }
+        let sum: i32 = k.iter().map(|&v| v as i32).sum();
+        // Bias back and the rounding half: 2^15 sum k + 2^15.
+        let c = _mm256_set1_epi32((sum << 15) + (1 << 15));
+        let bias = _mm256_set1_epi16(i16::MIN);
+        let zero = _mm256_setzero_si256();
+        let p = buf.as_ptr();
+        let mut x = 0;
+        while x + 16 <= n {
+            let (mut lo, mut hi) = (zero, zero);
+            for (q, kq) in kp.iter().enumerate().take(np) {
+                let t = 2 * q;
+                // SAFETY: tap t < kt reads 16 values from x + t cn, within
+                // `buf` (checked above); loads need no alignment.
+                let a = unsafe { _mm256_loadu_si256(p.add(x + t * cn) as *const __m256i) };
+                let b = if t + 1 < kt {
+                    // SAFETY: as above, for tap t + 1 < kt.
+                    unsafe { _mm256_loadu_si256(p.add(x + (t + 1) * cn) as *const __m256i) }
+                } else {
+                    bias
+                };
+                let (a, b) = (_mm256_xor_si256(a, bias), _mm256_xor_si256(b, bias));
+                lo = _mm256_add_epi32(lo, _mm256_madd_epi16(_mm256_unpacklo_epi16(a, b), *kq));
+                hi = _mm256_add_epi32(hi, _mm256_madd_epi16(_mm256_unpackhi_epi16(a, b), *kq));
+            }
+            // Pixels 0-3, 8-11 in `lo` and 4-7, 12-15 in `hi`: the packs put
+            // them back in order within each 128-bit half.
+            let lo = _mm256_srli_epi32::<16>(_mm256_add_epi32(lo, c));
+            let hi = _mm256_srli_epi32::<16>(_mm256_add_epi32(hi, c));
+            let w = _mm256_packus_epi32(lo, hi);
+            let b8 = _mm256_packus_epi16(w, w);
+            let b8 = _mm256_permute4x64_epi64::<0b00_00_10_00>(b8);
+            // SAFETY: x + 16 <= n = out.len().
+            unsafe {
+                _mm_storeu_si128(
+                    out.as_mut_ptr().add(x) as *mut __m128i,
+                    _mm256_castsi256_si128(b8),
+                )
+            };
+            x += 16;
+        }
+        x
+    }
+}
 
 /// Separable correlation of an 8-bit image in fixed point, as OpenCV's
 /// bit-exact 8-bit `GaussianBlur`: kernels are non-negative integers in units
@@ -590,7 +685,16 @@ mod tests {
         for path in crate::simd::paths() {
             let _pinned = crate::simd::force(path);
             let mut seed = 7;
-            for &(w, h) in &[(1, 9), (9, 1), (1, 1), (23, 17), (40, 3), (2, 31)] {
+            for &(w, h) in &[
+                (1, 9),
+                (9, 1),
+                (1, 1),
+                (23, 17),
+                (40, 3),
+                (2, 31),
+                (16, 2),
+                (71, 4),
+            ] {
                 let big = Image::<u8>::from_fn(w + 5, h + 3, |_, _| lcg(&mut seed) as u8).unwrap();
                 let view = big.view(Rect::new(3, 2, w, h)).unwrap();
                 assert!(view.stride() != view.width());
@@ -643,6 +747,44 @@ mod tests {
                     );
                     for (o, s) in out.as_slice().iter().zip(&r) {
                         assert!((*o as f64 - s).abs() < 1e-4);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The fixed-point path on colour rows (tap offsets of 3 channels) and
+    /// kernels of every length the AVX2 pairs take, odd and even pair counts,
+    /// against the definition, on every path.
+    #[test]
+    fn fixed_point_colour_and_kernel_lengths_match_reference_on_every_path() {
+        let mut seed = 11;
+        let big = Image::<[u8; 3]>::from_fn(53, 7, |_, _| {
+            let v = lcg(&mut seed);
+            [v as u8, (v >> 8) as u8, (v >> 16) as u8]
+        })
+        .unwrap();
+        let view = big.view(Rect::new(2, 1, 45, 5)).unwrap();
+        for path in crate::simd::paths() {
+            let _pinned = crate::simd::force(path);
+            for kx in [
+                vec![256u16],
+                vec![64, 128, 64],
+                vec![17, 63, 96, 63, 17],
+                vec![1, 6, 15, 20, 172, 20, 15, 6, 1],
+                vec![8u16; 31],
+                vec![0, 0, 255, 0, 0],
+            ] {
+                for &b in &BORDERS {
+                    let ky = [60u16, 136, 60];
+                    let mut out = Image::<[u8; 3]>::new(45, 5).unwrap();
+                    sep_filter_u8_fixed_into(view, out.as_mut(), &kx, &ky, b).unwrap();
+                    let kxf: Vec<f64> = kx.iter().map(|&v| v as f64).collect();
+                    let r = reference::sep_sum(view, &kxf, &ky.map(|v| v as f64), b, |v| v as f64);
+                    let got: &[u8] = bytemuck::cast_slice(out.as_slice());
+                    for (o, s) in got.iter().zip(&r) {
+                        let want = ((*s as u32 + (1 << 15)) >> 16).min(255);
+                        assert_eq!(*o as u32, want, "{path:?} {} taps {b:?}", kx.len());
                     }
                 }
             }
