@@ -974,6 +974,59 @@ mod tests {
         }
     }
 
+    /// Rows of real affine and perspective sources (positions along lines
+    /// and curves, as the warps give them): equal to the general loop on
+    /// the positions the sources' `float` gives, on every path, for maps that
+    /// zoom, shrink, rotate and leave the image (edge lanes, blocks wholly
+    /// outside, the last `< 8` pixels, a perspective row through `w = 0`).
+    #[test]
+    fn affine_and_perspective_rows_equal_the_general_loop_on_every_path() {
+        let affine = [
+            [[0.9045, -0.0903, 3.25], [0.0903, 0.9045, -2.5]],
+            [[1.0, 0.0, -0.5], [0.0, 1.0, 0.25]],
+            [[-1.3, 0.2, 95.0], [0.05, 1.1, -4.0]],
+            [[2.7, 0.3, -20.0], [0.6, 0.4, 1.0]],
+            [[0.31, 0.0, 1e9], [0.0, 0.31, 0.0]],
+        ];
+        for (mi, m) in affine.into_iter().enumerate() {
+            rows_equal_the_general_loop(&super::super::AffineCoords { m }, mi);
+        }
+        let perspective = [
+            [
+                [1.02, 0.05, -8.0],
+                [-0.03, 0.98, 6.0],
+                [6.0e-4, -4.0e-4, 1.0],
+            ],
+            [[0.9, 0.0, 2.0], [0.1, 1.1, -3.0], [0.0, 0.0, 1.0]],
+            // w = 1 - x / 32 is 0 at column 32 of every row.
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0 / 32.0, 0.0, 1.0]],
+        ];
+        for (mi, m) in perspective.into_iter().enumerate() {
+            rows_equal_the_general_loop(&super::super::PerspectiveCoords { m }, 10 + mi);
+        }
+    }
+
+    fn rows_equal_the_general_loop<G: CoordSource>(coords: &G, mi: usize) {
+        let big = Image::<u8>::from_fn(90, 40, |x, y| ((x * 73 + y * 151) % 251) as u8).unwrap();
+        let src = big.view(Rect::new(4, 3, 80, 33)).unwrap();
+        for n in [0usize, 5, 8, 64, 71, 130] {
+            for y in [0usize, 7, 30] {
+                let (mut xs, mut ys) = (vec![0f32; n], vec![0f32; n]);
+                coords.float(y, 0, &mut xs, &mut ys);
+                for border in [WarpBorder::Constant(7), WarpBorder::Replicate] {
+                    let mut general = vec![0u8; n];
+                    row_linear_multi(src, &xs, &ys, &mut general, &border);
+                    for path in crate::simd::paths() {
+                        let _pinned = crate::simd::force(path);
+                        let mut got = vec![0u8; n];
+                        row(src, coords, y, &mut got, Interpolation::Bilinear, &border);
+                        assert_eq!(got, general, "{path:?} map {mi}, n {n}, y {y}");
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn float_images_take_the_same_path_results() {
         let big =
