@@ -398,6 +398,41 @@ mod avx2_fixed {
         let sum: i32 = k.iter().map(|&v| v as i32).sum();
         // Bias back and the rounding half: 2^15 sum k + 2^15.
         let c = _mm256_set1_epi32((sum << 15) + (1 << 15));
+        // The common short kernels with the pair loop unrolled (pairs in
+        // registers), the rest with it as a loop.
+        // SAFETY (all arms): `buf` holds n + (kt - 1) cn values, checked above.
+        unsafe {
+            match np {
+                1 => blocks::<1>(buf, &kp, kt, cn, c, out),
+                2 => blocks::<2>(buf, &kp, kt, cn, c, out),
+                3 => blocks::<3>(buf, &kp, kt, cn, c, out),
+                4 => blocks::<4>(buf, &kp, kt, cn, c, out),
+                5 => blocks::<5>(buf, &kp, kt, cn, c, out),
+                _ => blocks::<PAIRS>(buf, &kp, kt, cn, c, out),
+            }
+        }
+    }
+
+    /// The 16-pixel blocks of [`horiz_u16`]: `NP` tap pairs of `kp` when
+    /// `NP < PAIRS` (a constant trip count, so the pair loop unrolls and the
+    /// pairs stay in registers), `kt.div_ceil(2)` pairs for `NP = PAIRS`.
+    /// Returns how many outputs it wrote.
+    ///
+    /// # Safety
+    /// `kt >= 1`, `buf.len() >= out.len() + (kt - 1) cn`, and
+    /// `NP = kt.div_ceil(2)` unless `NP = PAIRS`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn blocks<const NP: usize>(
+        buf: &[u16],
+        kp: &[__m256i; PAIRS],
+        kt: usize,
+        cn: usize,
+        c: __m256i,
+        out: &mut [u8],
+    ) -> usize {
+        let n = out.len();
+        let np = if NP == PAIRS { kt.div_ceil(2) } else { NP };
         let bias = _mm256_set1_epi16(i16::MIN);
         let zero = _mm256_setzero_si256();
         let p = buf.as_ptr();
@@ -407,7 +442,7 @@ mod avx2_fixed {
             for (q, kq) in kp.iter().enumerate().take(np) {
                 let t = 2 * q;
                 // SAFETY: tap t < kt reads 16 values from x + t cn, within
-                // `buf` (checked above); loads need no alignment.
+                // `buf` (the caller's contract); loads need no alignment.
                 let a = unsafe { _mm256_loadu_si256(p.add(x + t * cn) as *const __m256i) };
                 let b = if t + 1 < kt {
                     // SAFETY: as above, for tap t + 1 < kt.
@@ -772,6 +807,8 @@ mod tests {
                 vec![64, 128, 64],
                 vec![17, 63, 96, 63, 17],
                 vec![1, 6, 15, 20, 172, 20, 15, 6, 1],
+                vec![4, 30, 60, 80, 60, 20, 2],
+                vec![19u16; 13],
                 vec![8u16; 31],
                 vec![0, 0, 255, 0, 0],
             ] {
