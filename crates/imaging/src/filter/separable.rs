@@ -9,7 +9,9 @@
 //! column-wise, so this equals filtering the border-extended image); then the
 //! horizontal pass runs over the padded buffer. Both passes are
 //! multiply-accumulate loops over whole rows that the compiler vectorises
-//! (with an AVX2 build selected at run time on x86-64).
+//! (with an AVX2 build selected at run time on x86-64), except the 8-bit
+//! fixed-point horizontal pass, whose AVX2 build is written out in 16-bit
+//! lanes (`avx2_fixed`: exact, so its results equal the plain loop's).
 
 use crate::border::Border;
 use crate::error::{ImagingError, Result};
