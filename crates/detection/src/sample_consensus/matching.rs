@@ -110,7 +110,7 @@ fn own_matches_body(
     };
     for b in 0..blocks {
         let x0 = b * LANES;
-        let out: &mut [u8; LANES] = (&mut own[x0..x0 + LANES]).try_into().expect("a block");
+        let out = &mut own[x0..x0 + LANES];
         if cn == 3 {
             block_counts::<3>(plane, block, w, x0, n, radius as u8, min as u8, out);
         } else {
@@ -139,17 +139,16 @@ fn block_counts<const CN: usize>(
     n: usize,
     radius: u8,
     min: u8,
-    out: &mut [u8; LANES],
+    out: &mut [u8],
 ) {
-    let p: [&[u8; LANES]; CN] =
-        std::array::from_fn(|c| plane[c * w + x0..][..LANES].try_into().expect("a block"));
+    // Slices of exactly LANES values: the compiler drops the bounds checks.
+    let out = &mut out[..LANES];
+    let p: [&[u8]; CN] = std::array::from_fn(|c| &plane[c * w + x0..][..LANES]);
     let mut count = [0u8; LANES];
     for k in 0..n {
         let mut d = [0u8; LANES];
         for (c, p) in p.iter().enumerate() {
-            let s: &[u8; LANES] = block[(k * CN + c) * w + x0..][..LANES]
-                .try_into()
-                .expect("a block");
+            let s = &block[(k * CN + c) * w + x0..][..LANES];
             for i in 0..LANES {
                 d[i] = d[i].saturating_add(p[i].abs_diff(s[i]));
             }
