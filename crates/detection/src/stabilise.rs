@@ -189,6 +189,37 @@ impl<D: Detector> Stabilised<D> {
     }
 }
 
+/// `out(x) = src(x + dx)` over a row of `cn`-channel pixels, the border
+/// pixel replicated outside: one copy of the overlap and two fills.
+fn shift_row(src: &[u8], out: &mut [u8], dx: isize, cn: usize) {
+    let w = (src.len() / cn) as isize;
+    // Pixels x in [lo, hi) read inside the row.
+    let (lo, hi) = ((-dx).clamp(0, w) as usize, (w - dx).clamp(0, w) as usize);
+    let (first, last) = (&src[..cn], &src[src.len() - cn..]);
+    for o in out[..lo * cn].chunks_exact_mut(cn) {
+        o.copy_from_slice(first);
+    }
+    if lo < hi {
+        let s0 = (lo as isize + dx) as usize;
+        out[lo * cn..hi * cn].copy_from_slice(&src[s0 * cn..(s0 + hi - lo) * cn]);
+    }
+    for o in out[hi.max(lo) * cn..].chunks_exact_mut(cn) {
+        o.copy_from_slice(last);
+    }
+}
+
+/// `out(x) = src(x - dx)` over a mask row, background outside.
+fn unshift_row(src: &[u8], out: &mut [u8], dx: isize) {
+    let w = src.len() as isize;
+    let (lo, hi) = (dx.clamp(0, w) as usize, (w + dx).clamp(0, w) as usize);
+    out[..lo].fill(BACKGROUND);
+    if lo < hi {
+        let s0 = (lo as isize - dx) as usize;
+        out[lo..hi].copy_from_slice(&src[s0..s0 + hi - lo]);
+    }
+    out[hi.max(lo)..].fill(BACKGROUND);
+}
+
 /// `src`'s rows (`w` wide) with each row's even columns first, then its odd ones.
 fn split_columns(src: &[u8], w: usize, dst: &mut Vec<u8>) {
     dst.resize(src.len(), 0);
@@ -236,14 +267,9 @@ impl<D: Detector> Detector for Stabilised<D> {
             return self.detector.apply(frame, mask);
         }
         // aligned(x, y) = frame(x + dx, y + dy), borders replicated.
-        let clampx = |x: isize| x.clamp(0, w as isize - 1) as usize;
         let clampy = |y: isize| y.clamp(0, h as isize - 1) as usize;
         self.aligned.fill_rows(w, h, cn, |y, out| {
-            let src = frame.row(clampy(y as isize + dy));
-            for x in 0..w {
-                let sx = clampx(x as isize + dx);
-                out[x * cn..(x + 1) * cn].copy_from_slice(&src[sx * cn..(sx + 1) * cn]);
-            }
+            shift_row(&frame.row(clampy(y as isize + dy))[..w * cn], out, dx, cn);
         })?;
         self.mask.ensure_size(w, h)?;
         self.detector
@@ -255,15 +281,7 @@ impl<D: Detector> Detector for Stabilised<D> {
                 out.fill(BACKGROUND);
                 continue;
             }
-            let src = self.mask.row(sy as usize);
-            for (x, o) in out.iter_mut().enumerate() {
-                let sx = x as isize - dx;
-                *o = if sx < 0 || sx >= w as isize {
-                    BACKGROUND
-                } else {
-                    src[sx as usize]
-                };
-            }
+            unshift_row(self.mask.row(sy as usize), out, dx);
         }
         Ok(())
     }
@@ -283,6 +301,37 @@ impl<D: Detector> Detector for Stabilised<D> {
 mod tests {
     use super::*;
     use crate::FrameDifference;
+
+    /// The row copies against their per-pixel definitions, every shift
+    /// from beyond the left edge to beyond the right, gray and colour.
+    #[test]
+    fn row_shifts_match_their_per_pixel_definitions() {
+        for w in 1..9usize {
+            for cn in [1usize, 3] {
+                let src: Vec<u8> = (0..w * cn).map(|i| 10 + i as u8).collect();
+                for dx in -10..=10isize {
+                    let mut out = vec![0u8; w * cn];
+                    shift_row(&src, &mut out, dx, cn);
+                    for x in 0..w {
+                        let sx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
+                        assert_eq!(out[x * cn..(x + 1) * cn], src[sx * cn..(sx + 1) * cn]);
+                    }
+                    if cn == 1 {
+                        unshift_row(&src, &mut out, dx);
+                        for (x, &o) in out.iter().enumerate() {
+                            let sx = x as isize - dx;
+                            let want = if (0..w as isize).contains(&sx) {
+                                src[sx as usize]
+                            } else {
+                                BACKGROUND
+                            };
+                            assert_eq!(o, want, "w {w} dx {dx} x {x}");
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     /// The split-column estimate equals the strided reference on textured
     /// frames shifted by every offset in range (and one beyond), with a
