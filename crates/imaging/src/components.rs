@@ -264,8 +264,9 @@ fn extract_runs(row: &[u8], bits: &mut Vec<u64>, runs: &mut Vec<Run>) {
     }
 }
 
+/// The root of `x`'s set (path halving). Shared with the run-based hole filling.
 #[inline]
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
+pub(crate) fn find(parent: &mut [u32], mut x: u32) -> u32 {
     while parent[x as usize] != x {
         let g = parent[parent[x as usize] as usize];
         parent[x as usize] = g;
@@ -274,8 +275,9 @@ fn find(parent: &mut [u32], mut x: u32) -> u32 {
     x
 }
 
+/// Joins the sets of `a` and `b`; the smaller root stays the root.
 #[inline]
-fn union(parent: &mut [u32], a: u32, b: u32) {
+pub(crate) fn union(parent: &mut [u32], a: u32, b: u32) {
     let ra = find(parent, a);
     let rb = find(parent, b);
     if ra < rb {

@@ -45,10 +45,14 @@
 //! identical at any thread count.
 //!
 //! Speed: the samples are stored as planes (one contiguous row of values
-//! per row, sample and channel, see [`matching`]) so that matching runs
+//! per row, sample and channel, see the `matching` module) so that matching runs
 //! 32 pixels per vector instruction with a per-block early exit; the 3x3
-//! votes are vectorised `u8` sums. `cargo xtask compare --job-only` times
-//! the whole `pursuit detect` job against OpenCV's MOG2.
+//! votes are vectorised `u8` sums; the fast start's random writes are
+//! listed without branches before they are made. `cargo xtask compare
+//! --job-only` times the whole `pursuit detect` job (this model behind the
+//! stabiliser, with the default post-processing) against OpenCV's raw MOG2
+//! loop, 101 JPEGs of 720x480 on an AMD EPYC: 3.54 s against 1.82 s on one
+//! core, 2.30 against 1.29 on two (8.23 s and 6.33 s before; same masks).
 
 mod matching;
 

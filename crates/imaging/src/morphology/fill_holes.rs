@@ -1,6 +1,6 @@
 //! Hole filling of binary masks.
 
-use crate::components::Connectivity;
+use crate::components::{Connectivity, find, union};
 use crate::error::Result;
 use crate::image::{Image, ImageMut, ImageRef};
 
@@ -148,27 +148,6 @@ impl<T> Reserve for Vec<T> {
     fn clear_reserve(&mut self, n: usize) {
         self.clear();
         self.reserve(n);
-    }
-}
-
-/// The root of `i`'s set, halving the path on the way.
-#[inline]
-fn find(parent: &mut [u32], mut i: u32) -> u32 {
-    while parent[i as usize] != i {
-        let g = parent[parent[i as usize] as usize];
-        parent[i as usize] = g;
-        i = g;
-    }
-    i
-}
-
-/// Joins the sets of `a` and `b` (the smaller root becomes the root).
-#[inline]
-fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    if ra != rb {
-        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
-        parent[hi as usize] = lo;
     }
 }
 
