@@ -211,6 +211,44 @@ fn detector_cases() -> Vec<Case> {
         .collect()
 }
 
+/// The default detector as CDnet's cameraJitter exercises it: every frame
+/// shifted by a few pixels (so the stabiliser aligns the frame and shifts
+/// the mask back) and past the fast start (`fast_start=2`: the steady-state
+/// update, which keeps no previous frame), with the default
+/// post-processing and blobs. The registry cases above run a still camera
+/// inside the fast start.
+fn jitter_case() -> Case {
+    case(
+        "detect sample-consensus (jittered camera, after the fast start) + postprocess + blobs",
+        || {
+            let shifts = [(0isize, 0isize), (2, 1), (-1, -2), (1, 0), (-2, 2)];
+            let jittered: Vec<Image<Rgb8>> = frames()
+                .rgb
+                .iter()
+                .enumerate()
+                .map(|(t, f)| {
+                    let (dx, dy) = shifts[t % shifts.len()];
+                    Image::from_fn(W, H, |x, y| {
+                        let sx = (x as isize + dx).clamp(0, W as isize - 1) as usize;
+                        let sy = (y as isize + dy).clamp(0, H as isize - 1) as usize;
+                        f.row(sy)[sx]
+                    })
+                })
+                .collect::<Result<_, _>>()?;
+            let settings = [("fast_start".to_string(), "2".to_string())];
+            let detector = registry::by_name("sample-consensus", &settings)?;
+            let mut pipe = Pipeline::new(detector, PostProcess::new(PostParams::default())?);
+            let mut mask = img::<u8>();
+            let mut blobs: Vec<Blob> = Vec::new();
+            Ok(Box::new(move |_: &Frames, t| {
+                pipe.apply((&jittered[t]).into(), mask.as_mut())?;
+                pipe.stage.blobs_into(mask.as_ref(), &mut blobs)?;
+                Ok(())
+            }))
+        },
+    )
+}
+
 /// The streaming imaging kernels, through their allocation-free forms.
 fn kernel_cases() -> Vec<Case> {
     use imaging::{color, corners, filter, morphology, pyramid};
@@ -863,8 +901,9 @@ fn check(cases: Vec<Case>) {
 
 #[test]
 fn detectors_do_not_allocate_per_frame() {
-    let cases = detector_cases();
+    let mut cases = detector_cases();
     assert_eq!(cases.len(), registry::methods().len());
+    cases.push(jitter_case());
     check(cases);
 }
 

@@ -65,9 +65,10 @@ pub struct Stabilised<D> {
     /// The wrapped detector.
     pub detector: D,
     p: StabiliseParams,
-    reference: Vec<u8>,
+    /// This frame's luma (scratch for `gray_split`).
     gray: Vec<u8>,
-    /// `gray` and `reference` with each row split into even then odd columns.
+    /// This frame's and the first frame's luma, each row split into its
+    /// even then its odd columns (what the estimate reads).
     gray_split: Vec<u8>,
     reference_split: Vec<u8>,
     aligned: FrameBuf,
@@ -87,7 +88,6 @@ impl<D: Detector> Stabilised<D> {
         Ok(Stabilised {
             detector,
             p,
-            reference: Vec::new(),
             gray: Vec::new(),
             gray_split: Vec::new(),
             reference_split: Vec::new(),
@@ -158,7 +158,7 @@ impl<D: Detector> Stabilised<D> {
             return (0, 0);
         }
         let t = self.p.truncate as u32;
-        let (g, rf) = (&self.gray, &self.reference);
+        let (g, rf) = (&self.gray, &unsplit_columns(&self.reference_split, w));
         // Shift i of the (2r + 1)^2 candidates, row by row.
         let side = 2 * r + 1;
         let shift = |i: isize| (i % side - r, i / side - r);
@@ -235,6 +235,19 @@ fn split_columns(src: &[u8], w: usize, dst: &mut Vec<u8>) {
     }
 }
 
+/// The inverse of [`split_columns`] (for the test reference).
+#[cfg(test)]
+fn unsplit_columns(split: &[u8], w: usize) -> Vec<u8> {
+    let evens = w.div_ceil(2);
+    let mut out = vec![0; split.len()];
+    for (s, o) in split.chunks_exact(w).zip(out.chunks_exact_mut(w)) {
+        for (x, v) in o.iter_mut().enumerate() {
+            *v = s[if x % 2 == 0 { x / 2 } else { evens + x / 2 }];
+        }
+    }
+    out
+}
+
 fn gray_of(frame: Frame<'_>, dst: &mut Vec<u8>) {
     let cn = frame.channels();
     dst.clear();
@@ -252,11 +265,10 @@ impl<D: Detector> Detector for Stabilised<D> {
         let (w, h) = frame.dims();
         let cn = frame.channels();
         mask.expect_dims((w, h), "foreground mask")?;
-        let first = self.reference.is_empty() || self.reference.len() != w * h;
+        let first = self.reference_split.len() != w * h;
         gray_of(frame, &mut self.gray);
         split_columns(&self.gray, w, &mut self.gray_split);
         if first {
-            self.reference.clone_from(&self.gray);
             self.reference_split.clone_from(&self.gray_split);
             self.shift = (0, 0);
         } else {
@@ -291,7 +303,7 @@ impl<D: Detector> Detector for Stabilised<D> {
     }
 
     fn reset(&mut self) {
-        self.reference.clear();
+        self.reference_split.clear();
         self.shift = (0, 0);
         self.detector.reset();
     }

@@ -254,6 +254,31 @@ fn edge_strength(frame: Frame<'_>, x: usize, y: usize, cn: usize) -> u32 {
     s
 }
 
+/// `passes` 3x3 majority votes of the `w x h` 0/255 mask in `src` (its
+/// 3x3 median: the median of 9 binary values is 255 iff at least 5 are),
+/// borders replicated; the result is in `dst` and `src` is left as scratch.
+/// Each pass reads one buffer and writes the other, then they swap.
+fn vote(
+    passes: u32,
+    src: &mut Vec<u8>,
+    dst: &mut Vec<u8>,
+    w: usize,
+    h: usize,
+    scratch: &mut crate::postprocess::MedianScratch,
+) -> Result<()> {
+    for _ in 0..passes {
+        crate::postprocess::binary_median_into(
+            imaging::ImageRef::from_slice(src, w, h, w)?,
+            imaging::ImageMut::from_slice(dst, w, h, w)?,
+            3,
+            scratch,
+        );
+        std::mem::swap(src, dst);
+    }
+    std::mem::swap(src, dst);
+    Ok(())
+}
+
 /// `x % d` by one multiplication, exact for `x < 2^48` and `d < 2^16`
 /// (Lemire, Kaser, Kurz, *Faster remainder by direct computation*, 2019:
 /// with `M = ceil(2^64 / d)` the fractional part of `x M / 2^64` gives the
@@ -458,33 +483,26 @@ impl Detector for SampleConsensus {
         for r in self.raw.iter_mut() {
             *r = if *r & 1 != 0 { 255 } else { 0 };
         }
-        // The 3x3 majority vote of a 0/255 mask (its 3x3 median: the median
-        // of 9 binary values is 255 iff at least 5 are), borders replicated
-        // as the vote always did. Each pass reads `raw` and writes `out`,
-        // then the two swap; `out` holds the result.
-        for _ in 0..p.spatial_passes {
-            crate::postprocess::binary_median_into(
-                imaging::ImageRef::from_slice(&self.raw, w, h, w)?,
-                imaging::ImageMut::from_slice(&mut self.out, w, h, w)?,
-                3,
-                &mut self.columns,
-            );
-            std::mem::swap(&mut self.raw, &mut self.out);
-        }
-        std::mem::swap(&mut self.raw, &mut self.out);
+        vote(
+            p.spatial_passes,
+            &mut self.raw,
+            &mut self.out,
+            w,
+            h,
+            &mut self.columns,
+        )?;
         // Shadows get the same spatial vote; foreground wins where both do.
         if any_shadow {
             self.shadow.resize(w * h, 0);
-            for _ in 0..p.spatial_passes {
-                crate::postprocess::binary_median_into(
-                    imaging::ImageRef::from_slice(&self.shadow_raw, w, h, w)?,
-                    imaging::ImageMut::from_slice(&mut self.shadow, w, h, w)?,
-                    3,
-                    &mut self.columns,
-                );
-                std::mem::swap(&mut self.shadow_raw, &mut self.shadow);
-            }
-            std::mem::swap(&mut self.shadow_raw, &mut self.shadow);
+            let (passes, scratch) = (p.spatial_passes, &mut self.columns);
+            vote(
+                passes,
+                &mut self.shadow_raw,
+                &mut self.shadow,
+                w,
+                h,
+                scratch,
+            )?;
             for (o, &s) in self.out.iter_mut().zip(&self.shadow) {
                 if *o == 0 && s != 0 {
                     *o = crate::SHADOW;
