@@ -240,7 +240,9 @@ fn preprocess_fast(p: &MosseParams, patch: &mut [f32], window: &[f32]) -> f32 {
         fn avx2(log: bool, win: bool, patch: &mut [f32], window: &[f32]) -> f32 {
             preprocess_body(log, win, patch, window)
         }
-        if imaging::simd::avx2_available() {
+        // `avx2_enabled`: the CPU has AVX2 and FMA and no test pinned the
+        // portable build (imaging's one switch).
+        if imaging::simd::avx2_enabled() {
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
             return unsafe { avx2(p.log, p.window, patch, window) };
         }

@@ -93,7 +93,9 @@ pub(crate) fn sample_translated(
         fn avx2(src: ImageRef<'_, u8>, c: (f32, f32), out: &mut [f32], ow: usize, oh: usize) {
             translated_body(src, c, out, ow, oh)
         }
-        if imaging::simd::avx2_available() {
+        // `avx2_enabled`: the CPU has AVX2 and FMA and no test pinned the
+        // portable build (imaging's one switch).
+        if imaging::simd::avx2_enabled() {
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
             return unsafe { avx2(src, c, out, ow, oh) };
         }

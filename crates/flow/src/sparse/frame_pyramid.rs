@@ -27,8 +27,8 @@ pub struct LkLevel {
     grads: bool,
 }
 
-impl LkLevel {
-    fn new() -> Result<Self, FlowError> {
+impl PyramidLevel for LkLevel {
+    fn empty() -> Result<Self, FlowError> {
         Ok(LkLevel {
             image: Image::new(1, 1)?,
             grad_x: Image::new(1, 1)?,
@@ -59,6 +59,12 @@ impl LkLevel {
         Ok(())
     }
 
+    fn level_dims(&self) -> (usize, usize) {
+        self.dims
+    }
+}
+
+impl LkLevel {
     fn interior<'a>(&self, img: &'a Image<f32>) -> ImageRef<'a, f32> {
         let (w, h) = self.dims;
         img.view(imaging::Rect::new(self.pad, self.pad, w, h))
@@ -314,8 +320,8 @@ pub(crate) struct CompactLevel {
     dims: (usize, usize),
 }
 
-impl CompactLevel {
-    fn new() -> Result<Self, FlowError> {
+impl PyramidLevel for CompactLevel {
+    fn empty() -> Result<Self, FlowError> {
         Ok(CompactLevel {
             image: Image::new(1, 1)?,
             grad_x: Image::new(1, 1)?,
@@ -325,6 +331,23 @@ impl CompactLevel {
         })
     }
 
+    fn fill_image(&mut self, src: ImageRef<'_, u8>, pad: usize) -> Result<(), FlowError> {
+        fill_image(src, pad, &mut self.image)?;
+        self.pad = pad;
+        self.dims = src.dims();
+        Ok(())
+    }
+
+    fn fill_gradients(&mut self, src: ImageRef<'_, u8>) -> Result<(), FlowError> {
+        fill_gradients(src, self.pad, &mut self.grad_x, &mut self.grad_y)
+    }
+
+    fn level_dims(&self) -> (usize, usize) {
+        self.dims
+    }
+}
+
+impl CompactLevel {
     /// The padded intensities and the border width: interior pixel `(x,
     /// y)` at `(x + pad, y + pad)`.
     pub(crate) fn image(&self) -> (&Image<u8>, usize) {
@@ -343,20 +366,50 @@ impl CompactLevel {
     }
 }
 
-/// The tracker's pyramid of one frame: [`FramePyramid`]'s levels (same
-/// sizes, same values) in the compact storage of [`CompactLevel`], the
-/// gradients built on demand.
-#[derive(Debug, Clone, Default)]
-pub(crate) struct CompactPyramid {
+/// What [`Levels`] needs of a level: an empty value to grow into, and
+/// the two fills of one build (intensities, then gradients on demand).
+pub(crate) trait PyramidLevel: Sized {
+    /// A 1x1 placeholder; the first fill sizes the buffers.
+    fn empty() -> Result<Self, FlowError>;
+    /// Fills the padded intensities of `src` (a Gaussian level).
+    fn fill_image(&mut self, src: ImageRef<'_, u8>, pad: usize) -> Result<(), FlowError>;
+    /// Fills the padded Scharr gradients of `src` (the level the
+    /// intensities came from).
+    fn fill_gradients(&mut self, src: ImageRef<'_, u8>) -> Result<(), FlowError>;
+    /// `(width, height)` without the border.
+    fn level_dims(&self) -> (usize, usize);
+}
+
+/// The levels of one frame, in either storage: the Gaussian pyramid
+/// (`imaging`'s, bit-exact with `cv2.pyrDown`) and one padded level per
+/// Gaussian level, the gradients built on demand. The one build of
+/// [`FramePyramid`] (`f32` levels) and of the tracker's [`CompactPyramid`].
+#[derive(Debug, Clone)]
+pub(crate) struct Levels<L> {
     gauss: GaussianPyramid<u8>,
-    levels: Vec<CompactLevel>,
+    levels: Vec<L>,
     len: usize,
     grads: bool,
 }
 
-impl CompactPyramid {
-    /// Rebuilds the intensities from `frame` as
-    /// [`FramePyramid::build_images`] (the gradients are marked unbuilt).
+impl<L> Default for Levels<L> {
+    fn default() -> Self {
+        Levels {
+            gauss: GaussianPyramid::default(),
+            levels: Vec::new(),
+            len: 0,
+            grads: false,
+        }
+    }
+}
+
+/// The tracker's pyramid of one frame: [`FramePyramid`]'s levels (same
+/// sizes, same values) in the compact storage of [`CompactLevel`].
+pub(crate) type CompactPyramid = Levels<CompactLevel>;
+
+impl<L: PyramidLevel> Levels<L> {
+    /// Rebuilds the intensities from `frame` (see
+    /// [`FramePyramid::build_images`]); the gradients are marked unbuilt.
     pub(crate) fn build_images(
         &mut self,
         frame: ImageRef<'_, u8>,
@@ -366,15 +419,11 @@ impl CompactPyramid {
         self.gauss.build(frame, max_level + 1, win_size + 1)?;
         let n = self.gauss.len();
         while self.levels.len() < n {
-            self.levels.push(CompactLevel::new()?);
+            self.levels.push(L::empty()?);
         }
         let pad = padded_stride(win_size.max(1)) + 1;
         for k in 0..n {
-            let src = self.gauss.level(k).as_ref();
-            let lv = &mut self.levels[k];
-            fill_image(src, pad, &mut lv.image)?;
-            lv.pad = pad;
-            lv.dims = src.dims();
+            self.levels[k].fill_image(self.gauss.level(k).as_ref(), pad)?;
         }
         self.len = n;
         self.grads = false;
@@ -385,13 +434,7 @@ impl CompactPyramid {
     pub(crate) fn build_gradients(&mut self) -> Result<(), FlowError> {
         if !self.grads {
             for k in 0..self.len {
-                let lv = &mut self.levels[k];
-                fill_gradients(
-                    self.gauss.level(k).as_ref(),
-                    lv.pad,
-                    &mut lv.grad_x,
-                    &mut lv.grad_y,
-                )?;
+                self.levels[k].fill_gradients(self.gauss.level(k).as_ref())?;
             }
             self.grads = true;
         }
@@ -409,7 +452,7 @@ impl CompactPyramid {
     }
 
     /// Level `k`. Panics if `k >= len()` (an indexing bug).
-    pub(crate) fn level(&self, k: usize) -> &CompactLevel {
+    pub(crate) fn level(&self, k: usize) -> &L {
         assert!(k < self.len, "pyramid level {k} of {}", self.len);
         &self.levels[k]
     }
@@ -419,7 +462,7 @@ impl CompactPyramid {
         if self.len == 0 {
             (0, 0)
         } else {
-            self.levels[0].dims
+            self.levels[0].level_dims()
         }
     }
 }
@@ -445,10 +488,7 @@ impl CompactPyramid {
 /// ```
 #[derive(Debug, Clone, Default)]
 pub struct FramePyramid {
-    gauss: GaussianPyramid<u8>,
-    levels: Vec<LkLevel>,
-    len: usize,
-    grads: bool,
+    levels: Levels<LkLevel>,
 }
 
 impl FramePyramid {
@@ -491,18 +531,7 @@ impl FramePyramid {
         max_level: usize,
         win_size: usize,
     ) -> Result<(), FlowError> {
-        self.gauss.build(frame, max_level + 1, win_size + 1)?;
-        let n = self.gauss.len();
-        while self.levels.len() < n {
-            self.levels.push(LkLevel::new()?);
-        }
-        let pad = padded_stride(win_size.max(1)) + 1;
-        for k in 0..n {
-            self.levels[k].fill_image(self.gauss.level(k).as_ref(), pad)?;
-        }
-        self.len = n;
-        self.grads = false;
-        Ok(())
+        self.levels.build_images(frame, max_level, win_size)
     }
 
     /// Builds the Scharr gradients of every level (nothing if they are
@@ -511,45 +540,34 @@ impl FramePyramid {
     /// # Errors
     /// [`FlowError::Imaging`] from the buffers (not expected).
     pub fn build_gradients(&mut self) -> Result<(), FlowError> {
-        if !self.grads {
-            for k in 0..self.len {
-                self.levels[k].fill_gradients(self.gauss.level(k).as_ref())?;
-            }
-            self.grads = true;
-        }
-        Ok(())
+        self.levels.build_gradients()
     }
 
     /// Whether the levels' gradients are built (always after
     /// [`FramePyramid::build`]; after [`FramePyramid::build_images`] only
     /// once [`FramePyramid::build_gradients`] ran).
     pub fn has_gradients(&self) -> bool {
-        self.grads
+        self.levels.has_gradients()
     }
 
     /// Number of levels built (0 before the first build).
     pub fn len(&self) -> usize {
-        self.len
+        self.levels.len()
     }
 
     /// Whether nothing has been built.
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.len() == 0
     }
 
     /// Level `k` (0 = full resolution). Panics if `k >= len()` (an indexing bug).
     pub fn level(&self, k: usize) -> &LkLevel {
-        assert!(k < self.len, "pyramid level {k} of {}", self.len);
-        &self.levels[k]
+        self.levels.level(k)
     }
 
     /// Size of level 0, `(0, 0)` before the first build.
     pub fn dims(&self) -> (usize, usize) {
-        if self.len == 0 {
-            (0, 0)
-        } else {
-            self.levels[0].dims()
-        }
+        self.levels.dims()
     }
 }
 
@@ -576,7 +594,7 @@ mod tests {
             scharr_into(src.as_ref(), sx.as_mut(), 1, 0, Border::Reflect101).unwrap();
             scharr_into(src.as_ref(), sy.as_mut(), 0, 1, Border::Reflect101).unwrap();
             for threads in [1, 3] {
-                let mut lv = LkLevel::new().unwrap();
+                let mut lv = LkLevel::empty().unwrap();
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
