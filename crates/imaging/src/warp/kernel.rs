@@ -18,7 +18,11 @@
 //! with two `vpgatherdd` (4 bytes at the top-left tap of each row: the two
 //! taps of that row; gathers are slow on AMD Zen 3); then blended with the
 //! same `f32` operations in the same order (no FMA) and rounded ties-to-even
-//! as the portable code, so both produce identical bytes.
+//! as the portable code, so both produce identical bytes. Rows whose
+//! positions are a line (affine warps: `CoordSource::row_step`) and whose
+//! groups always fit the window test each 64-pixel chunk once, at its ends,
+//! and skip the per-group window tests (`cargo xtask bench warp_aff`,
+//! interleaved with and without: 0.616-0.622 against 0.646-0.661 ms).
 
 use super::{CoordSource, WarpBorder};
 use crate::border::Border;
@@ -535,10 +539,50 @@ mod avx2 {
         let neg1 = _mm256_set1_epi32(-1);
         let bytes = _mm256_set1_epi32(0xFF);
         let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
+        // Rows along a line whose 8-pixel groups always fit `local_taps`'
+        // window: 7 |dx| < 13 and 7 |dy| < 0.99 bound the spread of the
+        // floors of 8 consecutive positions by 14 columns and 1 row.
+        let linear = coords
+            .row_step()
+            .is_some_and(|(dx, dy)| 7.0 * dx.abs() < 13.0 && 7.0 * dy.abs() < 0.99);
         for (ci, oc) in out.chunks_mut(CHUNK).enumerate() {
             let n = oc.len();
             coords.float(y, ci * CHUNK, &mut xs[..n], &mut ys[..n]);
             let mut i = 0;
+            if linear && n >= 8 {
+                // Every position of the chunk lies between its first and last
+                // (a line), so one test of the ends, with a pixel of margin
+                // for the rounding of each position, puts every group's
+                // window (columns bx..bx + 16, rows by..by + 3) inside.
+                let (x0, x1, y0, y1) = (xs[0], xs[n - 1], ys[0], ys[n - 1]);
+                let inside = x0.min(x1) >= 1.0
+                    && x0.max(x1) + 17.0 <= w as f32
+                    && y0.min(y1) >= 1.0
+                    && y0.max(y1) + 4.0 <= h as f32;
+                if inside {
+                    while i + 8 <= n {
+                        // SAFETY: i + 8 <= n <= CHUNK, so both 8-float loads are in bounds.
+                        let (x, yv) = unsafe {
+                            (
+                                _mm256_loadu_ps(xs.as_ptr().add(i)),
+                                _mm256_loadu_ps(ys.as_ptr().add(i)),
+                            )
+                        };
+                        let (fx, fy) = (_mm256_floor_ps(x), _mm256_floor_ps(yv));
+                        let (ix, iy) = (_mm256_cvtps_epi32(fx), _mm256_cvtps_epi32(fy));
+                        let (a, b) = (_mm256_sub_ps(x, fx), _mm256_sub_ps(yv, fy));
+                        let (bxv, byv, bx, by) = window_base(ix, iy);
+                        // SAFETY: the chunk test above: 0 <= bx, bx + 16 <= w,
+                        // 0 <= by, by + 3 <= h, and (`linear`) every lane within
+                        // 14 columns and 1 row of (bx, by).
+                        let (p00, d0, p01, d1) =
+                            unsafe { window_taps(data, stride, bx, by, ix, iy, bxv, byv) };
+                        let v = blend8(p00, d0, p01, d1, a, b, order);
+                        oc[i..i + 8].copy_from_slice(&v.to_le_bytes());
+                        i += 8;
+                    }
+                }
+            }
             while i + 8 <= n {
                 // SAFETY: i + 8 <= n <= CHUNK, so both 8-float loads are in bounds.
                 let (x, yv) = unsafe {
@@ -607,19 +651,7 @@ mod avx2 {
                         mask,
                     )
                 };
-                // `d0 = p10 - p00` (exact in f32 for bytes, so as the portable
-                // loop's difference of the converted taps).
-                let t = _mm256_add_ps(p00, _mm256_mul_ps(a, d0));
-                let u = _mm256_add_ps(p01, _mm256_mul_ps(a, d1));
-                let r = _mm256_add_ps(t, _mm256_mul_ps(b, _mm256_sub_ps(u, t)));
-                // A convex blend of bytes, rounded monotonically, lies in
-                // 0..=255: no clamp before the conversion (and the packs saturate).
-                let r = _mm256_cvtps_epi32(r);
-                // 8 i32 in 0..=255 -> 8 bytes: after the two packs, lane 0
-                // holds r0..r3 in its low dword and lane 1 r4..r7.
-                let p = _mm256_packus_epi16(_mm256_packus_epi32(r, r), _mm256_setzero_si256());
-                let p = _mm256_permutevar8x32_epi32(p, order);
-                let v = _mm256_extract_epi64::<0>(p) as u64;
+                let v = blend8(p00, d0, p01, d1, a, b, order);
                 oc[i..i + 8].copy_from_slice(&v.to_le_bytes());
                 if mask != 0xFF {
                     // Lanes at or beyond the edge: the border rule, one by one.
@@ -656,25 +688,11 @@ mod avx2 {
         ix: __m256i,
         iy: __m256i,
     ) -> Option<(__m256, __m256, __m256, __m256)> {
-        let (l0, l7) = (_mm256_setzero_si256(), _mm256_set1_epi32(7));
-        let bxv = _mm256_min_epi32(
-            _mm256_permutevar8x32_epi32(ix, l0),
-            _mm256_permutevar8x32_epi32(ix, l7),
-        );
-        let byv = _mm256_min_epi32(
-            _mm256_permutevar8x32_epi32(iy, l0),
-            _mm256_permutevar8x32_epi32(iy, l7),
-        );
-        // Negative bases become huge and fail the window tests.
-        let (bx, by) = (
-            _mm256_cvtsi256_si32(bxv) as u32 as usize,
-            _mm256_cvtsi256_si32(byv) as u32 as usize,
-        );
+        let (bxv, byv, bx, by) = window_base(ix, iy);
         if bx + 16 > w || by + 3 > h {
             return None;
         }
-        let (o0, o2) = (by * stride + bx, (by + 2) * stride + bx);
-        if o2 + 16 > data.len() {
+        if (by + 2) * stride + bx + 16 > data.len() {
             return None;
         }
         // i16 lanes (per 128-bit half): dx of 4 pixels, then dy of the same 4
@@ -685,6 +703,57 @@ mod avx2 {
         if _mm256_movemask_epi8(_mm256_cmpeq_epi16(_mm256_max_epu16(d, lim), lim)) != -1 {
             return None;
         }
+        // SAFETY: checked just above: the window lies in the image and in
+        // `data`, and every lane within 14 columns and 1 row of (bx, by).
+        Some(unsafe { window_taps(data, stride, bx, by, ix, iy, bxv, byv) })
+    }
+
+    /// The window corner of 8 cells: `bx`, `by`, the smaller of lanes 0 and
+    /// 7 of `ix` and `iy` (the row's ends), broadcast and as scalars
+    /// (negative values become huge, so they fail any window test).
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn window_base(ix: __m256i, iy: __m256i) -> (__m256i, __m256i, usize, usize) {
+        let (l0, l7) = (_mm256_setzero_si256(), _mm256_set1_epi32(7));
+        let bxv = _mm256_min_epi32(
+            _mm256_permutevar8x32_epi32(ix, l0),
+            _mm256_permutevar8x32_epi32(ix, l7),
+        );
+        let byv = _mm256_min_epi32(
+            _mm256_permutevar8x32_epi32(iy, l0),
+            _mm256_permutevar8x32_epi32(iy, l7),
+        );
+        (
+            bxv,
+            byv,
+            _mm256_cvtsi256_si32(bxv) as u32 as usize,
+            _mm256_cvtsi256_si32(byv) as u32 as usize,
+        )
+    }
+
+    /// The taps of [`local_taps`] once its window is known to be valid.
+    ///
+    /// # Safety
+    /// `bxv`, `byv` are `bx`, `by` broadcast; `bx + 16 <= stride`,
+    /// `(by + 2) * stride + bx + 16 <= data.len()`, and every lane's
+    /// `ix - bx` is in `0..=14` and `iy - by` in `0..=1` (the bytes read
+    /// are three 16-byte loads at column `bx` of rows `by..by + 3`).
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn window_taps(
+        data: &[u8],
+        stride: usize,
+        bx: usize,
+        by: usize,
+        ix: __m256i,
+        iy: __m256i,
+        bxv: __m256i,
+        byv: __m256i,
+    ) -> (__m256, __m256, __m256, __m256) {
+        let (o0, o2) = (by * stride + bx, (by + 2) * stride + bx);
+        debug_assert!(o2 + 16 <= data.len());
+        let d = _mm256_packs_epi32(_mm256_sub_epi32(ix, bxv), _mm256_sub_epi32(iy, byv));
         // Quarters dx0-3, dy0-3, dx4-7, dy4-7 -> dx0-7 | dy0-7.
         let d = _mm256_permute4x64_epi64::<0b11_01_10_00>(d);
         let (dx16, dy16) = (_mm256_castsi256_si128(d), _mm256_extracti128_si256::<1>(d));
@@ -692,8 +761,9 @@ mod avx2 {
         // Bytes 2k, 2k + 1: dx_k, dx_k + 1 (at most 15).
         let idx = _mm_or_si128(dx16, _mm_slli_epi16::<8>(_mm_add_epi16(dx16, one)));
         let sel = _mm_cmpeq_epi16(dy16, one);
-        // SAFETY: o0 < o0 + stride < o2 and o2 + 16 <= data.len() (checked
-        // above), so the three 16-byte unaligned loads read bytes of `data`.
+        // SAFETY: o0 < o0 + stride < o2 and o2 + 16 <= data.len() (the
+        // caller's contract), so the three 16-byte unaligned loads read
+        // bytes of `data`.
         let (r0, r1, r2) = unsafe {
             let p = data.as_ptr();
             (
@@ -713,12 +783,40 @@ mod avx2 {
         let lo = _mm256_set1_epi32(0xFFFF);
         // `vpmaddwd` with (-1, 1): the high u16 minus the low one.
         let diff = _mm256_set1_epi32(0x0001_FFFF);
-        Some((
+        (
             _mm256_cvtepi32_ps(_mm256_and_si256(g0, lo)),
             _mm256_cvtepi32_ps(_mm256_madd_epi16(g0, diff)),
             _mm256_cvtepi32_ps(_mm256_and_si256(g1, lo)),
             _mm256_cvtepi32_ps(_mm256_madd_epi16(g1, diff)),
-        ))
+        )
+    }
+
+    /// The blend of 8 pixels from their taps `(p00, p10 - p00, p01, p11 -
+    /// p01)` and fractions, rounded ties-to-even, as 8 bytes (little-endian
+    /// in the `u64`). `d0 = p10 - p00` is exact in `f32` for bytes, so it
+    /// is the portable loop's difference of the converted taps.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn blend8(
+        p00: __m256,
+        d0: __m256,
+        p01: __m256,
+        d1: __m256,
+        a: __m256,
+        b: __m256,
+        order: __m256i,
+    ) -> u64 {
+        let t = _mm256_add_ps(p00, _mm256_mul_ps(a, d0));
+        let u = _mm256_add_ps(p01, _mm256_mul_ps(a, d1));
+        let r = _mm256_add_ps(t, _mm256_mul_ps(b, _mm256_sub_ps(u, t)));
+        // A convex blend of bytes, rounded monotonically, lies in
+        // 0..=255: no clamp before the conversion (and the packs saturate).
+        let r = _mm256_cvtps_epi32(r);
+        // 8 i32 in 0..=255 -> 8 bytes: after the two packs, lane 0
+        // holds r0..r3 in its low dword and lane 1 r4..r7.
+        let p = _mm256_packus_epi16(_mm256_packus_epi32(r, r), _mm256_setzero_si256());
+        let p = _mm256_permutevar8x32_epi32(p, order);
+        _mm256_extract_epi64::<0>(p) as u64
     }
 
     /// [`pixel_linear_gray`] with a shortcut for a constant border: a position

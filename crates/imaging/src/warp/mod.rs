@@ -67,6 +67,14 @@ pub(crate) trait CoordSource: Sync {
     /// Exact float positions, sanitised (finite, within +-FAR), into `xs`
     /// and `ys` (`n = xs.len() = ys.len()`).
     fn float(&self, y: usize, x0: usize, xs: &mut [f32], ys: &mut [f32]);
+    /// `Some((dx, dy))` when the float positions of a row are a line, `dx`
+    /// and `dy` per pixel (up to the rounding of each position): every
+    /// position of a run then lies between the run's first and last, which
+    /// lets the `u8` kernel test a whole chunk at once. `None` (the
+    /// default) for curved or arbitrary positions.
+    fn row_step(&self) -> Option<(f32, f32)> {
+        None
+    }
 }
 
 pub(crate) use crate::filter::separable::for_each_pixel_row as for_each_row;
@@ -127,6 +135,9 @@ const AB_BITS: u32 = 10;
 const AB_SCALE: f64 = (1 << AB_BITS) as f64;
 
 impl CoordSource for AffineCoords {
+    fn row_step(&self) -> Option<(f32, f32)> {
+        Some((self.m[0][0] as f32, self.m[1][0] as f32))
+    }
     fn nearest(&self, y: usize, x0: usize, out: &mut [[i32; 2]]) {
         let m = &self.m;
         let shift = AB_BITS;
