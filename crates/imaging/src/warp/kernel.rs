@@ -21,8 +21,9 @@
 //! as the portable code, so both produce identical bytes. Rows whose
 //! positions are a line (affine warps: `CoordSource::row_step`) and whose
 //! groups always fit the window test each 64-pixel chunk once, at its ends,
-//! and skip the per-group window tests (`cargo xtask bench warp_aff`,
-//! interleaved with and without: 0.616-0.622 against 0.646-0.661 ms).
+//! and skip the per-group window tests, and blend 16 pixels per step into
+//! one 16-byte store (`cargo xtask bench warp_aff`, interleaved with the
+//! previous build at load 6: 0.542-0.555 against 0.653-0.656 ms).
 
 use super::{CoordSource, WarpBorder};
 use crate::border::Border;
@@ -560,8 +561,10 @@ mod avx2 {
                     && y0.min(y1) >= 1.0
                     && y0.max(y1) + 4.0 <= h as f32;
                 if inside {
-                    while i + 8 <= n {
-                        // SAFETY: i + 8 <= n <= CHUNK, so both 8-float loads are in bounds.
+                    // One group of 8 as rounded i32 lanes.
+                    let group = |i: usize| {
+                        // SAFETY: i + 8 <= n <= CHUNK (the loops below), so both
+                        // 8-float loads are in bounds.
                         let (x, yv) = unsafe {
                             (
                                 _mm256_loadu_ps(xs.as_ptr().add(i)),
@@ -577,7 +580,29 @@ mod avx2 {
                         // 14 columns and 1 row of (bx, by).
                         let (p00, d0, p01, d1) =
                             unsafe { window_taps(data, stride, bx, by, ix, iy, bxv, byv) };
-                        let v = blend8(p00, d0, p01, d1, a, b, order);
+                        blend_i32(p00, d0, p01, d1, a, b)
+                    };
+                    while i + 16 <= n {
+                        let (r0, r1) = (group(i), group(i + 8));
+                        // i16 lanes r0[0..4] r1[0..4] | r0[4..8] r1[4..8], then
+                        // bytes: dwords 0, 4, 1, 5 hold r0[0..4], r0[4..8],
+                        // r1[0..4], r1[4..8] (`order`'s first four).
+                        let p = _mm256_packus_epi16(
+                            _mm256_packus_epi32(r0, r1),
+                            _mm256_setzero_si256(),
+                        );
+                        let p = _mm256_permutevar8x32_epi32(p, order);
+                        // SAFETY: i + 16 <= n = oc.len(): 16 bytes of `oc`.
+                        unsafe {
+                            _mm_storeu_si128(
+                                oc.as_mut_ptr().add(i) as *mut __m128i,
+                                _mm256_castsi256_si128(p),
+                            )
+                        };
+                        i += 16;
+                    }
+                    while i + 8 <= n {
+                        let v = pack8(group(i), order);
                         oc[i..i + 8].copy_from_slice(&v.to_le_bytes());
                         i += 8;
                     }
@@ -793,8 +818,7 @@ mod avx2 {
 
     /// The blend of 8 pixels from their taps `(p00, p10 - p00, p01, p11 -
     /// p01)` and fractions, rounded ties-to-even, as 8 bytes (little-endian
-    /// in the `u64`). `d0 = p10 - p00` is exact in `f32` for bytes, so it
-    /// is the portable loop's difference of the converted taps.
+    /// in the `u64`).
     #[target_feature(enable = "avx2,fma")]
     #[inline]
     fn blend8(
@@ -806,14 +830,36 @@ mod avx2 {
         b: __m256,
         order: __m256i,
     ) -> u64 {
+        pack8(blend_i32(p00, d0, p01, d1, a, b), order)
+    }
+
+    /// The blend `t + b (u - t)`, `t = p00 + a d0`, `u = p01 + a d1`,
+    /// rounded ties-to-even to `i32` lanes in 0..=255. `d0 = p10 - p00` is
+    /// exact in `f32` for bytes, so it is the portable loop's difference of
+    /// the converted taps.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn blend_i32(
+        p00: __m256,
+        d0: __m256,
+        p01: __m256,
+        d1: __m256,
+        a: __m256,
+        b: __m256,
+    ) -> __m256i {
         let t = _mm256_add_ps(p00, _mm256_mul_ps(a, d0));
         let u = _mm256_add_ps(p01, _mm256_mul_ps(a, d1));
         let r = _mm256_add_ps(t, _mm256_mul_ps(b, _mm256_sub_ps(u, t)));
         // A convex blend of bytes, rounded monotonically, lies in
         // 0..=255: no clamp before the conversion (and the packs saturate).
-        let r = _mm256_cvtps_epi32(r);
-        // 8 i32 in 0..=255 -> 8 bytes: after the two packs, lane 0
-        // holds r0..r3 in its low dword and lane 1 r4..r7.
+        _mm256_cvtps_epi32(r)
+    }
+
+    /// 8 `i32` lanes in 0..=255 as 8 bytes: after the two packs, lane 0
+    /// holds r0..r3 in its low dword and lane 1 r4..r7; `order` gathers them.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn pack8(r: __m256i, order: __m256i) -> u64 {
         let p = _mm256_packus_epi16(_mm256_packus_epi32(r, r), _mm256_setzero_si256());
         let p = _mm256_permutevar8x32_epi32(p, order);
         _mm256_extract_epi64::<0>(p) as u64
