@@ -21,9 +21,10 @@
 //! as the portable code, so both produce identical bytes. Rows whose
 //! positions are a line (affine warps: `CoordSource::row_step`) and whose
 //! groups always fit the window test each 64-pixel chunk once, at its ends,
-//! and skip the per-group window tests, and blend 16 pixels per step into
-//! one 16-byte store (`cargo xtask bench warp_aff`, interleaved with the
-//! previous build at load 6: 0.542-0.555 against 0.653-0.656 ms).
+//! and skip the per-group window tests, and blend 32 pixels per step into
+//! one 32-byte store (`cargo xtask bench warp_aff`, interleaved runs at
+//! load 4-6: 8-pixel steps with per-group tests 0.653-0.656 ms, 16-pixel
+//! steps 0.540-0.547, 32-pixel steps 0.476-0.481).
 
 use super::{CoordSource, WarpBorder};
 use crate::border::Border;
@@ -582,24 +583,20 @@ mod avx2 {
                             unsafe { window_taps(data, stride, bx, by, ix, iy, bxv, byv) };
                         blend_i32(p00, d0, p01, d1, a, b)
                     };
-                    while i + 16 <= n {
-                        let (r0, r1) = (group(i), group(i + 8));
-                        // i16 lanes r0[0..4] r1[0..4] | r0[4..8] r1[4..8], then
-                        // bytes: dwords 0, 4, 1, 5 hold r0[0..4], r0[4..8],
-                        // r1[0..4], r1[4..8] (`order`'s first four).
+                    while i + 32 <= n {
+                        let (r0, r1, r2, r3) =
+                            (group(i), group(i + 8), group(i + 16), group(i + 24));
+                        // Bytes of r0..r3 lanes 0..4 | lanes 4..8: dwords
+                        // 0, 4, 1, 5, 2, 6, 3, 7 (`order`) are the 32 pixels
+                        // in order.
                         let p = _mm256_packus_epi16(
                             _mm256_packus_epi32(r0, r1),
-                            _mm256_setzero_si256(),
+                            _mm256_packus_epi32(r2, r3),
                         );
                         let p = _mm256_permutevar8x32_epi32(p, order);
-                        // SAFETY: i + 16 <= n = oc.len(): 16 bytes of `oc`.
-                        unsafe {
-                            _mm_storeu_si128(
-                                oc.as_mut_ptr().add(i) as *mut __m128i,
-                                _mm256_castsi256_si128(p),
-                            )
-                        };
-                        i += 16;
+                        // SAFETY: i + 32 <= n = oc.len(): 32 bytes of `oc`.
+                        unsafe { _mm256_storeu_si256(oc.as_mut_ptr().add(i) as *mut __m256i, p) };
+                        i += 32;
                     }
                     while i + 8 <= n {
                         let v = pack8(group(i), order);
