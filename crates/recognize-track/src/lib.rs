@@ -30,8 +30,35 @@
 //! The thesis's own configuration: [`Eq7`] with `alpha = 0.5` and
 //! [`Predictive`] with `eps = 1`, `delta = 0.25`, `theta = 0.4`
 //! ([`PredictiveParams::default`]).
+//!
+//! ## Measured on the shared VOS sequences
+//!
+//! `cargo run --release -p xtask -- eval --data ../shared/datasets --only
+//! objects` (frames downscaled by 2, DAVIS frames 1..T-2, 106 s on the
+//! loaded 2 cores), J per sequence; [`Variant::Best`]'s settings were
+//! chosen on the synthetic battery and the tuning sequences blackswan and
+//! car-shadow; libby, gold-fish and kid-football are validation only:
+//!
+//! | sequence | copy | flow (Farneback) | colour + flow | thesis | best before | best |
+//! |---|---|---|---|---|---|---|
+//! | blackswan (tuning) | 0.540 | 0.748 | 0.520 | 0.386 | 0.453 | **0.795** |
+//! | car-shadow (tuning) | 0.409 | 0.622 | 0.336 | 0.305 | 0.472 | **0.638** |
+//! | libby | 0.301 | 0.264 | 0.328 | 0.227 | 0.443 | 0.288 |
+//! | gold-fish | 0.313 | 0.542 | 0.486 | 0.281 | 0.346 | 0.536 |
+//! | kid-football | 0.302 | 0.497 | 0.508 | 0.393 | 0.495 | **0.531** |
+//! | mean | 0.373 | 0.535 | 0.436 | 0.318 | 0.442 | **0.558** |
+//!
+//! Boundary F of best: 0.731, 0.544, 0.525, 0.505, 0.564 (mean 0.574,
+//! before 0.401). "Best before" is the variant without motion
+//! compensation, flow hold and object-versus-background support, at
+//! theta 0.4. Best beats every baseline on blackswan, car-shadow and
+//! kid-football, is 0.006 under flow propagation on gold-fish and loses on
+//! libby (a small dog moving fast: the flow misses it and theta 0.6 lets
+//! no pixel outside the compensated track in), so the target
+//! (mean J 0.65, every baseline beaten on every sequence) is not met.
 #![deny(missing_docs)]
 
+pub mod compensate;
 pub mod decision;
 pub mod dynamic;
 pub mod error;

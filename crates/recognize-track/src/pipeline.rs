@@ -70,11 +70,15 @@ pub struct RecognizeTrack {
     dynamic: Box<dyn DynamicRecognition>,
     decision: Box<dyn TrackingDecision>,
     flow: Option<FlowBox>,
+    compensate: bool,
+    hold: Option<f32>,
     presence_params: Option<PresenceParams>,
     presence: Option<PresenceControl>,
     ids: Vec<u16>,
     q: Planes<f32>,
     p: Planes<f32>,
+    p_warp: Planes<f32>,
+    t_warp: Planes<u8>,
     t: Planes<u8>,
     t1: Planes<u8>,
     t2: Planes<u8>,
@@ -126,11 +130,15 @@ impl RecognizeTrack {
             dynamic,
             decision,
             flow: None,
+            compensate: false,
+            hold: None,
             presence_params: None,
             presence: None,
             ids,
             q: Planes::new(1, 1, n + 1)?,
             p: Planes::new(1, 1, n + 1)?,
+            p_warp: Planes::new(1, 1, n + 1)?,
+            t_warp: Planes::new(1, 1, n)?,
             t: Planes::new(1, 1, n)?,
             t1: Planes::new(1, 1, n)?,
             t2: Planes::new(1, 1, n)?,
@@ -147,6 +155,30 @@ impl RecognizeTrack {
     /// Uses `flow` for the backward flow the decision may ask for.
     pub fn with_flow(mut self, flow: Box<dyn DenseFlow + Send>) -> Self {
         self.flow = Some(FlowBox(flow));
+        self
+    }
+
+    /// Motion-compensates the memory of the dynamic recognition: before
+    /// each update, `p^{t-1}` and `T^{t-1}` are carried along the backward
+    /// flow ([`crate::compensate`]), so eq 7 mixes this frame's static
+    /// recognition with the memory of the same object point. Needs a flow
+    /// method ([`RecognizeTrack::with_flow`]); the decision sees the
+    /// uncompensated `T^{t-1}` (its motion model does the mapping).
+    pub fn with_motion_compensation(mut self) -> Self {
+        self.compensate = true;
+        self
+    }
+
+    /// Holds the flow-propagated track where static recognition is unsure
+    /// (with [`RecognizeTrack::with_motion_compensation`]): a pixel the
+    /// decision labels uncertain and rejects for object `c` stays in `T_c`
+    /// when the compensated `T_c^{t-1}` holds it and the static background
+    /// probability `Q_bg` there is under `level`, that is when static
+    /// recognition does not say "background", only that it cannot tell
+    /// which object (objects of one appearance) or how sure (a weak
+    /// recogniser). Without motion compensation this does nothing.
+    pub fn with_flow_hold(mut self, level: f32) -> Self {
+        self.hold = Some(level);
         self
     }
 
@@ -189,6 +221,8 @@ impl RecognizeTrack {
         let n = self.ids.len();
         self.q.ensure(w, h, n + 1)?;
         self.p.ensure(w, h, n + 1)?;
+        self.p_warp.ensure(w, h, n + 1)?;
+        self.t_warp.ensure(w, h, n)?;
         for t in [&mut self.t, &mut self.t1, &mut self.t2, &mut self.labels] {
             t.ensure(w, h, n)?;
         }
@@ -310,6 +344,30 @@ impl RecognizeTrack {
         }
     }
 
+    /// See [`RecognizeTrack::with_flow_hold`].
+    fn apply_hold(&mut self, level: f32) {
+        let n = self.ids.len();
+        let area = self.q.area();
+        let qb = &self.q.as_slice()[n * area..];
+        let tw = self.t_warp.as_slice();
+        let ts = self.t.as_mut_slice();
+        let ls = self.labels.as_mut_slice();
+        for c in 0..n {
+            let r = c * area..(c + 1) * area;
+            for (((o, l), &w), &b) in ts[r.clone()]
+                .iter_mut()
+                .zip(&mut ls[r.clone()])
+                .zip(&tw[r])
+                .zip(qb)
+            {
+                if *l == crate::decision::label::UNCERTAIN_REJECTED && w != 0 && b < level {
+                    *o = 1;
+                    *l = crate::decision::label::UNCERTAIN_ACCEPTED;
+                }
+            }
+        }
+    }
+
     /// The current id image.
     pub fn ids_image(&self) -> &Image<u16> {
         &self.out
@@ -337,13 +395,11 @@ impl RecognizeTrack {
         let t0 = Instant::now();
         self.recogniser.recognise_into(frame, &mut self.q)?;
         let t1 = Instant::now();
-        self.dynamic.update(&self.q, &self.t1, &mut self.p)?;
-        let t2 = Instant::now();
-        let flow_back = if self.decision.needs_flow() {
+        let has_flow = if self.decision.needs_flow() || self.compensate {
             let f = self.flow.as_mut().ok_or_else(|| {
                 crate::error::param(
                     "flow",
-                    "the decision needs dense flow: give one with with_flow",
+                    "the decision or motion compensation needs dense flow: give one with with_flow",
                 )
             })?;
             rgb_to_gray_into(frame, self.gray.as_mut())?;
@@ -354,6 +410,21 @@ impl RecognizeTrack {
                 self.flow_field.as_mut(),
             )?;
             std::mem::swap(&mut self.gray, &mut self.gray_prev);
+            true
+        } else {
+            false
+        };
+        let t2 = Instant::now();
+        if self.compensate {
+            let fb = self.flow_field.as_ref();
+            crate::compensate::warp_probabilities(&self.p, fb, &mut self.p_warp)?;
+            crate::compensate::warp_tracks(&self.t1, fb, &mut self.t_warp)?;
+            std::mem::swap(&mut self.p, &mut self.p_warp);
+            self.dynamic.update(&self.q, &self.t_warp, &mut self.p)?;
+        } else {
+            self.dynamic.update(&self.q, &self.t1, &mut self.p)?;
+        }
+        let flow_back = if has_flow && self.decision.needs_flow() {
             Some(self.flow_field.as_ref())
         } else {
             None
@@ -367,6 +438,9 @@ impl RecognizeTrack {
         };
         self.decision
             .decide(&input, &mut self.t, &mut self.labels)?;
+        if let (true, Some(level)) = (self.compensate, self.hold) {
+            self.apply_hold(level);
+        }
         let t4 = Instant::now();
         if let Some(pc) = self.presence.as_mut() {
             let re = pc.update(&self.q, &mut self.t)?;
@@ -387,8 +461,8 @@ impl RecognizeTrack {
         let t5 = Instant::now();
         let tm = &mut self.times;
         tm.static_recognition += t1 - t0;
-        tm.dynamic_recognition += t2 - t1;
-        tm.flow += t3 - t2;
+        tm.flow += t2 - t1;
+        tm.dynamic_recognition += t3 - t2;
         tm.decision += t4 - t3;
         tm.presence += t5 - t4;
         tm.frames += 1;

@@ -70,6 +70,13 @@ pub struct PresenceParams {
     /// pixels falls under this (the certain-inside pixels of the decision
     /// persist without any evidence; this is the evidence check).
     pub min_support: f32,
+    /// Measure that support by the object-versus-background evidence
+    /// `1 - Q_bg` instead of the object's own class `Q_c`: for objects that
+    /// look alike (a shoal of fish) the recogniser cannot tell which object
+    /// a pixel is, and its own-class probability is low on a track that is
+    /// right; it can still tell object from background. Off by default
+    /// (the own class, as before).
+    pub support_any_object: bool,
 }
 
 impl Default for PresenceParams {
@@ -83,6 +90,7 @@ impl Default for PresenceParams {
             min_area: 100,
             min_probability: 0.5,
             min_support: 0.2,
+            support_any_object: false,
         }
     }
 }
@@ -164,13 +172,18 @@ impl PresenceControl {
             if o.state == PresenceState::Visible {
                 let area = q.area();
                 let (mut sum, mut cnt) = (0f32, 0u32);
+                let (k, any) = if p.support_any_object {
+                    (q.count() - 1, true)
+                } else {
+                    (c, false)
+                };
                 for (&tv, &qv) in t
                     .plane(c)
                     .iter()
-                    .zip(&q.as_slice()[c * area..(c + 1) * area])
+                    .zip(&q.as_slice()[k * area..(k + 1) * area])
                 {
                     if tv != 0 {
-                        sum += qv;
+                        sum += if any { 1.0 - qv } else { qv };
                         cnt += 1;
                     }
                 }

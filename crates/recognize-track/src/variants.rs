@@ -18,6 +18,16 @@ use crate::spots::{SpotParams, SpotRecogniser};
 use flow::dense::{DenseFlow, Farneback, FarnebackParams};
 use imaging::{ImageRef, Rgb8};
 
+/// The acceptance level of [`Variant::Best`]. With the memory motion
+/// compensated, eq 7 at alpha 0.5 gives a pixel outside the previous track
+/// at most `p = 1/2` (the background's memory is 1 there), so 0.6 accepts
+/// only pixels the compensated track held and static recognition supports
+/// (`Q_c` of about 0.2 or more): growth comes from the flow, removal from
+/// the recogniser. Chosen on the tuning sequences (blackswan and
+/// car-shadow: J 0.755 / 0.592 with argmax acceptance, 0.755 / 0.592 at
+/// 0.5, 0.795 / 0.638 at 0.6, 0.799 / 0.639 at 0.7; 0.6 keeps more recall).
+pub const BEST_THETA: f32 = 0.6;
+
 /// A named configuration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Variant {
@@ -39,8 +49,17 @@ pub enum Variant {
     /// Presence control + Gabor local features combined with colour spots.
     Gabor,
     /// Presence control + dense-flow motion (eps 2, delta 0: the flow
-    /// carries the scale), position features: our best on the synthetic battery and the named
-    /// tuning sequence (see the crate README).
+    /// carries the scale), position features, the memory of eq 7 motion
+    /// compensated by the same backward Farneback flow
+    /// ([`RecognizeTrack::with_motion_compensation`]), acceptance at
+    /// [`BEST_THETA`], the flow-propagated track held where static
+    /// recognition does not say background
+    /// ([`RecognizeTrack::with_flow_hold`] at 0.5), presence support
+    /// measured as object-versus-background evidence
+    /// ([`PresenceParams::support_any_object`]). Chosen on the synthetic
+    /// battery and two named tuning sequences (blackswan, car-shadow);
+    /// libby, gold-fish and kid-football are the validation set (numbers
+    /// in the crate docs).
     Best,
 }
 
@@ -132,7 +151,7 @@ impl Variant {
                 motion: MotionModel::DenseFlow,
                 eps: 2.0,
                 delta: 0.0,
-                accept: crate::Acceptance::Theta(0.4),
+                accept: crate::Acceptance::Theta(BEST_THETA),
                 ..thesis
             })?),
             _ => Box::new(Predictive::new(thesis)?),
@@ -195,12 +214,18 @@ impl Variant {
         let needs_flow = decision.needs_flow();
         let mut rt = RecognizeTrack::new(recogniser, self.dynamic()?, decision, ids.to_vec())?;
         if self.presence() {
-            rt = rt.with_presence(PresenceParams::default());
+            rt = rt.with_presence(PresenceParams {
+                support_any_object: self == Variant::Best,
+                ..PresenceParams::default()
+            });
         }
         if needs_flow {
             let f: Box<dyn DenseFlow + Send> =
                 Box::new(Farneback::new(FarnebackParams::default())?);
             rt = rt.with_flow(f);
+            if self == Variant::Best {
+                rt = rt.with_motion_compensation().with_flow_hold(0.5);
+            }
         }
         Ok(rt)
     }
