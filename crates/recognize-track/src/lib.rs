@@ -56,6 +56,14 @@
 //! libby (a small dog moving fast: the flow misses it and theta 0.6 lets
 //! no pixel outside the compensated track in), so the target
 //! (mean J 0.65, every baseline beaten on every sequence) is not met.
+//!
+//! Speed (`cargo bench -p recognize-track --bench speed -- 10`, 854x480,
+//! three objects, on 2 cores shared with other builds): thesis 6.0 fps
+//! (static recognition 148 ms, dynamic 5.5 ms, decision 11.9 ms per
+//! frame), best 1.4 fps (static 160 ms, Farneback flow 493 ms, dynamic
+//! 30.8 ms of which the two compensation warps are about 25 ms, decision
+//! 28.5 ms); one thread. The flow was already computed for best's motion
+//! model before the compensation; the compensation reuses it.
 #![deny(missing_docs)]
 
 pub mod compensate;

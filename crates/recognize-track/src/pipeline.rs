@@ -28,7 +28,7 @@ impl std::fmt::Debug for FlowBox {
 pub struct ModuleTimes {
     /// Static recognition.
     pub static_recognition: Duration,
-    /// Dynamic recognition.
+    /// Dynamic recognition (with the motion-compensation warps when on).
     pub dynamic_recognition: Duration,
     /// Backward flow (flow motion model only).
     pub flow: Duration,
