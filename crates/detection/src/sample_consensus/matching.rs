@@ -167,6 +167,162 @@ fn block_counts<const CN: usize>(
     }
 }
 
+/// Whether at least `min` of pixel `x`'s RGB samples in `block` (planes,
+/// see the module docs) explain `px` as a cast shadow on them: `px ~ a s`
+/// with `a = px.s / s.s` in `[tau, 1)` and `|px - a s|_1 < radius` (see
+/// `SampleConsensusParams::shadows`). The plain reference of
+/// [`shadow_row`], which also serves the row's tail.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn shadow_matches(
+    px: &[u8],
+    block: &[u8],
+    x: usize,
+    w: usize,
+    samples: usize,
+    tau: f32,
+    radius: f32,
+    min: usize,
+) -> bool {
+    let p = [px[0] as f32, px[1] as f32, px[2] as f32];
+    let mut n = 0;
+    for k in 0..samples {
+        let at = |c: usize| block[(k * 3 + c) * w + x] as f32;
+        let s = [at(0), at(1), at(2)];
+        let ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+        if ss <= 0.0 {
+            continue;
+        }
+        let a = (p[0] * s[0] + p[1] * s[1] + p[2] * s[2]) / ss;
+        if !(tau..1.0).contains(&a) {
+            continue;
+        }
+        let d = (p[0] - a * s[0]).abs() + (p[1] - a * s[1]).abs() + (p[2] - a * s[2]).abs();
+        if d < radius {
+            n += 1;
+            if n >= min {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Pixels per group of the vector shadow test (one AVX2 register of `f32`).
+const SHADOW_LANES: usize = 8;
+
+/// The shadow test of [`shadow_matches`] over the pixels of an RGB row
+/// whose mark is `cand`: each such mark becomes `yes` (a shadow) or `no`;
+/// other marks are left as they are. `plane` is the row split into its 3
+/// channel planes of `w` values, `block` the row's samples (module docs).
+///
+/// Groups of 8 pixels with at least one candidate are tested together,
+/// one sample at a time in `f32` lanes: the same operations in the same
+/// order as the reference (no fused multiply-add), so the same decisions;
+/// a group stops once each of its candidates has `min` shadow matches.
+/// `avx2` selects the AVX2 build (pass `imaging::simd::avx2_enabled()`).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn shadow_row(
+    avx2: bool,
+    plane: &[u8],
+    block: &[u8],
+    w: usize,
+    n: usize,
+    tau: f32,
+    radius: f32,
+    min: usize,
+    marks: &mut [u8],
+    [cand, yes, no]: [u8; 3],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        #[allow(clippy::too_many_arguments)]
+        fn avx2_build(
+            plane: &[u8],
+            block: &[u8],
+            w: usize,
+            n: usize,
+            tau: f32,
+            radius: f32,
+            min: usize,
+            marks: &mut [u8],
+            codes: [u8; 3],
+        ) {
+            shadow_row_body(plane, block, w, n, tau, radius, min, marks, codes)
+        }
+        if avx2 && imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe {
+                avx2_build(plane, block, w, n, tau, radius, min, marks, [cand, yes, no])
+            };
+        }
+    }
+    let _ = avx2;
+    shadow_row_body(plane, block, w, n, tau, radius, min, marks, [cand, yes, no])
+}
+
+/// The body of [`shadow_row`], compiled for the baseline and for AVX2.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn shadow_row_body(
+    plane: &[u8],
+    block: &[u8],
+    w: usize,
+    n: usize,
+    tau: f32,
+    radius: f32,
+    min: usize,
+    marks: &mut [u8],
+    [cand, yes, no]: [u8; 3],
+) {
+    debug_assert!(plane.len() >= 3 * w && block.len() >= 3 * w * n && marks.len() >= w);
+    const L: usize = SHADOW_LANES;
+    let groups = w / L;
+    // Counts are u8 (saturating) and compared with `min`, at most 255 here.
+    let min8 = min.min(255) as u8;
+    for g in 0..groups {
+        let x0 = g * L;
+        let m = &mut marks[x0..x0 + L];
+        if !m.contains(&cand) {
+            continue;
+        }
+        let p: [[f32; L]; 3] =
+            std::array::from_fn(|c| std::array::from_fn(|i| plane[c * w + x0 + i] as f32));
+        // Lanes that are not candidates start decided.
+        let mut count: [u8; L] = std::array::from_fn(|i| if m[i] == cand { 0 } else { min8 });
+        for k in 0..n {
+            let s: [&[u8]; 3] = std::array::from_fn(|c| &block[(k * 3 + c) * w + x0..][..L]);
+            for i in 0..L {
+                let s = [s[0][i] as f32, s[1][i] as f32, s[2][i] as f32];
+                let ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+                let a = (p[0][i] * s[0] + p[1][i] * s[1] + p[2][i] * s[2]) / ss;
+                let d = (p[0][i] - a * s[0]).abs()
+                    + (p[1][i] - a * s[1]).abs()
+                    + (p[2][i] - a * s[2]).abs();
+                // ss = 0 gives a = NaN, rejected by the comparisons too.
+                let hit = ss > 0.0 && a >= tau && a < 1.0 && d < radius;
+                count[i] = count[i].saturating_add(u8::from(hit));
+            }
+            if count.iter().fold(u8::MAX, |a, &c| a.min(c)) >= min8 {
+                break;
+            }
+        }
+        for (mk, &c) in m.iter_mut().zip(&count) {
+            if *mk == cand {
+                *mk = if c >= min8 { yes } else { no };
+            }
+        }
+    }
+    for x in groups * L..w {
+        if marks[x] == cand {
+            let px = [plane[x], plane[w + x], plane[2 * w + x]];
+            let s = shadow_matches(&px, block, x, w, n, tau, radius, min);
+            marks[x] = if s { yes } else { no };
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -229,6 +385,87 @@ mod tests {
             }
             // Both outcomes occur (the test could not fail otherwise).
             assert!(w == 1 || outcomes == [true, true], "w {w} n {n}");
+        }
+    }
+    /// The vector shadow test, AVX2 and portable builds, against the
+    /// per-pixel reference: samples that are darker, brighter and
+    /// colour-shifted copies of the pixel (so both outcomes occur), black
+    /// samples (s.s = 0), marks that are not candidates left alone, widths
+    /// with tails.
+    #[test]
+    fn the_shadow_row_matches_the_per_pixel_reference_on_both_builds() {
+        let mut s = 0x1319_8a2e_0370_7344u64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let builds = [false, imaging::simd::avx2_available()];
+        let (cand, yes, no) = (8u8, 6u8, 3u8);
+        for (w, n, min, tau, radius) in [
+            (70, 20, 2, 0.5f32, 3.0f32),
+            (64, 20, 2, 0.5, 24.0),
+            (13, 5, 1, 0.3, 10.0),
+            (8, 255, 110, 0.5, 60.0),
+            (16, 255, 255, 0.5, 60.0),
+            (1, 3, 2, 0.5, 3.0),
+        ] {
+            let mut outcomes = [false; 2];
+            for _round in 0..6 {
+                let plane: Vec<u8> = (0..3 * w).map(|_| next() as u8).collect();
+                let block: Vec<u8> = (0..3 * w * n)
+                    .map(|i| {
+                        let (c, x) = ((i / w) % 3, i % w);
+                        let p = plane[c * w + x] as f32;
+                        match next() % 8 {
+                            0 => 0,
+                            // A copy the pixel is a 0.4..1.1 darkening of, slightly perturbed.
+                            1..=5 => {
+                                let a = 0.4 + (next() % 70) as f32 / 100.0;
+                                let e = (next() % 3) as f32 - 1.0;
+                                (p / a + e).clamp(0.0, 255.0) as u8
+                            }
+                            _ => next() as u8,
+                        }
+                    })
+                    .collect();
+                let marks: Vec<u8> = (0..w)
+                    .map(|_| if next() % 4 == 0 { 1 } else { cand })
+                    .collect();
+                let want: Vec<u8> = (0..w)
+                    .map(|x| {
+                        if marks[x] != cand {
+                            return marks[x];
+                        }
+                        let px = [plane[x], plane[w + x], plane[2 * w + x]];
+                        let sh = shadow_matches(&px, &block, x, w, n, tau, radius, min);
+                        outcomes[usize::from(sh)] = true;
+                        if sh { yes } else { no }
+                    })
+                    .collect();
+                for avx2 in builds {
+                    let mut got = marks.clone();
+                    shadow_row(
+                        avx2,
+                        &plane,
+                        &block,
+                        w,
+                        n,
+                        tau,
+                        radius,
+                        min,
+                        &mut got,
+                        [cand, yes, no],
+                    );
+                    assert_eq!(got, want, "w {w} n {n} min {min} avx2 {avx2}");
+                }
+            }
+            // Both outcomes occur (the test could not fail otherwise).
+            assert!(
+                w < 8 || min == 255 || outcomes == [true, true],
+                "w {w} n {n}: {outcomes:?}"
+            );
         }
     }
 }

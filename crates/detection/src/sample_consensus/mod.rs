@@ -56,7 +56,7 @@
 
 mod matching;
 
-use matching::{matches_at, own_matches};
+use matching::{matches_at, own_matches, shadow_row};
 
 use crate::Detector;
 use crate::error::{Result, param};
@@ -199,46 +199,6 @@ fn rand(seed: u64, frame: u64, x: usize, y: usize) -> u64 {
     mix(seed ^ frame.wrapping_mul(0x9e3779b97f4a7c15) ^ ((y as u64) << 32) ^ x as u64)
 }
 
-/// Whether at least `min` of pixel `x`'s RGB samples in `block` (planes,
-/// see [`matching`]) explain `px` as a cast shadow on them: `px ~ a s` with
-/// `a = px.s / s.s` in `[tau, 1)` and `|px - a s|_1 < radius` (see
-/// [`SampleConsensusParams::shadows`]).
-#[inline]
-#[allow(clippy::too_many_arguments)]
-fn shadow_matches(
-    px: &[u8],
-    block: &[u8],
-    x: usize,
-    w: usize,
-    samples: usize,
-    tau: f32,
-    radius: f32,
-    min: usize,
-) -> bool {
-    let p = [px[0] as f32, px[1] as f32, px[2] as f32];
-    let mut n = 0;
-    for k in 0..samples {
-        let at = |c: usize| block[(k * 3 + c) * w + x] as f32;
-        let s = [at(0), at(1), at(2)];
-        let ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
-        if ss <= 0.0 {
-            continue;
-        }
-        let a = (p[0] * s[0] + p[1] * s[1] + p[2] * s[2]) / ss;
-        if !(tau..1.0).contains(&a) {
-            continue;
-        }
-        let d = (p[0] - a * s[0]).abs() + (p[1] - a * s[1]).abs() + (p[2] - a * s[2]).abs();
-        if d < radius {
-            n += 1;
-            if n >= min {
-                return true;
-            }
-        }
-    }
-    false
-}
-
 /// Sum over channels of |I(x+1) - I(x-1)| + |I(y+1) - I(y-1)| (borders replicated).
 #[inline]
 fn edge_strength(frame: Frame<'_>, x: usize, y: usize, cn: usize) -> u32 {
@@ -307,6 +267,10 @@ impl FastMod {
         ((frac as u128 * self.d as u128) >> 64) as u64
     }
 }
+
+/// Classification mark of a pixel waiting for the shadow test (not a
+/// combination of the three flag bits).
+const CANDIDATE: u8 = 8;
 
 const NEIGHBOURS: [(isize, isize); 8] = [
     (-1, -1),
@@ -428,6 +392,11 @@ impl Detector for SampleConsensus {
                 }
                 let block = &samples[y * block_len..(y + 1) * block_len];
                 own_matches(avx2, plane, block, w, n, cn, radius, p.min_matches, raw);
+                // Bit 0: foreground for the output; bit 1: foreground for
+                // the update (not own-matched); bit 2: shadow (then not
+                // bit 0). `CANDIDATE` marks the unmatched pixels the
+                // shadow test decides, row by row after this pass.
+                let mut candidates = false;
                 for (x, r) in raw.iter_mut().enumerate() {
                     let own = *r != 0;
                     if own {
@@ -448,22 +417,28 @@ impl Detector for SampleConsensus {
                             }
                         }
                     }
-                    let shadow = !bg
-                        && shadows
-                        && shadow_matches(
-                            px,
-                            block,
-                            x,
-                            w,
-                            n,
-                            p.shadow_tau,
-                            shadow_radius,
-                            p.min_matches,
-                        );
-                    // Bit 0: foreground for the output; bit 1: foreground
-                    // for the update (not own-matched); bit 2: shadow (then
-                    // not bit 0).
-                    *r = if bg || shadow { 0 } else { 1 } | 2 | if shadow { 4 } else { 0 };
+                    *r = if bg {
+                        2
+                    } else if shadows {
+                        candidates = true;
+                        CANDIDATE
+                    } else {
+                        3
+                    };
+                }
+                if candidates {
+                    shadow_row(
+                        avx2,
+                        plane,
+                        block,
+                        w,
+                        n,
+                        p.shadow_tau,
+                        shadow_radius,
+                        p.min_matches,
+                        raw,
+                        [CANDIDATE, 2 | 4, 3],
+                    );
                 }
             });
         // 2. Spatial consistency.
