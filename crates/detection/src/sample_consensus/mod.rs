@@ -47,12 +47,19 @@
 //! Speed: the samples are stored as planes (one contiguous row of values
 //! per row, sample and channel, see the `matching` module) so that matching runs
 //! 32 pixels per vector instruction with a per-block early exit; the 3x3
-//! votes are vectorised `u8` sums; the fast start's random writes are
-//! listed without branches before they are made. `cargo xtask compare
+//! votes are vectorised `u8` sums; the shadow test of the unmatched pixels
+//! runs over groups of 8 pixels in `f32` lanes (`matching::shadow_row`);
+//! the fast start's random writes are listed without branches before they
+//! are made. `cargo xtask compare
 //! --job-only` times the whole `pursuit detect` job (this model behind the
 //! stabiliser, with the default post-processing) against OpenCV's raw MOG2
 //! loop, 101 JPEGs of 720x480 on an AMD EPYC: 3.54 s against 1.82 s on one
 //! core, 2.30 against 1.29 on two (8.23 s and 6.33 s before; same masks).
+//! The grouped shadow test then took the one-thread CPU time of the job
+//! (`RAYON_NUM_THREADS=1 taskset -c 0 perf stat -e task-clock pursuit
+//! detect ...`, three runs each, load about 4) from 3.30-3.44 s to
+//! 3.06-3.19 s, same masks; the job table on that loaded machine gave
+//! 3.45 s against OpenCV's 1.96 s on one core (ratio 1.75).
 
 mod matching;
 
