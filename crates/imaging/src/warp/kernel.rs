@@ -564,17 +564,7 @@ mod avx2 {
                 if inside {
                     // One group of 8 as rounded i32 lanes.
                     let group = |i: usize| {
-                        // SAFETY: i + 8 <= n <= CHUNK (the loops below), so both
-                        // 8-float loads are in bounds.
-                        let (x, yv) = unsafe {
-                            (
-                                _mm256_loadu_ps(xs.as_ptr().add(i)),
-                                _mm256_loadu_ps(ys.as_ptr().add(i)),
-                            )
-                        };
-                        let (fx, fy) = (_mm256_floor_ps(x), _mm256_floor_ps(yv));
-                        let (ix, iy) = (_mm256_cvtps_epi32(fx), _mm256_cvtps_epi32(fy));
-                        let (a, b) = (_mm256_sub_ps(x, fx), _mm256_sub_ps(yv, fy));
+                        let (ix, iy, a, b) = cells8(&xs[i..i + 8], &ys[i..i + 8]);
                         let (bxv, byv, bx, by) = window_base(ix, iy);
                         // SAFETY: the chunk test above: 0 <= bx, bx + 16 <= w,
                         // 0 <= by, by + 3 <= h, and (`linear`) every lane within
@@ -606,16 +596,7 @@ mod avx2 {
                 }
             }
             while i + 8 <= n {
-                // SAFETY: i + 8 <= n <= CHUNK, so both 8-float loads are in bounds.
-                let (x, yv) = unsafe {
-                    (
-                        _mm256_loadu_ps(xs.as_ptr().add(i)),
-                        _mm256_loadu_ps(ys.as_ptr().add(i)),
-                    )
-                };
-                let (fx, fy) = (_mm256_floor_ps(x), _mm256_floor_ps(yv));
-                let (ix, iy) = (_mm256_cvtps_epi32(fx), _mm256_cvtps_epi32(fy));
-                let (a, b) = (_mm256_sub_ps(x, fx), _mm256_sub_ps(yv, fy));
+                let (ix, iy, a, b) = cells8(&xs[i..i + 8], &ys[i..i + 8]);
                 let (p00, d0, p01, d1, mask) = if let Some((p00, d0, p01, d1)) =
                     local_taps(data, stride, w, h, ix, iy)
                 {
@@ -728,6 +709,23 @@ mod avx2 {
         // SAFETY: checked just above: the window lies in the image and in
         // `data`, and every lane within 14 columns and 1 row of (bx, by).
         Some(unsafe { window_taps(data, stride, bx, by, ix, iy, bxv, byv) })
+    }
+
+    /// The cells of 8 positions: `(floor x, floor y)` as `i32` lanes and
+    /// the fractions `(x - floor x, y - floor y)`.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn cells8(xs: &[f32], ys: &[f32]) -> (__m256i, __m256i, __m256, __m256) {
+        assert!(xs.len() >= 8 && ys.len() >= 8);
+        // SAFETY: both slices hold at least 8 floats (asserted).
+        let (x, y) = unsafe { (_mm256_loadu_ps(xs.as_ptr()), _mm256_loadu_ps(ys.as_ptr())) };
+        let (fx, fy) = (_mm256_floor_ps(x), _mm256_floor_ps(y));
+        (
+            _mm256_cvtps_epi32(fx),
+            _mm256_cvtps_epi32(fy),
+            _mm256_sub_ps(x, fx),
+            _mm256_sub_ps(y, fy),
+        )
     }
 
     /// The window corner of 8 cells: `bx`, `by`, the smaller of lanes 0 and
