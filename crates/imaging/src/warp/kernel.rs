@@ -576,16 +576,8 @@ mod avx2 {
                     while i + 32 <= n {
                         let (r0, r1, r2, r3) =
                             (group(i), group(i + 8), group(i + 16), group(i + 24));
-                        // Bytes of r0..r3 lanes 0..4 | lanes 4..8: dwords
-                        // 0, 4, 1, 5, 2, 6, 3, 7 (`order`) are the 32 pixels
-                        // in order.
-                        let p = _mm256_packus_epi16(
-                            _mm256_packus_epi32(r0, r1),
-                            _mm256_packus_epi32(r2, r3),
-                        );
-                        let p = _mm256_permutevar8x32_epi32(p, order);
                         // SAFETY: i + 32 <= n = oc.len(): 32 bytes of `oc`.
-                        unsafe { _mm256_storeu_si256(oc.as_mut_ptr().add(i) as *mut __m256i, p) };
+                        unsafe { store32(oc.as_mut_ptr().add(i), r0, r1, r2, r3, order) };
                         i += 32;
                     }
                     while i + 8 <= n {
@@ -595,7 +587,10 @@ mod avx2 {
                     }
                 }
             }
-            while i + 8 <= n {
+            // One group of 8: the rounded lanes and the mask of the lanes
+            // they hold (the others take the border rule afterwards; mask 0:
+            // no lane reads the interior, e.g. a constant border around a warp).
+            let group = |i: usize| -> (__m256i, i32) {
                 let (ix, iy, a, b) = cells8(&xs[i..i + 8], &ys[i..i + 8]);
                 let (p00, d0, p01, d1, mask) = if let Some((p00, d0, p01, d1)) =
                     local_taps(data, stride, w, h, ix, iy)
@@ -616,12 +611,7 @@ mod avx2 {
                     );
                     let mask = _mm256_movemask_ps(_mm256_castsi256_ps(inside));
                     if mask == 0 {
-                        // No lane reads the interior: e.g. a constant border around a warp.
-                        for k in i..i + 8 {
-                            oc[k] = edge_pixel_u8(src, cval, xs[k], ys[k], border);
-                        }
-                        i += 8;
-                        continue;
+                        return (_mm256_setzero_si256(), 0);
                     }
                     let (g0, g1) = {
                         // SAFETY: the gathers read only lanes whose `inside` bit is set
@@ -654,14 +644,32 @@ mod avx2 {
                         mask,
                     )
                 };
-                let v = blend8(p00, d0, p01, d1, a, b, order);
-                oc[i..i + 8].copy_from_slice(&v.to_le_bytes());
+                (blend_i32(p00, d0, p01, d1, a, b), mask)
+            };
+            // Lanes at or beyond the edge: the border rule, one by one.
+            let fix = |oc: &mut [u8], i: usize, mask: i32| {
                 if mask != 0xFF {
-                    // Lanes at or beyond the edge: the border rule, one by one.
                     for k in (0..8).filter(|k| mask & (1 << k) == 0) {
                         oc[i + k] = edge_pixel_u8(src, cval, xs[i + k], ys[i + k], border);
                     }
                 }
+            };
+            while i + 32 <= n {
+                let (r0, m0) = group(i);
+                let (r1, m1) = group(i + 8);
+                let (r2, m2) = group(i + 16);
+                let (r3, m3) = group(i + 24);
+                // SAFETY: i + 32 <= n = oc.len(): 32 bytes of `oc`.
+                unsafe { store32(oc.as_mut_ptr().add(i), r0, r1, r2, r3, order) };
+                for (k, m) in [m0, m1, m2, m3].into_iter().enumerate() {
+                    fix(oc, i + 8 * k, m);
+                }
+                i += 32;
+            }
+            while i + 8 <= n {
+                let (r, mask) = group(i);
+                oc[i..i + 8].copy_from_slice(&pack8(r, order).to_le_bytes());
+                fix(oc, i, mask);
                 i += 8;
             }
             for k in i..n {
@@ -811,23 +819,6 @@ mod avx2 {
         )
     }
 
-    /// The blend of 8 pixels from their taps `(p00, p10 - p00, p01, p11 -
-    /// p01)` and fractions, rounded ties-to-even, as 8 bytes (little-endian
-    /// in the `u64`).
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
-    fn blend8(
-        p00: __m256,
-        d0: __m256,
-        p01: __m256,
-        d1: __m256,
-        a: __m256,
-        b: __m256,
-        order: __m256i,
-    ) -> u64 {
-        pack8(blend_i32(p00, d0, p01, d1, a, b), order)
-    }
-
     /// The blend `t + b (u - t)`, `t = p00 + a d0`, `u = p01 + a d1`,
     /// rounded ties-to-even to `i32` lanes in 0..=255. `d0 = p10 - p00` is
     /// exact in `f32` for bytes, so it is the portable loop's difference of
@@ -848,6 +839,28 @@ mod avx2 {
         // A convex blend of bytes, rounded monotonically, lies in
         // 0..=255: no clamp before the conversion (and the packs saturate).
         _mm256_cvtps_epi32(r)
+    }
+
+    /// 4 groups of 8 `i32` lanes in 0..=255 as 32 bytes at `dst`: after
+    /// the packs, dwords 0, 4, 1, 5, 2, 6, 3, 7 (`order`) hold the 32
+    /// pixels in order.
+    ///
+    /// # Safety
+    /// `dst` is valid for writes of 32 bytes.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn store32(
+        dst: *mut u8,
+        r0: __m256i,
+        r1: __m256i,
+        r2: __m256i,
+        r3: __m256i,
+        order: __m256i,
+    ) {
+        let p = _mm256_packus_epi16(_mm256_packus_epi32(r0, r1), _mm256_packus_epi32(r2, r3));
+        let p = _mm256_permutevar8x32_epi32(p, order);
+        // SAFETY: the caller's contract (unaligned store).
+        unsafe { _mm256_storeu_si256(dst as *mut __m256i, p) };
     }
 
     /// 8 `i32` lanes in 0..=255 as 8 bytes: after the two packs, lane 0
