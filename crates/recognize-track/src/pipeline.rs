@@ -86,6 +86,8 @@ pub struct RecognizeTrack {
     gray: Image<u8>,
     gray_prev: Image<u8>,
     flow_field: Image<FlowVec>,
+    /// `P + u(P)` of the backward flow (motion compensation).
+    positions: Image<[f32; 2]>,
     out: Image<u16>,
     started: bool,
     times: ModuleTimes,
@@ -146,6 +148,7 @@ impl RecognizeTrack {
             gray: Image::new(1, 1)?,
             gray_prev: Image::new(1, 1)?,
             flow_field: Image::new(1, 1)?,
+            positions: Image::new(1, 1)?,
             out: Image::new(1, 1)?,
             started: false,
             times: ModuleTimes::default(),
@@ -395,7 +398,7 @@ impl RecognizeTrack {
         let t0 = Instant::now();
         self.recogniser.recognise_into(frame, &mut self.q)?;
         let t1 = Instant::now();
-        let has_flow = if self.decision.needs_flow() || self.compensate {
+        if self.decision.needs_flow() || self.compensate {
             let f = self.flow.as_mut().ok_or_else(|| {
                 crate::error::param(
                     "flow",
@@ -410,21 +413,20 @@ impl RecognizeTrack {
                 self.flow_field.as_mut(),
             )?;
             std::mem::swap(&mut self.gray, &mut self.gray_prev);
-            true
-        } else {
-            false
-        };
+        }
         let t2 = Instant::now();
         if self.compensate {
-            let fb = self.flow_field.as_ref();
-            crate::compensate::warp_probabilities(&self.p, fb, &mut self.p_warp)?;
-            crate::compensate::warp_tracks(&self.t1, fb, &mut self.t_warp)?;
+            // Where each pixel's memory comes from, built once for both warps.
+            flow::field::flow_positions_into(self.flow_field.as_ref(), &mut self.positions)?;
+            let at = self.positions.as_ref();
+            crate::compensate::warp_probabilities(&self.p, at, &mut self.p_warp)?;
+            crate::compensate::warp_tracks(&self.t1, at, &mut self.t_warp)?;
             std::mem::swap(&mut self.p, &mut self.p_warp);
             self.dynamic.update(&self.q, &self.t_warp, &mut self.p)?;
         } else {
             self.dynamic.update(&self.q, &self.t1, &mut self.p)?;
         }
-        let flow_back = if has_flow && self.decision.needs_flow() {
+        let flow_back = if self.decision.needs_flow() {
             Some(self.flow_field.as_ref())
         } else {
             None

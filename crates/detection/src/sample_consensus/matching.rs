@@ -327,19 +327,23 @@ fn shadow_row_body(
 mod tests {
     use super::*;
 
+    /// A xorshift64 stream (Marsaglia 2003) for the random test rows.
+    fn xorshift(mut s: u64) -> impl FnMut() -> u64 {
+        move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        }
+    }
+
     /// The row kernel, AVX2 and portable builds, against the per-pixel
     /// reference: widths with and without a tail, gray and colour, radii at
     /// and past the u8 limit, samples clustered near the pixels so both
     /// outcomes occur.
     #[test]
     fn the_row_kernel_matches_the_per_pixel_reference_on_both_builds() {
-        let mut s = 0x243f_6a88_85a3_08d3u64;
-        let mut next = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            s
-        };
+        let mut next = xorshift(0x243f_6a88_85a3_08d3);
         let builds = [false, imaging::simd::avx2_available()];
         for (w, n, cn, radius, min) in [
             (70, 20, 3, 46, 2),
@@ -387,6 +391,7 @@ mod tests {
             assert!(w == 1 || outcomes == [true, true], "w {w} n {n}");
         }
     }
+
     /// The vector shadow test, AVX2 and portable builds, against the
     /// per-pixel reference: samples that are darker, brighter and
     /// colour-shifted copies of the pixel (so both outcomes occur), black
@@ -394,13 +399,7 @@ mod tests {
     /// with tails.
     #[test]
     fn the_shadow_row_matches_the_per_pixel_reference_on_both_builds() {
-        let mut s = 0x1319_8a2e_0370_7344u64;
-        let mut next = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            s
-        };
+        let mut next = xorshift(0x1319_8a2e_0370_7344);
         let builds = [false, imaging::simd::avx2_available()];
         let (cand, yes, no) = (8u8, 6u8, 3u8);
         for (w, n, min, tau, radius) in [
@@ -431,7 +430,7 @@ mod tests {
                     })
                     .collect();
                 let marks: Vec<u8> = (0..w)
-                    .map(|_| if next() % 4 == 0 { 1 } else { cand })
+                    .map(|_| if next().is_multiple_of(4) { 1 } else { cand })
                     .collect();
                 let want: Vec<u8> = (0..w)
                     .map(|x| {

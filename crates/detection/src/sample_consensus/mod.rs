@@ -476,14 +476,13 @@ impl Detector for SampleConsensus {
         // Shadows get the same spatial vote; foreground wins where both do.
         if any_shadow {
             self.shadow.resize(w * h, 0);
-            let (passes, scratch) = (p.spatial_passes, &mut self.columns);
             vote(
-                passes,
+                p.spatial_passes,
                 &mut self.shadow_raw,
                 &mut self.shadow,
                 w,
                 h,
-                scratch,
+                &mut self.columns,
             )?;
             for (o, &s) in self.out.iter_mut().zip(&self.shadow) {
                 if *o == 0 && s != 0 {

@@ -40,6 +40,32 @@ where
     P::Channel: Channel,
 {
     dst.expect_dims(flow.dims(), "warp output")?;
+    flow_positions_into(flow, map)?;
+    remap_xy_into(src, dst, map.as_ref(), Interpolation::Bilinear, border)?;
+    Ok(())
+}
+
+/// The positions `(x + u(x, y), y + v(x, y))` a flow points to, into `map`
+/// (resized as needed): the map [`warp_by_flow_into`] remaps with, for
+/// callers that warp several images by one flow
+/// (`imaging::warp::remap_xy_into` with this map, once per image).
+///
+/// # Errors
+/// [`FlowError::Imaging`] if `map` cannot take the flow's size.
+///
+/// # Example
+/// ```
+/// use imaging::Image;
+/// let f = Image::<[f32; 2]>::filled(3, 1, [0.5, -1.0])?;
+/// let mut map = Image::new(1, 1)?;
+/// flow::field::flow_positions_into(f.as_ref(), &mut map)?;
+/// assert_eq!(map.row(0), &[[0.5, -1.0], [1.5, -1.0], [2.5, -1.0]]);
+/// # Ok::<(), flow::FlowError>(())
+/// ```
+pub fn flow_positions_into(
+    flow: ImageRef<'_, FlowVec>,
+    map: &mut Image<[f32; 2]>,
+) -> Result<(), FlowError> {
     let (w, h) = flow.dims();
     map.ensure_size(w, h)?;
     for y in 0..h {
@@ -47,7 +73,6 @@ where
             *m = [x as f32 + f[0], y as f32 + f[1]];
         }
     }
-    remap_xy_into(src, dst, map.as_ref(), Interpolation::Bilinear, border)?;
     Ok(())
 }
 
