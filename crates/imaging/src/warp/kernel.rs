@@ -565,12 +565,11 @@ mod avx2 {
                     // One group of 8 as rounded i32 lanes.
                     let group = |i: usize| {
                         let (ix, iy, a, b) = cells8(&xs[i..i + 8], &ys[i..i + 8]);
-                        let (bxv, byv, bx, by) = window_base(ix, iy);
+                        let (d, bx, by) = window_base(ix, iy);
                         // SAFETY: the chunk test above: 0 <= bx, bx + 16 <= w,
                         // 0 <= by, by + 3 <= h, and (`linear`) every lane within
                         // 14 columns and 1 row of (bx, by).
-                        let (p00, d0, p01, d1) =
-                            unsafe { window_taps(data, stride, bx, by, ix, iy, bxv, byv) };
+                        let (p00, d0, p01, d1) = unsafe { window_taps(data, stride, bx, by, d) };
                         blend_i32(p00, d0, p01, d1, a, b)
                     };
                     while i + 32 <= n {
@@ -654,18 +653,6 @@ mod avx2 {
                     }
                 }
             };
-            while i + 32 <= n {
-                let (r0, m0) = group(i);
-                let (r1, m1) = group(i + 8);
-                let (r2, m2) = group(i + 16);
-                let (r3, m3) = group(i + 24);
-                // SAFETY: i + 32 <= n = oc.len(): 32 bytes of `oc`.
-                unsafe { store32(oc.as_mut_ptr().add(i), r0, r1, r2, r3, order) };
-                for (k, m) in [m0, m1, m2, m3].into_iter().enumerate() {
-                    fix(oc, i + 8 * k, m);
-                }
-                i += 32;
-            }
             while i + 8 <= n {
                 let (r, mask) = group(i);
                 oc[i..i + 8].copy_from_slice(&pack8(r, order).to_le_bytes());
@@ -699,16 +686,13 @@ mod avx2 {
         ix: __m256i,
         iy: __m256i,
     ) -> Option<(__m256, __m256, __m256, __m256)> {
-        let (bxv, byv, bx, by) = window_base(ix, iy);
+        let (d, bx, by) = window_base(ix, iy);
         if bx + 16 > w || by + 3 > h {
             return None;
         }
         if (by + 2) * stride + bx + 16 > data.len() {
             return None;
         }
-        // i16 lanes (per 128-bit half): dx of 4 pixels, then dy of the same 4
-        // (saturated, so anything out of range stays out of range).
-        let d = _mm256_packs_epi32(_mm256_sub_epi32(ix, bxv), _mm256_sub_epi32(iy, byv));
         let lim = _mm256_setr_epi16(14, 14, 14, 14, 1, 1, 1, 1, 14, 14, 14, 14, 1, 1, 1, 1);
         // Unsigned 0 <= dx <= 14 and 0 <= dy <= 1.
         if _mm256_movemask_epi8(_mm256_cmpeq_epi16(_mm256_max_epu16(d, lim), lim)) != -1 {
@@ -716,7 +700,7 @@ mod avx2 {
         }
         // SAFETY: checked just above: the window lies in the image and in
         // `data`, and every lane within 14 columns and 1 row of (bx, by).
-        Some(unsafe { window_taps(data, stride, bx, by, ix, iy, bxv, byv) })
+        Some(unsafe { window_taps(data, stride, bx, by, d) })
     }
 
     /// The cells of 8 positions: `(floor x, floor y)` as `i32` lanes and
@@ -736,12 +720,14 @@ mod avx2 {
         )
     }
 
-    /// The window corner of 8 cells: `bx`, `by`, the smaller of lanes 0 and
-    /// 7 of `ix` and `iy` (the row's ends), broadcast and as scalars
-    /// (negative values become huge, so they fail any window test).
+    /// The window corner of 8 cells, `bx`, `by`: the smaller of lanes 0
+    /// and 7 of `ix` and `iy` (the row's ends; negative values become huge,
+    /// so they fail any window test), and the lanes' offsets from it as
+    /// `i16` lanes (per 128-bit half: dx of 4 pixels, then dy of the same
+    /// 4; saturated, so anything out of range stays out of range).
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    fn window_base(ix: __m256i, iy: __m256i) -> (__m256i, __m256i, usize, usize) {
+    fn window_base(ix: __m256i, iy: __m256i) -> (__m256i, usize, usize) {
         let (l0, l7) = (_mm256_setzero_si256(), _mm256_set1_epi32(7));
         let bxv = _mm256_min_epi32(
             _mm256_permutevar8x32_epi32(ix, l0),
@@ -752,8 +738,7 @@ mod avx2 {
             _mm256_permutevar8x32_epi32(iy, l7),
         );
         (
-            bxv,
-            byv,
+            _mm256_packs_epi32(_mm256_sub_epi32(ix, bxv), _mm256_sub_epi32(iy, byv)),
             _mm256_cvtsi256_si32(bxv) as u32 as usize,
             _mm256_cvtsi256_si32(byv) as u32 as usize,
         )
@@ -762,26 +747,22 @@ mod avx2 {
     /// The taps of [`local_taps`] once its window is known to be valid.
     ///
     /// # Safety
-    /// `bxv`, `byv` are `bx`, `by` broadcast; `bx + 16 <= stride`,
-    /// `(by + 2) * stride + bx + 16 <= data.len()`, and every lane's
-    /// `ix - bx` is in `0..=14` and `iy - by` in `0..=1` (the bytes read
-    /// are three 16-byte loads at column `bx` of rows `by..by + 3`).
+    /// `d` is [`window_base`]'s offsets for the corner `(bx, by)`;
+    /// `bx + 16 <= stride`, `(by + 2) * stride + bx + 16 <= data.len()`,
+    /// and every lane's `ix - bx` is in `0..=14` and `iy - by` in `0..=1`
+    /// (the bytes read are three 16-byte loads at column `bx` of rows
+    /// `by..by + 3`).
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     unsafe fn window_taps(
         data: &[u8],
         stride: usize,
         bx: usize,
         by: usize,
-        ix: __m256i,
-        iy: __m256i,
-        bxv: __m256i,
-        byv: __m256i,
+        d: __m256i,
     ) -> (__m256, __m256, __m256, __m256) {
         let (o0, o2) = (by * stride + bx, (by + 2) * stride + bx);
         debug_assert!(o2 + 16 <= data.len());
-        let d = _mm256_packs_epi32(_mm256_sub_epi32(ix, bxv), _mm256_sub_epi32(iy, byv));
         // Quarters dx0-3, dy0-3, dx4-7, dy4-7 -> dx0-7 | dy0-7.
         let d = _mm256_permute4x64_epi64::<0b11_01_10_00>(d);
         let (dx16, dy16) = (_mm256_castsi256_si128(d), _mm256_extracti128_si256::<1>(d));
