@@ -4,6 +4,7 @@
 mod bench;
 mod compare;
 mod eval;
+mod flow_pairs;
 mod golden;
 mod tidy;
 mod timing;
@@ -34,6 +35,8 @@ enum Cmd {
     Bench(bench::BenchArgs),
     /// Time Pursuit and OpenCV (Python cv2) side by side in one run, and report agreement.
     Compare(compare::CompareArgs),
+    /// One dense-flow method with settings on the flow pairs (a tuning aid).
+    FlowPairs(flow_pairs::FlowPairsArgs),
     /// Check that library code has no unwrap/expect outside tests except the listed invariants.
     Tidy,
 }
@@ -99,6 +102,7 @@ fn real_main() -> Result<()> {
         Cmd::Eval(a) => eval::run(&root, a),
         Cmd::Bench(a) => bench::run(a),
         Cmd::Compare(a) => compare::run(&root, a),
+        Cmd::FlowPairs(a) => flow_pairs::run(&root, a),
         Cmd::Tidy => tidy::run(&root),
     }
 }

@@ -14,21 +14,26 @@
 //! | `lucas-kanade` | [`lucas_kanade`] | Lucas and Kanade 1981, windowed least squares per pixel, pyramidal (Bouguet 2000) |
 //! | `farneback` | [`farneback`] | Farnebäck 2003, polynomial expansion; OpenCV `calcOpticalFlowFarneback` defaults |
 //! | `tvl1` | [`tvl1`] | Zach, Pock and Bischof 2007; Wedel et al. 2009; Sánchez, Meinhardt-Llopis and Facciolo 2013 (IPOL) |
+//! | `dis` | [`dis`] | Kroeger, Timofte, Dai and Van Gool 2016 (dense inverse search); OpenCV `DISOpticalFlow` presets; refinement of [`variational`] (Brox et al. 2004, DeepFlow's normalisation) |
 //!
 //! [`registry`] builds any of them by name from `key=value` settings (what
 //! the CLI uses).
 
+pub mod dis;
 pub mod farneback;
 pub mod horn_schunck;
 pub mod lucas_kanade;
 pub(crate) mod planes;
 pub mod registry;
 pub mod tvl1;
+pub mod variational;
 
+pub use dis::{Dis, DisParams, DisPreset};
 pub use farneback::{Farneback, FarnebackParams};
 pub use horn_schunck::{HornSchunck, HornSchunckParams};
 pub use lucas_kanade::{DenseLucasKanade, DenseLucasKanadeParams};
 pub use tvl1::{TvL1, TvL1Params};
+pub use variational::VariationalParams;
 
 use crate::error::FlowError;
 use imaging::{FlowField, FlowVec, Image, ImageMut, ImageRef};

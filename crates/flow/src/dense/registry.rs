@@ -5,8 +5,8 @@
 //! constructor ([`FlowError::InvalidParameter`]).
 
 use super::{
-    DenseFlow, DenseLucasKanade, DenseLucasKanadeParams, Farneback, FarnebackParams, HornSchunck,
-    HornSchunckParams, TvL1, TvL1Params,
+    DenseFlow, DenseLucasKanade, DenseLucasKanadeParams, Dis, DisParams, DisPreset, Farneback,
+    FarnebackParams, HornSchunck, HornSchunckParams, TvL1, TvL1Params,
 };
 use crate::error::FlowError;
 use std::str::FromStr;
@@ -70,6 +70,41 @@ const METHODS: &[MethodInfo] = &[
                 "median filter side after each warp (0 = none)",
             ),
             ("sigma", "0.7", "Gaussian pre-smoothing"),
+        ],
+    },
+    MethodInfo {
+        name: "dis",
+        description: "DIS dense inverse search (Kroeger et al. 2016) with variational refinement",
+        params: &[
+            (
+                "preset",
+                "medium",
+                "OpenCV preset: ultrafast, fast, medium (other keys override it)",
+            ),
+            (
+                "finest_scale",
+                "1",
+                "finest pyramid scale searched (0 = full)",
+            ),
+            ("patch_size", "8", "patch side (4..=16)"),
+            ("patch_stride", "3", "distance between patches"),
+            ("iterations", "25", "Gauss-Newton steps per patch"),
+            ("mean_norm", "true", "subtract each patch's mean residual"),
+            ("propagation", "true", "try the neighbours' displacements"),
+            (
+                "refine_iterations",
+                "5",
+                "variational fixed-point iterations per scale (0 = none)",
+            ),
+            (
+                "sor_iterations",
+                "5",
+                "SOR sweeps per fixed-point iteration",
+            ),
+            ("alpha", "20", "refinement smoothness weight"),
+            ("gamma", "10", "refinement gradient-constancy weight"),
+            ("delta", "5", "refinement brightness-constancy weight"),
+            ("omega", "1.6", "SOR relaxation"),
         ],
     },
 ];
@@ -166,6 +201,36 @@ pub fn by_name(
                 }
             }
             Box::new(Farneback::new(p)?)
+        }
+        "dis" => {
+            let mut p = DisParams::default();
+            if let Some((_, v)) = settings.iter().rev().find(|(k, _)| k == "preset") {
+                let preset = DisPreset::from_name(v).ok_or_else(|| FlowError::BadSetting {
+                    method: n,
+                    key: "preset".into(),
+                    reason: format!("`{v}` is not a preset (ultrafast, fast, medium)"),
+                })?;
+                p = DisParams::preset(preset);
+            }
+            for (k, v) in settings {
+                match k.as_str() {
+                    "preset" => {}
+                    "finest_scale" => p.finest_scale = parse(n, k, v)?,
+                    "patch_size" => p.patch_size = parse(n, k, v)?,
+                    "patch_stride" => p.patch_stride = parse(n, k, v)?,
+                    "iterations" => p.iterations = parse(n, k, v)?,
+                    "mean_norm" => p.mean_normalization = parse(n, k, v)?,
+                    "propagation" => p.spatial_propagation = parse(n, k, v)?,
+                    "refine_iterations" => p.refine.fixed_point_iterations = parse(n, k, v)?,
+                    "sor_iterations" => p.refine.sor_iterations = parse(n, k, v)?,
+                    "alpha" => p.refine.alpha = parse(n, k, v)?,
+                    "gamma" => p.refine.gamma = parse(n, k, v)?,
+                    "delta" => p.refine.delta = parse(n, k, v)?,
+                    "omega" => p.refine.omega = parse(n, k, v)?,
+                    _ => return Err(unknown(k)),
+                }
+            }
+            Box::new(Dis::new(p)?)
         }
         _ => {
             let mut p = TvL1Params::default();
