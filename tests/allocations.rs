@@ -750,15 +750,29 @@ fn estimation_steps_do_not_allocate_per_frame() {
 /// --warm` runs them. Iteration counts are cut (`iterations`, `warps`) to
 /// keep the debug-build test fast: the buffers a call touches do not depend
 /// on them. Each method moves its flow between pyramid levels with
-/// `imaging::resize::resize_bilinear_into`; TV-L1 also runs the f32 median.
+/// `imaging::resize::resize_bilinear_into`; TV-L1 also runs the f32 median;
+/// DIS runs its search, densification and variational refinement.
 fn dense_flow_cases() -> Vec<Case> {
     /// (method, reduced settings)
     type Light = (&'static str, &'static [(&'static str, &'static str)]);
-    let light: [Light; 4] = [
+    let light: [Light; 6] = [
         ("horn-schunck", &[("iterations", "5"), ("warps", "1")]),
         ("lucas-kanade", &[("iterations", "1")]),
         ("farneback", &[("iterations", "2")]),
         ("tvl1", &[("iterations", "3"), ("warps", "1")]),
+        // the OpenCV-like preset (search from scale 1, refinement at every
+        // scale) and a full-resolution one with the refinement at the
+        // finer scales and the median
+        ("dis", &[("iterations", "4"), ("refine_iterations", "1")]),
+        (
+            "dis",
+            &[
+                ("preset", "ultrafast"),
+                ("refine_finer", "true"),
+                ("refine_iterations", "1"),
+                ("median", "3"),
+            ],
+        ),
     ];
     light
         .into_iter()

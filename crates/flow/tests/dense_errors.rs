@@ -92,7 +92,7 @@ fn an_output_of_the_wrong_size() {
 
 #[test]
 fn unknown_method_key_and_value() {
-    let r = registry::by_name("dis", &[]);
+    let r = registry::by_name("deepflow", &[]);
     assert!(matches!(r, Err(FlowError::UnknownMethod { .. })));
     let r = registry::by_name("tvl1", &[("lamda".into(), "0.1".into())]);
     assert!(matches!(
@@ -119,6 +119,14 @@ fn out_of_range_parameters() {
         ("tvl1", "tau", "0.5"),
         ("tvl1", "median", "4"),
         ("lucas-kanade", "window_sigma", "-1"),
+        ("dis", "patch_size", "3"),
+        ("dis", "patch_size", "17"),
+        ("dis", "patch_stride", "0"),
+        ("dis", "patch_stride", "9"),
+        ("dis", "iterations", "0"),
+        ("dis", "omega", "2"),
+        ("dis", "median", "4"),
+        ("dis", "finest_scale", "11"),
     ] {
         let r = registry::by_name(m, &[(k.into(), v.into())]);
         assert!(
@@ -126,5 +134,49 @@ fn out_of_range_parameters() {
             "{m} {k}={v}: {:?}",
             r.err()
         );
+    }
+}
+
+#[test]
+fn dis_presets_by_name_and_a_bad_one() {
+    for p in ["ultrafast", "fast", "medium", "fine", "accurate"] {
+        let m = registry::by_name("dis", &[("preset".into(), p.into())]).expect(p);
+        assert_eq!(m.name(), "dis");
+    }
+    let r = registry::by_name("dis", &[("preset".into(), "turbo".into())]);
+    assert!(
+        matches!(
+            r,
+            Err(FlowError::BadSetting {
+                method: "dis",
+                ref key,
+                ..
+            }) if key == "preset"
+        ),
+        "{:?}",
+        r.err()
+    );
+}
+
+/// The smallest accepted frames (and thin ones, smaller than a DIS patch
+/// or a pyramid level) give a finite field of the right size, no panic.
+#[test]
+fn tiny_and_thin_frames_give_finite_flow() {
+    for (w, h) in [(2, 2), (2, 9), (9, 2), (5, 3), (7, 7), (17, 5)] {
+        let a = Image::<u8>::from_fn(w, h, |x, y| (x * 37 + y * 91) as u8).unwrap();
+        let b = Image::<u8>::from_fn(w, h, |x, y| (x * 37 + y * 91 + 20) as u8).unwrap();
+        for mut m in every_method() {
+            let f = m
+                .compute(a.as_ref(), b.as_ref())
+                .unwrap_or_else(|e| panic!("{} {w}x{h}: {e}", m.name()));
+            assert_eq!(f.dims(), (w, h));
+            assert!(
+                f.as_slice()
+                    .iter()
+                    .all(|v| v[0].is_finite() && v[1].is_finite()),
+                "{} {w}x{h}: non-finite flow",
+                m.name()
+            );
+        }
     }
 }

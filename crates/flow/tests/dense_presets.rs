@@ -13,8 +13,8 @@
 //! drifts.
 
 use flow::dense::{
-    DenseFlow, DenseLucasKanade, DenseLucasKanadeParams, Farneback, FarnebackParams, HornSchunck,
-    HornSchunckParams, TvL1, TvL1Params,
+    DenseFlow, DenseLucasKanade, DenseLucasKanadeParams, Dis, DisParams, DisPreset, Farneback,
+    FarnebackParams, HornSchunck, HornSchunckParams, TvL1, TvL1Params,
 };
 use flow::metrics::FlowScore;
 use imaging::{FlowField, GrayImage, Image, color::rgb_to_gray};
@@ -156,6 +156,18 @@ fn tvl1_recovers_the_presets() {
     check(&mut m, BOUNDS_TV);
 }
 
+#[test]
+fn dis_medium_recovers_the_presets() {
+    let mut m = Dis::new(DisParams::preset(DisPreset::Medium)).unwrap();
+    check(&mut m, BOUNDS_DIS_MEDIUM);
+}
+
+#[test]
+fn dis_fine_recovers_the_presets() {
+    let mut m = Dis::new(DisParams::preset(DisPreset::Fine)).unwrap();
+    check(&mut m, BOUNDS_DIS_FINE);
+}
+
 /// The single-scale method of the notes handles the sub-pixel translation
 /// (0.43 px) but not the two objects' 1.2-1.8 px: what the coarse-to-fine
 /// variant is for.
@@ -181,3 +193,7 @@ const BOUNDS_HS: [f64; 6] = [0.03, 0.13, 0.10, 0.06, 0.37, 0.11];
 const BOUNDS_LK: [f64; 6] = [0.14, 0.09, 0.20, 0.35, 0.18, 0.13];
 const BOUNDS_FB: [f64; 6] = [0.08, 0.12, 0.14, 0.27, 0.27, 0.06];
 const BOUNDS_TV: [f64; 6] = [0.03, 0.13, 0.10, 0.04, 0.22, 0.12];
+// DIS at 160x120: the medium preset searches at half resolution (its
+// rotation and looming errors are the patch grid's), fine at full
+const BOUNDS_DIS_MEDIUM: [f64; 6] = [0.03, 0.25, 0.21, 0.07, 0.37, 0.15];
+const BOUNDS_DIS_FINE: [f64; 6] = [0.06, 0.10, 0.13, 0.10, 0.20, 0.08];

@@ -1,14 +1,16 @@
 //! Dense optical flow against OpenCV (`cargo xtask compare --flow`): on the
 //! pairs of `cargo xtask eval` (five Middlebury, Sintel alley_1, KITTI
 //! 000045, gray), every method of `flow::dense::registry` with its defaults
+//! and every DIS preset (`eval::flow::variants`),
 //! and OpenCV's Farneback, DIS (ultrafast, fast, medium), DualTVL1,
 //! DeepFlow and DenseRLOF (`xtask/scripts/opencv_flow.py`), EPE, AAE and the
 //! fastest time of `--flow-runs`, one thread and all threads, in one run.
 //! Then the family ratios (ours / OpenCV's time; under 1 is faster):
 //! Farneback / Farneback, TV-L1 / DualTVL1, TV-L1 / DeepFlow, dense
-//! Lucas-Kanade / DenseRLOF.
+//! Lucas-Kanade / DenseRLOF, each DIS preset / OpenCV's of the same name,
+//! ours `fine` and `accurate` / DIS medium, `accurate` / DeepFlow.
 
-use crate::eval::flow::{load, pairs, score};
+use crate::eval::flow::{load, pairs, score, variants};
 use crate::timing::with_threads;
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -40,8 +42,8 @@ fn ours(data: &Path, runs: usize) -> Result<Table> {
     let mut t = Table::new();
     for p in pairs(data) {
         let l = load(&p)?;
-        for m in registry::methods() {
-            let mut method = registry::by_name(m.name, &[])?;
+        for (label, name, settings) in variants() {
+            let mut method = registry::by_name(name, &settings)?;
             let mut out = FlowField::zeros_like(l.a.as_ref());
             let mut best = [f64::INFINITY; 2];
             for (k, threads) in [1, 0].into_iter().enumerate() {
@@ -55,7 +57,7 @@ fn ours(data: &Path, runs: usize) -> Result<Table> {
             }
             let s = score(&l, &out)?;
             t.insert(
-                (m.name.to_string(), p.name.clone()),
+                (label.clone(), p.name.clone()),
                 [s.epe, s.aae, best[0], best[1]],
             );
         }
@@ -161,6 +163,12 @@ pub fn run(root: &Path, python: &str, a: &FlowCompareArgs) -> Result<()> {
         ("tvl1", "cv2 deepflow"),
         ("tvl1", "cv2 dis_medium"),
         ("lucas-kanade", "cv2 denserlof"),
+        ("dis-ultrafast", "cv2 dis_ultrafast"),
+        ("dis-fast", "cv2 dis_fast"),
+        ("dis-medium", "cv2 dis_medium"),
+        ("dis-fine", "cv2 dis_medium"),
+        ("dis-accurate", "cv2 dis_medium"),
+        ("dis-accurate", "cv2 deepflow"),
         ("horn-schunck", "cv2 dis_medium"),
     ] {
         let key = |m: &str| (m.to_string(), "middlebury/mean".to_string());

@@ -109,6 +109,24 @@ pub fn score(l: &Loaded, f: &FlowField) -> Result<FlowScore> {
     )?)
 }
 
+/// The dense settings evaluated and compared: every registered method at
+/// its defaults (row `flow/NAME`), and each DIS preset
+/// (`flow/dis-PRESET`): `(row name, method, settings)`.
+pub fn variants() -> Vec<(String, &'static str, Vec<(String, String)>)> {
+    let mut v: Vec<_> = registry::methods()
+        .iter()
+        .map(|m| (m.name.to_string(), m.name, Vec::new()))
+        .collect();
+    for p in flow::dense::DisPreset::ALL {
+        v.push((
+            format!("dis-{}", p.name()),
+            "dis",
+            vec![("preset".to_string(), p.name().to_string())],
+        ));
+    }
+    v
+}
+
 /// Runs every registered method on every pair.
 pub fn run(data: &Path) -> Result<Vec<Row>> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
@@ -116,8 +134,8 @@ pub fn run(data: &Path) -> Result<Vec<Row>> {
     let mut means: Vec<(String, f64, f64, f64, usize)> = Vec::new();
     for p in pairs(data) {
         let l = load(&p)?;
-        for m in registry::methods() {
-            let mut method = registry::by_name(m.name, &[])?;
+        for (label, name, settings) in variants() {
+            let mut method = registry::by_name(name, &settings)?;
             let mut out = FlowField::zeros_like(l.a.as_ref());
             // one timed run (a warm-up would double the eval's time; the
             // first call's buffer allocation is under 1 % of a run)
@@ -126,19 +144,19 @@ pub fn run(data: &Path) -> Result<Vec<Row>> {
             let ms = t.elapsed().as_secs_f64() * 1e3;
             let s = score(&l, &out)?;
             rows.push(Row::new(
-                format!("flow/{}", m.name),
+                format!("flow/{label}"),
                 &p.name,
                 &[("epe", s.epe), ("aae", s.aae), ("ms_1t", ms)],
             ));
             if p.name.starts_with("middlebury/") {
-                match means.iter_mut().find(|e| e.0 == m.name) {
+                match means.iter_mut().find(|e| e.0 == label) {
                     Some(e) => {
                         e.1 += s.epe;
                         e.2 += s.aae;
                         e.3 += ms;
                         e.4 += 1;
                     }
-                    None => means.push((m.name.to_string(), s.epe, s.aae, ms, 1)),
+                    None => means.push((label.clone(), s.epe, s.aae, ms, 1)),
                 }
             }
         }

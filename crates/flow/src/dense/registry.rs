@@ -79,7 +79,12 @@ const METHODS: &[MethodInfo] = &[
             (
                 "preset",
                 "medium",
-                "OpenCV preset: ultrafast, fast, medium (other keys override it)",
+                "ultrafast, fast, medium (OpenCV's), fine, accurate (other keys override it)",
+            ),
+            (
+                "coarsest_scale",
+                "auto",
+                "coarsest scale (auto: motion up to 1/4 of the image)",
             ),
             (
                 "finest_scale",
@@ -91,6 +96,16 @@ const METHODS: &[MethodInfo] = &[
             ("iterations", "25", "Gauss-Newton steps per patch"),
             ("mean_norm", "true", "subtract each patch's mean residual"),
             ("propagation", "true", "try the neighbours' displacements"),
+            (
+                "refine_finer",
+                "false",
+                "also refine (no search) at the scales finer than finest_scale",
+            ),
+            (
+                "median",
+                "0",
+                "median filter side on each scale's densified flow (0 = none)",
+            ),
             (
                 "refine_iterations",
                 "5",
@@ -208,7 +223,9 @@ pub fn by_name(
                 let preset = DisPreset::from_name(v).ok_or_else(|| FlowError::BadSetting {
                     method: n,
                     key: "preset".into(),
-                    reason: format!("`{v}` is not a preset (ultrafast, fast, medium)"),
+                    reason: format!(
+                        "`{v}` is not a preset (ultrafast, fast, medium, fine, accurate)"
+                    ),
                 })?;
                 p = DisParams::preset(preset);
             }
@@ -216,11 +233,20 @@ pub fn by_name(
                 match k.as_str() {
                     "preset" => {}
                     "finest_scale" => p.finest_scale = parse(n, k, v)?,
+                    "coarsest_scale" => {
+                        p.coarsest_scale = if v == "auto" {
+                            None
+                        } else {
+                            Some(parse(n, k, v)?)
+                        }
+                    }
                     "patch_size" => p.patch_size = parse(n, k, v)?,
                     "patch_stride" => p.patch_stride = parse(n, k, v)?,
                     "iterations" => p.iterations = parse(n, k, v)?,
                     "mean_norm" => p.mean_normalization = parse(n, k, v)?,
                     "propagation" => p.spatial_propagation = parse(n, k, v)?,
+                    "median" => p.median = parse(n, k, v)?,
+                    "refine_finer" => p.refine_finer = parse(n, k, v)?,
                     "refine_iterations" => p.refine.fixed_point_iterations = parse(n, k, v)?,
                     "sor_iterations" => p.refine.sor_iterations = parse(n, k, v)?,
                     "alpha" => p.refine.alpha = parse(n, k, v)?,

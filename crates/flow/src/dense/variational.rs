@@ -245,18 +245,7 @@ impl Variational {
         {
             let a2 = 0.5 * p.alpha;
             let body = |y: usize, row: &mut [f32]| {
-                let o = y * w;
-                let dn = if y + 1 < h { w } else { 0 };
-                for (x, s) in row.iter_mut().enumerate() {
-                    let q = o + x;
-                    let r = if x + 1 < w { 1 } else { 0 };
-                    let (uc, vc) = (u0[q] + du[q], v0[q] + dv[q]);
-                    let ux = u0[q + r] + du[q + r] - uc;
-                    let vx = v0[q + r] + dv[q + r] - vc;
-                    let uy = u0[q + dn] + du[q + dn] - uc;
-                    let vy = v0[q + dn] + dv[q + dn] - vc;
-                    *s = a2 / (ux * ux + uy * uy + vx * vx + vy * vy + EPS2).sqrt();
-                }
+                smooth_row_dispatch(a2, w, h, y, [u0, v0, du, dv], row, avx2);
             };
             let s = self.ws.as_mut_slice();
             if w * h >= PAR_MIN_PIXELS {
@@ -326,6 +315,56 @@ impl Variational {
                 body(y, a, b, c, e, f);
             }
         }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn smooth_row_dispatch(
+    a2: f32,
+    w: usize,
+    h: usize,
+    y: usize,
+    f: [&[f32]; 4],
+    out: &mut [f32],
+    avx2: bool,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn fast(a2: f32, w: usize, h: usize, y: usize, f: [&[f32]; 4], out: &mut [f32]) {
+            smooth_row(a2, w, h, y, f, out)
+        }
+        if avx2 {
+            // SAFETY: `avx2` is true only where the CPU has AVX2 and FMA.
+            return unsafe { fast(a2, w, h, y, f, out) };
+        }
+    }
+    let _ = avx2;
+    smooth_row(a2, w, h, y, f, out)
+}
+
+/// Row `y` of the smoothness weights `alpha/2 / sqrt(|grad (w + dw)|^2 +
+/// epsilon^2)`, forward differences (zero past the last column and row);
+/// `f` = `[u0, v0, du, dv]`.
+#[inline(always)]
+fn smooth_row(a2: f32, w: usize, h: usize, y: usize, f: [&[f32]; 4], out: &mut [f32]) {
+    let [u0, v0, du, dv] = f;
+    let yn = if y + 1 < h { y + 1 } else { y };
+    let (cu0, cv0, cdu, cdv) = (row(u0, y, w), row(v0, y, w), row(du, y, w), row(dv, y, w));
+    let (nu0, nv0, ndu, ndv) = (
+        row(u0, yn, w),
+        row(v0, yn, w),
+        row(du, yn, w),
+        row(dv, yn, w),
+    );
+    for x in 0..w {
+        let xr = if x + 1 < w { x + 1 } else { x };
+        let (uc, vc) = (cu0[x] + cdu[x], cv0[x] + cdv[x]);
+        let ux = cu0[xr] + cdu[xr] - uc;
+        let vx = cv0[xr] + cdv[xr] - vc;
+        let uy = nu0[x] + ndu[x] - uc;
+        let vy = nv0[x] + ndv[x] - vc;
+        out[x] = a2 / (ux * ux + uy * uy + vx * vx + vy * vy + EPS2).sqrt();
     }
 }
 

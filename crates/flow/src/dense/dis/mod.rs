@@ -35,7 +35,8 @@ use super::variational::{Variational, VariationalParams};
 use super::{DenseFlow, check_inputs, require};
 use crate::error::FlowError;
 use densify::{Grid, densify_row};
-use imaging::{FlowVec, Image, ImageMut, ImageRef};
+use imaging::filter::median_blur_into;
+use imaging::{Border, FlowVec, Image, ImageMut, ImageRef};
 use rayon::prelude::*;
 use search::{
     Extended, MAX_PATCH, Plane, SearchCfg, Starts, Template, Tensor, patch_tensors, search_stripe,
@@ -45,26 +46,51 @@ use search::{
 /// not depend on the number of threads; OpenCV uses 8 as well).
 const STRIPES: usize = 8;
 
-/// OpenCV's three presets of `DISOpticalFlow::create`.
+/// Settings by name: OpenCV's three presets of `DISOpticalFlow::create`,
+/// and two of ours that search down to full resolution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DisPreset {
-    /// Finest scale 2, stride 4, 12 iterations, no refinement.
+    /// OpenCV's: finest scale 2, stride 4, 12 iterations, no refinement.
     UltraFast,
-    /// Finest scale 2, stride 4, 16 iterations, 5 refinement iterations.
+    /// OpenCV's: finest scale 2, stride 4, 16 iterations, 5 refinement
+    /// iterations.
     Fast,
-    /// Finest scale 1, stride 3, 25 iterations, 5 refinement iterations.
+    /// OpenCV's: finest scale 1, stride 3, 25 iterations, 5 refinement
+    /// iterations.
     Medium,
+    /// Ours: full resolution, stride 4, 16 iterations, 1 refinement
+    /// iteration (chosen on Middlebury Grove2 and RubberWhale to beat
+    /// `Medium`'s error at about its cost).
+    Fine,
+    /// Ours: full resolution, stride 3, 25 iterations, 5 refinement
+    /// iterations (the most accurate setting of the family).
+    Accurate,
 }
 
 impl DisPreset {
-    /// The preset called `name` (`ultrafast`, `fast`, `medium`).
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "ultrafast" => Some(DisPreset::UltraFast),
-            "fast" => Some(DisPreset::Fast),
-            "medium" => Some(DisPreset::Medium),
-            _ => None,
+    /// Every preset, in order of cost.
+    pub const ALL: [DisPreset; 5] = [
+        DisPreset::UltraFast,
+        DisPreset::Fast,
+        DisPreset::Medium,
+        DisPreset::Fine,
+        DisPreset::Accurate,
+    ];
+
+    /// The preset's name (`ultrafast`, `fast`, `medium`, `fine`, `accurate`).
+    pub fn name(self) -> &'static str {
+        match self {
+            DisPreset::UltraFast => "ultrafast",
+            DisPreset::Fast => "fast",
+            DisPreset::Medium => "medium",
+            DisPreset::Fine => "fine",
+            DisPreset::Accurate => "accurate",
         }
+    }
+
+    /// The preset called `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        DisPreset::ALL.into_iter().find(|p| p.name() == name)
     }
 }
 
@@ -90,19 +116,30 @@ pub struct DisParams {
     pub mean_normalization: bool,
     /// Try the neighbours' displacements before each search.
     pub spatial_propagation: bool,
+    /// After the finest searched scale, refine variationally at each finer
+    /// scale down to full resolution too (no patch search there): most of
+    /// the full-resolution accuracy at a fraction of a full-resolution
+    /// search.
+    pub refine_finer: bool,
+    /// Side of a median filter applied to the densified flow of each scale,
+    /// before the refinement (0 or 1: none); removes isolated wrong patches.
+    pub median: usize,
     /// The variational refinement at each scale (0 fixed-point iterations:
     /// none).
     pub refine: VariationalParams,
 }
 
 impl DisParams {
-    /// OpenCV's preset `preset` (its patch size 8, mean normalisation and
-    /// spatial propagation on, refinement `alpha` 20, `gamma` 10, `delta` 5).
+    /// The settings of `preset` (all with OpenCV's patch size 8, mean
+    /// normalisation and spatial propagation on, refinement `alpha` 20,
+    /// `gamma` 10, `delta` 5).
     pub fn preset(preset: DisPreset) -> Self {
         let (finest, stride, iters, refine) = match preset {
             DisPreset::UltraFast => (2, 4, 12, 0),
             DisPreset::Fast => (2, 4, 16, 5),
             DisPreset::Medium => (1, 3, 25, 5),
+            DisPreset::Fine => (0, 4, 16, 1),
+            DisPreset::Accurate => (0, 3, 25, 5),
         };
         DisParams {
             finest_scale: finest,
@@ -112,6 +149,8 @@ impl DisParams {
             iterations: iters,
             mean_normalization: true,
             spatial_propagation: true,
+            median: 0,
+            refine_finer: false,
             refine: VariationalParams {
                 fixed_point_iterations: refine,
                 ..VariationalParams::default()
@@ -139,6 +178,11 @@ impl DisParams {
             )?;
         }
         require(self.iterations > 0, "iterations", "must be at least 1")?;
+        require(
+            self.median <= 1 || (self.median % 2 == 1 && self.median <= 7),
+            "median",
+            "must be 0, 1, 3, 5 or 7",
+        )?;
         self.refine.validate()
     }
 }
@@ -402,6 +446,17 @@ impl Dis {
                 body(y, u, v, a);
             }
         }
+        if pr.median > 1 {
+            for plane in [&mut self.flow.u, &mut self.flow.v] {
+                median_blur_into(
+                    plane.as_ref(),
+                    self.acc.as_mut(),
+                    pr.median,
+                    Border::Replicate,
+                )?;
+                std::mem::swap(plane, &mut self.acc);
+            }
+        }
         self.refine
             .refine(&self.pyr0[s], &self.pyr1[s], &mut self.flow, avx2)
     }
@@ -499,7 +554,15 @@ impl DenseFlow for Dis {
             }
             self.scale(s, init.is_some(), avx2)?;
         }
-        if finest == 0 {
+        if self.params.refine_finer {
+            for s in (0..finest).rev() {
+                let d = self.pyr0[s].dims();
+                self.flow.refine(&mut self.coarse, d)?;
+                self.refine
+                    .refine(&self.pyr0[s], &self.pyr1[s], &mut self.flow, avx2)?;
+            }
+        }
+        if finest == 0 || self.params.refine_finer {
             self.flow.store(flow.rb());
         } else {
             self.full.ensure(w, h)?;

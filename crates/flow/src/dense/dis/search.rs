@@ -192,6 +192,10 @@ pub(crate) fn patch_tensors(
     }
 }
 
+/// A Gauss-Newton step shorter than this (squared, in pixels) ends a
+/// patch's search: the patch has converged.
+const MIN_STEP2: f32 = 1e-6;
+
 /// The settings of one search.
 #[derive(Clone, Copy)]
 pub(crate) struct SearchCfg {
@@ -311,6 +315,7 @@ fn stripe_impl(
                     sy[k] = starts.v.data[c];
                 }
                 let needs_ssd = cfg.propagate || starts.init.is_some();
+                let mut known = None;
                 if needs_ssd {
                     // the candidates: warm start, then the neighbour searched
                     // just before in this row, then in the previous row
@@ -335,25 +340,34 @@ fn stripe_impl(
                             nc += 1;
                         }
                     }
-                    let mut best = ssd(p, t, e, j, i, tn, sx[k], sy[k], cfg.mean_norm);
+                    let s0 = e.sample(p, j, i, sx[k], sy[k]);
+                    let mut best = patch_eval(p, t, e, j, i, &s0, tn, cfg.mean_norm, true);
                     for &(cx, cy) in &cand[..nc] {
-                        let c = ssd(p, t, e, j, i, tn, cx, cy, cfg.mean_norm);
-                        if c < best {
+                        let s = e.sample(p, j, i, cx, cy);
+                        let c = patch_eval(p, t, e, j, i, &s, tn, cfg.mean_norm, true);
+                        if c.0 < best.0 {
                             best = c;
                             sx[k] = cx;
                             sy[k] = cy;
                         }
                     }
+                    known = Some(best);
                 }
-                // Gauss-Newton from the chosen start; a step that made the
-                // SSD worse is undone and ends the search, the last step is
-                // kept unchecked (as in OpenCV: it saves an evaluation)
+                // Gauss-Newton from the chosen start (its sums already known
+                // when candidates were compared); a step that made the SSD
+                // worse is undone and ends the search, the last step is kept
+                // unchecked (as in OpenCV: it saves an evaluation)
                 let (x0, y0) = (sx[k], sy[k]);
                 let (mut ux, mut uy) = (x0, y0);
                 let mut prev = f32::INFINITY;
                 for _ in 0..cfg.steps {
-                    let s = e.sample(p, j, i, ux, uy);
-                    let (c, bx, by) = patch_eval(p, t, e, j, i, &s, tn, cfg.mean_norm, true);
+                    let (c, bx, by) = match known.take() {
+                        Some(v) => v,
+                        None => {
+                            let s = e.sample(p, j, i, ux, uy);
+                            patch_eval(p, t, e, j, i, &s, tn, cfg.mean_norm, true)
+                        }
+                    };
                     if c >= prev {
                         (ux, uy) = (sx[k], sy[k]);
                         break;
@@ -368,7 +382,7 @@ fn stripe_impl(
                     }
                     ux -= dx;
                     uy -= dy;
-                    if dx * dx + dy * dy < 1e-6 {
+                    if dx * dx + dy * dy < MIN_STEP2 {
                         break;
                     }
                 }
@@ -384,22 +398,4 @@ fn stripe_impl(
             }
         }
     }
-}
-
-/// The mean-normalised SSD of the patch at `(j, i)` displaced by `(ux, uy)`.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn ssd(
-    p: usize,
-    t: &Template<'_>,
-    e: &Extended<'_>,
-    j: usize,
-    i: usize,
-    tn: &Tensor,
-    ux: f32,
-    uy: f32,
-    mean_norm: bool,
-) -> f32 {
-    let s = e.sample(p, j, i, ux, uy);
-    patch_eval(p, t, e, j, i, &s, tn, mean_norm, false).0
 }
