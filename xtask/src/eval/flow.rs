@@ -109,10 +109,13 @@ pub fn score(l: &Loaded, f: &FlowField) -> Result<FlowScore> {
     )?)
 }
 
+/// One evaluated setting: `(row name, method, settings)`.
+pub type Variant = (String, &'static str, Vec<(String, String)>);
+
 /// The dense settings evaluated and compared: every registered method at
 /// its defaults (row `flow/NAME`), and each DIS preset
 /// (`flow/dis-PRESET`): `(row name, method, settings)`.
-pub fn variants() -> Vec<(String, &'static str, Vec<(String, String)>)> {
+pub fn variants() -> Vec<Variant> {
     let mut v: Vec<_> = registry::methods()
         .iter()
         .map(|m| (m.name.to_string(), m.name, Vec::new()))
