@@ -94,6 +94,7 @@ const METHODS: &[MethodInfo] = &[
             ("patch_size", "8", "patch side (4..=16)"),
             ("patch_stride", "3", "distance between patches"),
             ("iterations", "25", "Gauss-Newton steps per patch"),
+            ("step", "0.125", "fraction of each Gauss-Newton step taken"),
             ("mean_norm", "true", "subtract each patch's mean residual"),
             ("propagation", "true", "try the neighbours' displacements"),
             (
@@ -243,6 +244,7 @@ pub fn by_name(
                     "patch_size" => p.patch_size = parse(n, k, v)?,
                     "patch_stride" => p.patch_stride = parse(n, k, v)?,
                     "iterations" => p.iterations = parse(n, k, v)?,
+                    "step" => p.step = parse(n, k, v)?,
                     "mean_norm" => p.mean_normalization = parse(n, k, v)?,
                     "propagation" => p.spatial_propagation = parse(n, k, v)?,
                     "median" => p.median = parse(n, k, v)?,

@@ -15,12 +15,13 @@
 //! resolution.
 //!
 //! Where it differs from OpenCV, on purpose: the template gradients are
-//! normalised (Sobel / 8) so a Gauss-Newton step is the full step (OpenCV's
-//! unnormalised Sobel makes each step an eighth of it, which is why its
-//! presets need many iterations); the Hessian is that of the
-//! mean-normalised residual (centred gradients); and a step that makes the
-//! patch worse is undone. Images are `f32` throughout (OpenCV: `u8`
-//! pyramids, `i16` gradients).
+//! normalised (Sobel / 8) and the fraction of the Gauss-Newton step taken
+//! is an explicit parameter, [`DisParams::step`] (OpenCV's unnormalised
+//! Sobel makes each step an eighth of the Gauss-Newton step, silently;
+//! that damping turns out to help, and 1/8 is also what the tuning pairs
+//! pick); the Hessian is that of the mean-normalised residual (centred
+//! gradients); and a step that makes the patch worse is undone. Images
+//! are `f32` throughout (OpenCV: `u8` pyramids, `i16` gradients).
 //!
 //! Written by hand rather than bound: the patch kernels are the hot loop
 //! (an 8-pixel patch row is one AVX2 register, compiled for the baseline
@@ -58,9 +59,12 @@ pub enum DisPreset {
     /// OpenCV's: finest scale 1, stride 3, 25 iterations, 5 refinement
     /// iterations.
     Medium,
-    /// Ours: full resolution, stride 4, 16 iterations, 1 refinement
-    /// iteration (chosen on Middlebury Grove2 and RubberWhale to beat
-    /// `Medium`'s error at about its cost).
+    /// Ours, the fast setting: full resolution, stride 5, 8 iterations, no
+    /// refinement. Chosen on Middlebury Grove2 and RubberWhale (`cargo
+    /// xtask flow-pairs --set preset=fine --set patch_stride=S --set
+    /// iterations=N`, strides 4-6 and 8-16 iterations: EPE 0.2128 / 0.1511
+    /// at stride 5 and 8 iterations, in about two thirds of the time of
+    /// stride 4) to beat `Medium`'s error in less than its time.
     Fine,
     /// Ours: full resolution, stride 3, 25 iterations, 5 refinement
     /// iterations (the most accurate setting of the family).
@@ -112,6 +116,10 @@ pub struct DisParams {
     /// Gauss-Newton iterations per patch (split over the two passes when
     /// propagating).
     pub iterations: usize,
+    /// The fraction of each Gauss-Newton step taken, in (0, 1]. Damped
+    /// steps keep a patch near its propagated start unless the evidence
+    /// is consistent over several steps; see [`DisParams::preset`].
+    pub step: f32,
     /// Subtract each patch's mean residual (robust to brightness change).
     pub mean_normalization: bool,
     /// Try the neighbours' displacements before each search.
@@ -132,13 +140,18 @@ pub struct DisParams {
 impl DisParams {
     /// The settings of `preset` (all with OpenCV's patch size 8, mean
     /// normalisation and spatial propagation on, refinement `alpha` 20,
-    /// `gamma` 10, `delta` 5).
+    /// `gamma` 10, `delta` 5), and a step of 1/8 of the Gauss-Newton
+    /// step: what OpenCV's unnormalised Sobel gradients amount to, and
+    /// chosen here on Middlebury Grove2 and RubberWhale (`cargo xtask
+    /// flow-pairs --set preset=medium --set step=S`: EPE 0.3362 / 0.2065 at
+    /// 1/4, 0.3329 / 0.2064 at 1/8, 0.3316 / 0.2069 at 1/16; the full step
+    /// 0.3554 / 0.2091), the other pairs being validation.
     pub fn preset(preset: DisPreset) -> Self {
         let (finest, stride, iters, refine) = match preset {
             DisPreset::UltraFast => (2, 4, 12, 0),
             DisPreset::Fast => (2, 4, 16, 5),
             DisPreset::Medium => (1, 3, 25, 5),
-            DisPreset::Fine => (0, 4, 16, 1),
+            DisPreset::Fine => (0, 5, 8, 0),
             DisPreset::Accurate => (0, 3, 25, 5),
         };
         DisParams {
@@ -147,6 +160,7 @@ impl DisParams {
             patch_size: 8,
             patch_stride: stride,
             iterations: iters,
+            step: 0.125,
             mean_normalization: true,
             spatial_propagation: true,
             median: 0,
@@ -178,6 +192,11 @@ impl DisParams {
             )?;
         }
         require(self.iterations > 0, "iterations", "must be at least 1")?;
+        require(
+            self.step.is_finite() && self.step > 0.0 && self.step <= 1.0,
+            "step",
+            "must be in (0, 1]",
+        )?;
         require(
             self.median <= 1 || (self.median % 2 == 1 && self.median <= 7),
             "median",
@@ -368,6 +387,7 @@ impl Dis {
             stride,
             ws,
             steps: (pr.iterations / passes).max(1),
+            step: pr.step,
             passes,
             propagate,
             mean_norm,

@@ -204,6 +204,8 @@ pub(crate) struct SearchCfg {
     pub ws: usize,
     /// Gauss-Newton steps per pass.
     pub steps: usize,
+    /// The fraction of each Gauss-Newton step taken.
+    pub step: f32,
     /// Passes: 2 with spatial propagation (forward then backward), else 1.
     pub passes: usize,
     pub propagate: bool,
@@ -375,8 +377,8 @@ fn stripe_impl(
                     prev = c;
                     sx[k] = ux;
                     sy[k] = uy;
-                    let dx = tn[0] * bx + tn[1] * by;
-                    let dy = tn[1] * bx + tn[2] * by;
+                    let dx = cfg.step * (tn[0] * bx + tn[1] * by);
+                    let dy = cfg.step * (tn[1] * bx + tn[2] * by);
                     if !(dx.is_finite() && dy.is_finite()) {
                         break;
                     }
