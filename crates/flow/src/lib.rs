@@ -2,7 +2,8 @@
 //!
 //! Scope (filled by its own issue): Horn-Schunck (single scale and
 //! coarse-to-fine), dense and pyramidal sparse Lucas-Kanade, Farneback,
-//! a modern method (TV-L1 or DIS), KLT tracklets, Lucas-Kanade image
+//! TV-L1, DIS (dense inverse search with variational refinement; OpenCV's
+//! presets and two of ours, see `dense::dis`), KLT tracklets, Lucas-Kanade image
 //! alignment (forward additive and inverse compositional), and motion-form
 //! analysis (focus of expansion, divergence, curl).
 //!
