@@ -4,10 +4,10 @@
 //!
 //! Coarse to fine over a pyramid of 2x2 averages, from the coarsest scale
 //! down to `finest_scale` (0 = full resolution), each scale:
-//! 1. [`search`]: inverse-compositional Gauss-Newton per patch of a grid
+//! 1. `search`: inverse-compositional Gauss-Newton per patch of a grid
 //!    (`patch_size` pixels, `patch_stride` apart) with spatial propagation
 //!    (Kroeger et al. section 2.1);
-//! 2. [`densify`]: each pixel the photometrically weighted average of the
+//! 2. `densify`: each pixel the photometrically weighted average of the
 //!    patches covering it (section 2.2, eq. 3);
 //! 3. variational refinement (section 2.3; [`super::variational`]);
 //!
