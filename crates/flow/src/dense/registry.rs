@@ -251,6 +251,7 @@ pub fn by_name(
                     "refine_finer" => p.refine_finer = parse(n, k, v)?,
                     "refine_iterations" => p.refine.fixed_point_iterations = parse(n, k, v)?,
                     "sor_iterations" => p.refine.sor_iterations = parse(n, k, v)?,
+                    "warps" => p.refine.warps = parse(n, k, v)?,
                     "alpha" => p.refine.alpha = parse(n, k, v)?,
                     "gamma" => p.refine.gamma = parse(n, k, v)?,
                     "delta" => p.refine.delta = parse(n, k, v)?,

@@ -47,11 +47,15 @@ pub struct VariationalParams {
     pub fixed_point_iterations: usize,
     /// SOR sweeps per fixed-point iteration.
     pub sor_iterations: usize,
+    /// Linearisations: each warps `I_1` by the flow so far and runs the
+    /// fixed-point iterations for a new increment (OpenCV: 1).
+    pub warps: usize,
 }
 
 impl Default for VariationalParams {
     /// OpenCV's `VariationalRefinement` values: `alpha` 20, `gamma` 10,
-    /// `delta` 5, `omega` 1.6, 5 fixed-point iterations of 5 SOR sweeps.
+    /// `delta` 5, `omega` 1.6, one linearisation of 5 fixed-point
+    /// iterations of 5 SOR sweeps.
     fn default() -> Self {
         VariationalParams {
             alpha: 20.0,
@@ -60,6 +64,7 @@ impl Default for VariationalParams {
             omega: 1.6,
             fixed_point_iterations: 5,
             sor_iterations: 5,
+            warps: 1,
         }
     }
 }
@@ -80,6 +85,7 @@ impl VariationalParams {
             "sor_iterations",
             "must be at least 1",
         )?;
+        require((1..=32).contains(&self.warps), "warps", "must be 1..=32")?;
         Ok(())
     }
 }
@@ -156,10 +162,25 @@ impl Variational {
         flow: &mut Planes,
         avx2: bool,
     ) -> Result<(), FlowError> {
-        let p = self.params;
-        if p.fixed_point_iterations == 0 {
+        if self.params.fixed_point_iterations == 0 {
             return Ok(());
         }
+        for _ in 0..self.params.warps {
+            self.linearised(i0, i1, flow, avx2)?;
+        }
+        Ok(())
+    }
+
+    /// One linearisation: warp, then the fixed-point iterations for the
+    /// increment, added to `flow`.
+    fn linearised(
+        &mut self,
+        i0: &Image<f32>,
+        i1: &Image<f32>,
+        flow: &mut Planes,
+        avx2: bool,
+    ) -> Result<(), FlowError> {
+        let p = self.params;
         let (w, h) = i0.dims();
         for b in [
             &mut self.warped,

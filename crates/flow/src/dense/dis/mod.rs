@@ -66,8 +66,13 @@ pub enum DisPreset {
     /// at stride 5 and 8 iterations, in about two thirds of the time of
     /// stride 4) to beat `Medium`'s error in less than its time.
     Fine,
-    /// Ours: full resolution, stride 3, 25 iterations, 5 refinement
-    /// iterations (the most accurate setting of the family).
+    /// Ours, the accurate setting: full resolution, stride 3, 25
+    /// iterations, then at each scale 5 linearisations of 3 fixed-point
+    /// iterations (OpenCV: one of 5). Chosen on Middlebury Grove2 and
+    /// RubberWhale (`cargo xtask flow-pairs --set preset=accurate --set
+    /// warps=W --set refine_iterations=N`: EPE 0.1651 / 0.1083 with one
+    /// linearisation of 5, 0.1473 / 0.0985 with 2, 0.1435 / 0.0944 with
+    /// 5 of 3, 0.1441 / 0.0949 with 5 of 5).
     Accurate,
 }
 
@@ -152,8 +157,9 @@ impl DisParams {
             DisPreset::Fast => (2, 4, 16, 5),
             DisPreset::Medium => (1, 3, 25, 5),
             DisPreset::Fine => (0, 5, 8, 0),
-            DisPreset::Accurate => (0, 3, 25, 5),
+            DisPreset::Accurate => (0, 3, 25, 3),
         };
+        let warps = if preset == DisPreset::Accurate { 5 } else { 1 };
         DisParams {
             finest_scale: finest,
             coarsest_scale: None,
@@ -167,6 +173,7 @@ impl DisParams {
             refine_finer: false,
             refine: VariationalParams {
                 fixed_point_iterations: refine,
+                warps,
                 ..VariationalParams::default()
             },
         }
