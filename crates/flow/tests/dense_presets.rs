@@ -195,5 +195,5 @@ const BOUNDS_FB: [f64; 6] = [0.08, 0.12, 0.14, 0.27, 0.27, 0.06];
 const BOUNDS_TV: [f64; 6] = [0.03, 0.13, 0.10, 0.04, 0.22, 0.12];
 // DIS at 160x120: the medium preset searches at half resolution (its
 // rotation and looming errors are the patch grid's), fine at full
-const BOUNDS_DIS_MEDIUM: [f64; 6] = [0.03, 0.25, 0.21, 0.07, 0.37, 0.15];
+const BOUNDS_DIS_MEDIUM: [f64; 6] = [0.03, 0.25, 0.22, 0.07, 0.41, 0.18];
 const BOUNDS_DIS_FINE: [f64; 6] = [0.06, 0.12, 0.13, 0.10, 0.25, 0.08];

@@ -252,6 +252,7 @@ pub fn by_name(
                     "refine_iterations" => p.refine.fixed_point_iterations = parse(n, k, v)?,
                     "sor_iterations" => p.refine.sor_iterations = parse(n, k, v)?,
                     "warps" => p.refine.warps = parse(n, k, v)?,
+                    "kappa" => p.refine.kappa = parse(n, k, v)?,
                     "alpha" => p.refine.alpha = parse(n, k, v)?,
                     "gamma" => p.refine.gamma = parse(n, k, v)?,
                     "delta" => p.refine.delta = parse(n, k, v)?,

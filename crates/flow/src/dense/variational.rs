@@ -50,6 +50,10 @@ pub struct VariationalParams {
     /// Linearisations: each warps `I_1` by the flow so far and runs the
     /// fixed-point iterations for a new increment (OpenCV: 1).
     pub warps: usize,
+    /// Image-edge weighting of the smoothness, DeepFlow's local weight
+    /// `alpha(x) = alpha exp(-kappa |grad I(x)|)` (intensities 0..255; 0:
+    /// uniform, OpenCV's), so motion edges may follow image edges.
+    pub kappa: f32,
 }
 
 impl Default for VariationalParams {
@@ -65,6 +69,7 @@ impl Default for VariationalParams {
             fixed_point_iterations: 5,
             sor_iterations: 5,
             warps: 1,
+            kappa: 0.0,
         }
     }
 }
@@ -119,6 +124,8 @@ pub(crate) struct Variational {
     bv: Image<f32>,
     /// smoothness weight of each pixel's right and lower edges
     ws: Image<f32>,
+    /// the local factor `exp(-kappa |grad I|)` of the smoothness weight
+    local: Image<f32>,
     du: Planes,
     dn: Planes,
     zero_row: Vec<f32>,
@@ -148,6 +155,7 @@ impl Variational {
             bu: one(),
             bv: one(),
             ws: one(),
+            local: one(),
             du: Planes::new(),
             dn: Planes::new(),
             zero_row: Vec::new(),
@@ -200,6 +208,7 @@ impl Variational {
             &mut self.bu,
             &mut self.bv,
             &mut self.ws,
+            &mut self.local,
         ] {
             b.ensure_size(w, h)?;
         }
@@ -224,6 +233,20 @@ impl Variational {
         central_gradient(&self.iz, &mut self.ixz, &mut self.iyz);
         central_gradient(&self.ix, &mut self.ixx, &mut self.ixy);
         central_gradient(&self.iy, &mut self.iyx, &mut self.iyy);
+        let kappa = p.kappa;
+        for ((l, &x), &y) in self
+            .local
+            .as_mut_slice()
+            .iter_mut()
+            .zip(self.ix.as_slice())
+            .zip(self.iy.as_slice())
+        {
+            *l = if kappa > 0.0 {
+                (-kappa * (x * x + y * y).sqrt()).exp()
+            } else {
+                1.0
+            };
+        }
         for _ in 0..p.fixed_point_iterations {
             self.data_and_smoothness(flow, avx2);
             for _ in 0..p.sor_iterations {
@@ -262,11 +285,12 @@ impl Variational {
         let (w, h) = self.ws.dims();
         let (u0, v0) = (flow.u.as_slice(), flow.v.as_slice());
         let (du, dv) = (self.du.u.as_slice(), self.du.v.as_slice());
+        let local = self.local.as_slice();
         // smoothness weight from forward differences of w + dw
         {
             let a2 = 0.5 * p.alpha;
             let body = |y: usize, row: &mut [f32]| {
-                smooth_row_dispatch(a2, w, h, y, [u0, v0, du, dv], row, avx2);
+                smooth_row_dispatch(a2, w, h, y, [u0, v0, du, dv, local], row, avx2);
             };
             let s = self.ws.as_mut_slice();
             if w * h >= PAR_MIN_PIXELS {
@@ -345,14 +369,14 @@ fn smooth_row_dispatch(
     w: usize,
     h: usize,
     y: usize,
-    f: [&[f32]; 4],
+    f: [&[f32]; 5],
     out: &mut [f32],
     avx2: bool,
 ) {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx2,fma")]
-        fn fast(a2: f32, w: usize, h: usize, y: usize, f: [&[f32]; 4], out: &mut [f32]) {
+        fn fast(a2: f32, w: usize, h: usize, y: usize, f: [&[f32]; 5], out: &mut [f32]) {
             smooth_row(a2, w, h, y, f, out)
         }
         if avx2 {
@@ -365,11 +389,12 @@ fn smooth_row_dispatch(
 }
 
 /// Row `y` of the smoothness weights `alpha/2 / sqrt(|grad (w + dw)|^2 +
-/// epsilon^2)`, forward differences (zero past the last column and row);
-/// `f` = `[u0, v0, du, dv]`.
+/// epsilon^2)` times the local factor, forward differences (zero past the
+/// last column and row); `f` = `[u0, v0, du, dv, local]`.
 #[inline(always)]
-fn smooth_row(a2: f32, w: usize, h: usize, y: usize, f: [&[f32]; 4], out: &mut [f32]) {
-    let [u0, v0, du, dv] = f;
+fn smooth_row(a2: f32, w: usize, h: usize, y: usize, f: [&[f32]; 5], out: &mut [f32]) {
+    let [u0, v0, du, dv, local] = f;
+    let local = row(local, y, w);
     let yn = if y + 1 < h { y + 1 } else { y };
     let (cu0, cv0, cdu, cdv) = (row(u0, y, w), row(v0, y, w), row(du, y, w), row(dv, y, w));
     let (nu0, nv0, ndu, ndv) = (
@@ -385,7 +410,7 @@ fn smooth_row(a2: f32, w: usize, h: usize, y: usize, f: [&[f32]; 4], out: &mut [
         let vx = cv0[xr] + cdv[xr] - vc;
         let uy = nu0[x] + ndu[x] - uc;
         let vy = nv0[x] + ndv[x] - vc;
-        out[x] = a2 / (ux * ux + uy * uy + vx * vx + vy * vy + EPS2).sqrt();
+        out[x] = a2 * local[x] / (ux * ux + uy * uy + vx * vx + vy * vy + EPS2).sqrt();
     }
 }
 

@@ -144,8 +144,14 @@ pub struct DisParams {
 
 impl DisParams {
     /// The settings of `preset` (all with OpenCV's patch size 8, mean
-    /// normalisation and spatial propagation on, refinement `alpha` 20,
-    /// `gamma` 10, `delta` 5), and a step of 1/8 of the Gauss-Newton
+    /// normalisation and spatial propagation on, refinement `gamma` 10,
+    /// `delta` 5), a refinement smoothness `alpha` 30 weighted down at
+    /// image edges with `kappa` 0.04 (OpenCV: a uniform 20; chosen on the
+    /// same two pairs, `--set kappa=K --set alpha=A` with the accurate
+    /// preset: EPE 0.1435 / 0.0944 uniform, 0.1366 / 0.0909 at kappa 0.02,
+    /// 0.1325 / 0.0891 at 0.03 and alpha 30, 0.1324 / 0.0888 at 0.04 and
+    /// 30, 0.1322 / 0.0894 at 0.04 and 40; it also helps `fast` and
+    /// `medium` there), and a step of 1/8 of the Gauss-Newton
     /// step: what OpenCV's unnormalised Sobel gradients amount to, and
     /// chosen here on Middlebury Grove2 and RubberWhale (`cargo xtask
     /// flow-pairs --set preset=medium --set step=S`: EPE 0.3362 / 0.2065 at
@@ -174,6 +180,8 @@ impl DisParams {
             refine: VariationalParams {
                 fixed_point_iterations: refine,
                 warps,
+                alpha: 30.0,
+                kappa: 0.04,
                 ..VariationalParams::default()
             },
         }
