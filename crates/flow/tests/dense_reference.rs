@@ -102,3 +102,20 @@ fn warm_start_from_the_previous_flow_is_used() {
         "warm {warm:?} cold {cold:?}"
     );
 }
+
+/// Every registered method gives the same field on the portable and the
+/// AVX2 builds of its kernels (bit for bit: the builds run the same
+/// operations in the same order).
+#[test]
+fn portable_and_avx2_builds_agree() {
+    let (a, b) = (pattern(96, 72, 0.0, 0.0), pattern(96, 72, 1.3, -0.7));
+    for m in flow::dense::registry::methods() {
+        let run = |portable: bool| {
+            let _g = portable.then(|| imaging::simd::force(imaging::simd::Path::Portable));
+            let mut method = flow::dense::registry::by_name(m.name, &[]).unwrap();
+            method.compute(a.as_ref(), b.as_ref()).unwrap()
+        };
+        let (p, f) = (run(true), run(false));
+        assert_eq!(p.as_slice(), f.as_slice(), "{}", m.name);
+    }
+}

@@ -195,14 +195,49 @@ fn par_rows<T: Send>(
     h: usize,
     body: impl Fn(usize, &mut [T]) + Sync + Send,
 ) {
+    par_chunks(data, w, 1, h, body)
+}
+
+/// Runs `body(first_row, rows)` over chunks of `rows` rows (`w` wide), in
+/// parallel for large images, each chunk compiled for AVX2 where the CPU
+/// has it (`imaging::simd::avx2_enabled`; the same operations, so the same
+/// numbers: no fused multiply-adds are formed).
+fn par_chunks<T: Send>(
+    data: &mut [T],
+    w: usize,
+    rows: usize,
+    h: usize,
+    body: impl Fn(usize, &mut [T]) + Sync + Send,
+) {
+    let avx2 = imaging::simd::avx2_enabled();
+    let run = |k: usize, r: &mut [T]| {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2,fma")]
+            fn fast<T>(body: &impl Fn(usize, &mut [T]), y: usize, r: &mut [T]) {
+                body(y, r)
+            }
+            if avx2 {
+                // SAFETY: the CPU has AVX2 and FMA, checked by avx2_enabled.
+                return unsafe { fast(&body, k * rows, r) };
+            }
+        }
+        body(k * rows, r)
+    };
     if w * h >= PAR_MIN_PIXELS {
-        data.par_chunks_mut(w)
+        data.par_chunks_mut(w * rows)
             .enumerate()
-            .for_each(|(y, r)| body(y, r));
+            .for_each(|(k, r)| run(k, r));
     } else {
-        data.chunks_mut(w).enumerate().for_each(|(y, r)| body(y, r));
+        data.chunks_mut(w * rows)
+            .enumerate()
+            .for_each(|(k, r)| run(k, r));
     }
 }
+
+/// Rows per band of the vertical running sum: long enough that the direct
+/// sum starting each band is a small share, short enough for parallel work.
+const VERT_BAND: usize = 16;
 
 /// OpenCV's weights of the 5 pixels nearest each border.
 const BORDER_W: [f32; 5] = [0.14, 0.14, 0.4472, 0.4472, 0.4472];
@@ -285,18 +320,34 @@ fn update_flow(m: &Image<Poly>, tmp: &mut Image<Poly>, win: usize, flow: &mut Pl
     let (w, h) = m.dims();
     let (lo, hi) = ((win - 1) / 2, win / 2);
     let ms = m.as_slice();
-    let vert = |y: usize, row: &mut [Poly]| {
-        row.fill([0.0; 5]);
-        for yy in y as i64 - lo as i64..=(y + hi) as i64 {
-            let r = yy.clamp(0, h as i64 - 1) as usize;
-            for (o, p) in row.iter_mut().zip(&ms[r * w..(r + 1) * w]) {
+    // bands of rows: the band's first row summed directly, the next ones
+    // by adding the row entering the window and removing the one leaving
+    let clamp = |yy: i64| yy.clamp(0, h as i64 - 1) as usize;
+    let vert = |y0: usize, band: &mut [Poly]| {
+        let (first, rest) = band.split_at_mut(w);
+        first.fill([0.0; 5]);
+        for yy in y0 as i64 - lo as i64..=(y0 + hi) as i64 {
+            let r = clamp(yy);
+            for (o, p) in first.iter_mut().zip(&ms[r * w..(r + 1) * w]) {
                 for c in 0..5 {
                     o[c] += p[c];
                 }
             }
         }
+        let mut prev: &[Poly] = first;
+        for (k, row) in rest.chunks_exact_mut(w).enumerate() {
+            let y = y0 + 1 + k;
+            let (add, sub) = (clamp((y + hi) as i64), clamp(y as i64 - 1 - lo as i64));
+            let (add, sub) = (&ms[add * w..(add + 1) * w], &ms[sub * w..(sub + 1) * w]);
+            for (((o, p), a), s) in row.iter_mut().zip(prev).zip(add).zip(sub) {
+                for c in 0..5 {
+                    o[c] = p[c] + (a[c] - s[c]);
+                }
+            }
+            prev = row;
+        }
     };
-    par_rows(tmp.as_mut_slice(), w, h, vert);
+    par_chunks(tmp.as_mut_slice(), w, VERT_BAND, h, vert);
     let ts = tmp.as_slice();
     let norm = 1.0 / (win * win) as f32;
     let horiz = |y: usize, u: &mut [f32], v: &mut [f32]| {
@@ -454,5 +505,71 @@ impl DenseFlow for Farneback {
         }
         self.flow.store(flow.rb());
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The banded running box sum and the solve against direct f64 sums
+    /// of every window (replicated borders), on sizes with a short last
+    /// band, both builds.
+    #[test]
+    fn update_flow_matches_direct_window_sums() {
+        for (w, h, win) in [(23usize, 37usize, 13usize), (40, 16, 5), (9, 50, 7)] {
+            let mut s = 12345u32;
+            let mut next = || {
+                s ^= s << 13;
+                s ^= s >> 17;
+                s ^= s << 5;
+                s as f32 / u32::MAX as f32
+            };
+            let mut m = Image::<Poly>::new(w, h).unwrap();
+            for p in m.as_mut_slice() {
+                // a positive-definite G and any h
+                let (a, b) = (1.0 + next(), 1.0 + next());
+                *p = [a, 0.3 * next(), b, next() - 0.5, next() - 0.5];
+            }
+            let (lo, hi) = ((win - 1) / 2, win / 2);
+            let at = |x: i64, y: i64| {
+                m.as_slice()
+                    [y.clamp(0, h as i64 - 1) as usize * w + x.clamp(0, w as i64 - 1) as usize]
+            };
+            let mut results = Vec::new();
+            for portable in [true, false] {
+                let _g = portable.then(|| imaging::simd::force(imaging::simd::Path::Portable));
+                let mut tmp = Image::<Poly>::new(1, 1).unwrap();
+                tmp.ensure_size(w, h).unwrap();
+                let mut flow = Planes::new();
+                flow.ensure(w, h).unwrap();
+                update_flow(&m, &mut tmp, win, &mut flow);
+                for y in 0..h {
+                    for x in 0..w {
+                        let mut g = [0f64; 5];
+                        for yy in y as i64 - lo as i64..=(y + hi) as i64 {
+                            for xx in x as i64 - lo as i64..=(x + hi) as i64 {
+                                let p = at(xx, yy);
+                                for c in 0..5 {
+                                    g[c] += p[c] as f64;
+                                }
+                            }
+                        }
+                        let n = (win * win) as f64;
+                        let g = g.map(|v| v / n);
+                        let idet = 1.0 / (g[0] * g[2] - g[1] * g[1] + 1e-3);
+                        let u = (g[2] * g[3] - g[1] * g[4]) * idet;
+                        let v = (g[0] * g[4] - g[1] * g[3]) * idet;
+                        let (fu, fv) = (flow.u.row(y)[x] as f64, flow.v.row(y)[x] as f64);
+                        assert!(
+                            (fu - u).abs() < 1e-4 && (fv - v).abs() < 1e-4,
+                            "{w}x{h} win {win} at ({x}, {y}): {fu} {fv} vs {u} {v}"
+                        );
+                    }
+                }
+                results.push((flow.u.as_slice().to_vec(), flow.v.as_slice().to_vec()));
+            }
+            assert_eq!(results[0], results[1], "portable and AVX2 differ");
+        }
     }
 }
