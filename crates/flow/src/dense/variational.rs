@@ -24,7 +24,7 @@
 //! are central differences, and `alpha` and the data weights were chosen
 //! for that (see [`VariationalParams::default`]).
 
-use super::planes::{PAR_MIN_PIXELS, Planes, Warper, central_gradient};
+use super::planes::{PAR_MIN_PIXELS, Planes, Warper, central_gradient, for_rows2};
 use super::require;
 use crate::error::FlowError;
 use imaging::Image;
@@ -582,22 +582,11 @@ pub(crate) fn sor_pass(
     colour: usize,
     avx2: bool,
 ) {
-    let (w, h) = (sys.w, sys.h);
     let (su, sv) = (src.u.as_slice(), src.v.as_slice());
     let run = |y: usize, du: &mut [f32], dv: &mut [f32]| {
         sor_row_dispatch(sys, su, sv, y, colour, du, dv, avx2);
     };
-    let (du, dv) = (dst.u.as_mut_slice(), dst.v.as_mut_slice());
-    if w * h >= PAR_MIN_PIXELS {
-        du.par_chunks_mut(w)
-            .zip(dv.par_chunks_mut(w))
-            .enumerate()
-            .for_each(|(y, (a, b))| run(y, a, b));
-    } else {
-        for (y, (a, b)) in du.chunks_mut(w).zip(dv.chunks_mut(w)).enumerate() {
-            run(y, a, b);
-        }
-    }
+    for_rows2(&mut dst.u, &mut dst.v, run);
 }
 
 #[allow(clippy::too_many_arguments)]

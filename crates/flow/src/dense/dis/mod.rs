@@ -31,7 +31,7 @@
 pub(crate) mod densify;
 pub(crate) mod search;
 
-use super::planes::{PAR_MIN_PIXELS, Planes, to_f32};
+use super::planes::{PAR_MIN_PIXELS, Planes, for_rows2, to_f32};
 use super::variational::{Variational, VariationalParams};
 use super::{DenseFlow, check_inputs, require};
 use crate::error::FlowError;
@@ -526,17 +526,7 @@ fn sobel(src: &Image<f32>, gx: &mut Image<f32>, gy: &mut Image<f32>) {
             oy[x] = ((dn[l] - up[l]) + 2.0 * (dn[x] - up[x]) + (dn[r] - up[r])) * 0.125;
         }
     };
-    let (a, b) = (gx.as_mut_slice(), gy.as_mut_slice());
-    if w * h >= PAR_MIN_PIXELS {
-        a.par_chunks_mut(w)
-            .zip(b.par_chunks_mut(w))
-            .enumerate()
-            .for_each(|(y, (x, z))| body(y, x, z));
-    } else {
-        for (y, (x, z)) in a.chunks_mut(w).zip(b.chunks_mut(w)).enumerate() {
-            body(y, x, z);
-        }
-    }
+    for_rows2(gx, gy, body);
 }
 
 /// `dst` = `src` with `b` replicated pixels on every side.
