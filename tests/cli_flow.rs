@@ -43,7 +43,7 @@ fn s(p: &Path) -> &str {
 fn two_frames_to_flo_and_png_then_scored() {
     let dir = tempfile::tempdir().unwrap();
     let (data, gt) = layout(dir.path(), "translation");
-    for method in ["horn-schunck", "farneback", "tvl1", "lucas-kanade"] {
+    for method in ["horn-schunck", "farneback", "tvl1", "lucas-kanade", "dis"] {
         let flo = dir.path().join(format!("{method}.flo"));
         let png = dir.path().join(format!("{method}.png"));
         ok(&pursuit(&[
@@ -105,8 +105,16 @@ fn settings_are_applied_and_bad_ones_are_one_line() {
         s(&flo),
     ]);
     assert_one_line_error(&out, "warpz");
-    let out = pursuit(&["flow", s(&a), s(&b), "--method", "dis", "--out", s(&flo)]);
-    assert_one_line_error(&out, "unknown flow method `dis`");
+    let out = pursuit(&[
+        "flow",
+        s(&a),
+        s(&b),
+        "--method",
+        "deepflow",
+        "--out",
+        s(&flo),
+    ]);
+    assert_one_line_error(&out, "unknown flow method `deepflow`");
     let out = pursuit(&[
         "flow",
         s(&a),
