@@ -1,6 +1,6 @@
 //! `pursuit.flow` and `pursuit.DenseFlow`: the dense optical-flow methods
 //! of `flow::dense::registry` (Horn-Schunck, dense Lucas-Kanade,
-//! Farneback, TV-L1).
+//! Farneback, TV-L1, DIS).
 
 use std::sync::Mutex;
 
