@@ -1,10 +1,13 @@
 //! Frames per second of the framework at 854x480 with three objects
 //! (synthetic battery-2 at DAVIS 480p size), one thread and all threads,
-//! with the time split per module.
+//! with the time split per module. `best-farneback` is the best variant
+//! with the Farneback flow it used before DIS (issue 12), run in the same
+//! session so the ratio is measured on the same load.
 //!
 //! `cargo bench -p recognize-track --bench speed` (add `-- FRAMES` to
 //! change the 30 measured frames).
 
+use flow::dense::{DenseFlow, Farneback, FarnebackParams};
 use imaging::Image;
 use recognize_track::Variant;
 use std::time::Instant;
@@ -32,7 +35,11 @@ fn main() {
         "| variant | threads | fps | static ms | dynamic ms | flow ms | decision ms | presence ms |"
     );
     println!("|---|---|---|---|---|---|---|---|");
-    for v in [Variant::Thesis, Variant::Best] {
+    for (name, v, farneback) in [
+        ("thesis", Variant::Thesis, false),
+        ("best", Variant::Best, false),
+        ("best-farneback", Variant::Best, true),
+    ] {
         for n in [1, threads] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
@@ -42,6 +49,11 @@ fn main() {
                 let mut rt = v
                     .build(&[(rendered[0].image.as_ref(), m0.as_ref())], &ids, 0)
                     .expect("train");
+                if farneback {
+                    let f: Box<dyn DenseFlow + Send> =
+                        Box::new(Farneback::new(FarnebackParams::default()).expect("farneback"));
+                    rt = rt.with_flow(f);
+                }
                 rt.init(rendered[0].image.as_ref(), m0.as_ref())
                     .expect("init");
                 let t = Instant::now();
@@ -53,7 +65,7 @@ fn main() {
                 let ms = |d: std::time::Duration| 1e3 * d.as_secs_f64() / tm.frames as f64;
                 println!(
                     "| {} | {n} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
-                    v.name(),
+                    name,
                     frames as f64 / secs,
                     ms(tm.static_recognition),
                     ms(tm.dynamic_recognition),

@@ -34,36 +34,46 @@
 //! ## Measured on the shared VOS sequences
 //!
 //! `cargo run --release -p xtask -- eval --data ../shared/datasets --only
-//! objects` (frames downscaled by 2, DAVIS frames 1..T-2, 106 s on the
+//! objects` (frames downscaled by 2, DAVIS frames 1..T-2, 35 s on the
 //! loaded 2 cores), J per sequence; [`Variant::Best`]'s settings were
 //! chosen on the synthetic battery and the tuning sequences blackswan and
-//! car-shadow; libby, gold-fish and kid-football are validation only:
+//! car-shadow; libby, gold-fish and kid-football are validation only.
+//! "Best (Farneback)" is best with the Farneback flow it used before its
+//! flow became DIS ([`variants::best_flow_params`], issue 12):
 //!
-//! | sequence | copy | flow (Farneback) | colour + flow | thesis | best before | best |
-//! |---|---|---|---|---|---|---|
-//! | blackswan (tuning) | 0.540 | 0.748 | 0.520 | 0.386 | 0.453 | **0.795** |
-//! | car-shadow (tuning) | 0.409 | 0.622 | 0.336 | 0.305 | 0.472 | **0.638** |
-//! | libby | 0.301 | 0.264 | 0.328 | 0.227 | 0.443 | 0.288 |
-//! | gold-fish | 0.313 | 0.542 | 0.486 | 0.281 | 0.346 | 0.536 |
-//! | kid-football | 0.302 | 0.497 | 0.508 | 0.393 | 0.495 | **0.531** |
-//! | mean | 0.373 | 0.535 | 0.436 | 0.318 | 0.442 | **0.558** |
+//! | sequence | copy | flow (Farneback) | colour + flow | thesis | best before | best (Farneback) | best |
+//! |---|---|---|---|---|---|---|---|
+//! | blackswan (tuning) | 0.540 | 0.748 | 0.520 | 0.386 | 0.453 | 0.795 | **0.801** |
+//! | car-shadow (tuning) | 0.409 | 0.622 | 0.336 | 0.305 | 0.472 | 0.638 | **0.642** |
+//! | libby | 0.301 | 0.264 | **0.328** | 0.227 | 0.443 | 0.288 | 0.238 |
+//! | gold-fish | 0.313 | 0.542 | 0.486 | 0.281 | 0.346 | 0.536 | **0.559** |
+//! | kid-football | 0.302 | 0.497 | 0.508 | 0.393 | 0.495 | 0.531 | **0.535** |
+//! | mean | 0.373 | 0.535 | 0.436 | 0.318 | 0.442 | 0.558 | 0.555 |
 //!
-//! Boundary F of best: 0.731, 0.544, 0.525, 0.505, 0.564 (mean 0.574,
-//! before 0.401). "Best before" is the variant without motion
-//! compensation, flow hold and object-versus-background support, at
-//! theta 0.4. Best beats every baseline on blackswan, car-shadow and
-//! kid-football, is 0.006 under flow propagation on gold-fish and loses on
-//! libby (a small dog moving fast: the flow misses it and theta 0.6 lets
-//! no pixel outside the compensated track in), so the issue's target
-//! (mean J 0.65, every baseline beaten on every sequence) is not met.
+//! Boundary F of best: 0.734, 0.557, 0.496, 0.527, 0.587 (mean 0.580;
+//! 0.574 with Farneback, 0.401 before). "Best before" is the variant
+//! without motion compensation, flow hold and object-versus-background
+//! support, at theta 0.4. Best beats every baseline on blackswan,
+//! car-shadow, gold-fish and kid-football and loses on libby (a small dog
+//! moving fast: the flow misses it, more often with DIS than with
+//! Farneback, and theta 0.6 lets no pixel outside the compensated track
+//! in), so the issue's target (mean J 0.65, every baseline beaten on
+//! every sequence) is not met. The flow baseline stays Farneback: DIS
+//! propagation scores mean J 0.465 (ultrafast), 0.400 (fast), 0.447
+//! (medium) and 0.535 (best's settings, libby 0.169 against 0.264).
 //!
 //! Speed (`cargo bench -p recognize-track --bench speed -- 10`, 854x480,
-//! three objects, on 2 cores shared with other builds): thesis 6.0 fps
-//! (static recognition 148 ms, dynamic 5.5 ms, decision 11.9 ms per
-//! frame), best 1.4 fps (static 160 ms, Farneback flow 493 ms, dynamic
-//! 30.8 ms of which the two compensation warps are about 25 ms, decision
-//! 28.5 ms); one thread. The flow was already computed for best's motion
-//! model before the compensation; the compensation reuses it.
+//! three objects, 2 cores shared with another engineer's builds; medians
+//! per column of 3 runs, each running the rows in turn): one thread, thesis 11.6 fps (static
+//! recognition 74.7 ms, dynamic 3.3 ms, decision 7.2 ms per frame), best
+//! 6.2 fps (static 73.5 ms, DIS flow 46.3 ms, dynamic with the two
+//! compensation warps 16.2 ms, decision 24.4 ms, presence 2.9 ms), best
+//! with Farneback 2.6 fps (its flow 269.7 ms); both threads, best 5.6 fps and with Farneback 2.6 fps (the second core was
+//! busy). DIS made best 2.3 times faster on one thread (the three runs'
+//! ratios 2.2, 2.3, 2.8) and 2.0 on both (2.0, 2.5, 1.6); static
+//! recognition is now the largest part and 25 fps is not reached. The flow was already
+//! computed for best's motion model before the compensation; the
+//! compensation reuses it.
 #![deny(missing_docs)]
 
 pub mod compensate;

@@ -15,7 +15,7 @@ use crate::pipeline::RecognizeTrack;
 use crate::presence::PresenceParams;
 use crate::recogniser::{Combined, StaticRecogniser};
 use crate::spots::{SpotParams, SpotRecogniser};
-use flow::dense::{DenseFlow, Farneback, FarnebackParams};
+use flow::dense::{DenseFlow, Dis, DisParams, DisPreset};
 use imaging::{ImageRef, Rgb8};
 
 /// The acceptance level of [`Variant::Best`]. With the memory motion
@@ -23,10 +23,43 @@ use imaging::{ImageRef, Rgb8};
 /// at most `p = 1/2` (the background's memory is 1 there), so 0.6 accepts
 /// only pixels the compensated track held and static recognition supports
 /// (`Q_c` of about 0.2 or more): growth comes from the flow, removal from
-/// the recogniser. Chosen on the tuning sequences (blackswan and
-/// car-shadow: J 0.755 / 0.592 with argmax acceptance, 0.755 / 0.592 at
-/// 0.5, 0.795 / 0.638 at 0.6, 0.799 / 0.639 at 0.7; 0.6 keeps more recall).
+/// the recogniser. Chosen on the tuning sequences with the Farneback flow
+/// best used then (blackswan and car-shadow: J 0.755 / 0.592 with argmax
+/// acceptance, 0.755 / 0.592 at 0.5, 0.795 / 0.638 at 0.6, 0.799 / 0.639
+/// at 0.7; 0.6 keeps more recall) and checked again with the DIS flow
+/// ([`best_flow_params`]): 0.764 / 0.595 at 0.5, 0.801 / 0.642 at 0.6,
+/// 0.805 / 0.635 at 0.7, battery mean 0.860, 0.873, 0.855.
 pub const BEST_THETA: f32 = 0.6;
+
+/// The dense flow of [`Variant::Best`] (its flow motion model and the
+/// motion compensation of its memory): DIS
+/// ([`flow::dense::Dis`]) at OpenCV's ultrafast preset (patch 8, stride 4,
+/// 12 iterations, no variational refinement) but searched down to full
+/// resolution (`finest_scale` 0 instead of 2). Chosen on the synthetic
+/// battery and the tuning sequences blackswan and car-shadow (`cargo
+/// xtask eval --only objects`, frames downscaled by 2), J of best with each
+/// flow:
+///
+/// | flow | blackswan | car-shadow | battery mean (6 cases) |
+/// |---|---|---|---|
+/// | Farneback (before) | 0.795 | 0.638 | 0.835 |
+/// | DIS ultrafast | 0.695 | 0.636 | 0.832 |
+/// | DIS fast | 0.549 | 0.625 | |
+/// | DIS medium | 0.608 | 0.638 | |
+/// | DIS medium, no refinement | 0.765 | 0.638 | |
+/// | DIS ultrafast, finest scale 1 | 0.772 | 0.637 | |
+/// | **DIS ultrafast, finest scale 0** | **0.801** | **0.642** | **0.873** |
+///
+/// The variational refinement costs J here (it smooths the flow across
+/// the object boundaries the memory is carried over) and the coarser
+/// finest scales lose the small, fast parts; patch 6 / stride 3,
+/// stride 2, 3 or 6, 6 or 25 iterations all gave 0.785-0.804 on
+/// blackswan and 0.639-0.644 on car-shadow, so the preset's values stay.
+pub fn best_flow_params() -> DisParams {
+    let mut p = DisParams::preset(DisPreset::UltraFast);
+    p.finest_scale = 0;
+    p
+}
 
 /// A named configuration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -50,7 +83,7 @@ pub enum Variant {
     Gabor,
     /// Presence control + dense-flow motion (eps 2, delta 0: the flow
     /// carries the scale), position features, the memory of eq 7 motion
-    /// compensated by the same backward Farneback flow
+    /// compensated by the same backward DIS flow ([`best_flow_params`])
     /// ([`RecognizeTrack::with_motion_compensation`]), acceptance at
     /// [`BEST_THETA`], the flow-propagated track held where static
     /// recognition does not say background
@@ -220,8 +253,7 @@ impl Variant {
             });
         }
         if needs_flow {
-            let f: Box<dyn DenseFlow + Send> =
-                Box::new(Farneback::new(FarnebackParams::default())?);
+            let f: Box<dyn DenseFlow + Send> = Box::new(Dis::new(best_flow_params())?);
             rt = rt.with_flow(f);
             if self == Variant::Best {
                 rt = rt.with_motion_compensation().with_flow_hold(0.5);
