@@ -64,14 +64,19 @@
 //!
 //! Speed (`cargo bench -p recognize-track --bench speed -- 10`, 854x480,
 //! three objects, 2 cores shared with another engineer's builds; medians
-//! per column of 3 runs, each running the rows in turn): one thread, thesis 11.6 fps (static
-//! recognition 74.7 ms, dynamic 3.3 ms, decision 7.2 ms per frame), best
-//! 6.2 fps (static 73.5 ms, DIS flow 46.3 ms, dynamic with the two
-//! compensation warps 16.2 ms, decision 24.4 ms, presence 2.9 ms), best
-//! with Farneback 2.6 fps (its flow 269.7 ms); both threads, best 5.6 fps and with Farneback 2.6 fps (the second core was
-//! busy). DIS made best 2.3 times faster on one thread (the three runs'
-//! ratios 2.2, 2.3, 2.8) and 2.0 on both (2.0, 2.5, 1.6); static
-//! recognition is now the largest part and 25 fps is not reached. The flow was already
+//! per column of 3 runs, each running the rows in turn): one thread,
+//! thesis 11.8 fps (static recognition 73.9 ms, dynamic 2.8 ms, decision
+//! 7.1 ms per frame), best 7.1 fps (static 71.3 ms, DIS flow 45.1 ms,
+//! dynamic with the two compensation warps 15.5 ms, decision 6.0 ms,
+//! presence 3.2 ms), best with Farneback 2.6 fps (its flow 275 ms); both
+//! threads, best 7.6 fps (static 66.1 ms, flow 43.3 ms) and with
+//! Farneback 2.9 fps (the second core was busy with the other builds).
+//! Against best with Farneback in the same runs, best is 2.8 times faster
+//! on one thread (the runs' ratios 3.0, 2.6, 2.8) and 2.5 on both (2.3,
+//! 2.5, 2.6); against best before issue 12's work (Farneback and the
+//! whole-image decision scan, 2.6 fps on one thread and both, measured an
+//! hour earlier the same way) 2.7 and 2.9 times. Static recognition is
+//! now the largest part and 25 fps is not reached. The flow was already
 //! computed for best's motion model before the compensation; the
 //! compensation reuses it.
 #![deny(missing_docs)]

@@ -336,7 +336,54 @@ struct ObjectJob<'a> {
     prev: &'a [u8],
     prev2: &'a [u8],
     flow: Option<ImageRef<'a, FlowVec>>,
+    /// `(min u, max u, min v, max v)` of `flow` when every vector is
+    /// finite (see [`flow_range`]).
+    flow_range: Option<[f32; 4]>,
     dims: (usize, usize),
+}
+
+/// `(min u, max u, min v, max v)` over the field, `None` when a vector is
+/// not finite.
+fn flow_range(f: ImageRef<'_, FlowVec>) -> Option<[f32; 4]> {
+    let mut r = [
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+    ];
+    for y in 0..f.height() {
+        for &[u, v] in f.row(y) {
+            r = [r[0].min(u), r[1].max(u), r[2].min(v), r[3].max(v)];
+        }
+    }
+    r.iter().all(|v| v.is_finite()).then_some(r)
+}
+
+/// The pixels `lo..=hi` (one axis) whose five points can touch the
+/// previous box `b0..=b1` when the origin is `x + u`, `u` in
+/// `umin..=umax`, and the points lie within `reach` of the origin before
+/// clamping to `0..=last`: a point is clamped onto the box only when the
+/// box touches the image edge, so that side is then unbounded.
+fn flow_window(
+    b0: usize,
+    b1: usize,
+    umin: f32,
+    umax: f32,
+    reach: f64,
+    last: usize,
+) -> (usize, usize) {
+    let lo = if b0 == 0 {
+        0.0
+    } else {
+        (b0 as f64 - umax as f64 - reach).floor()
+    };
+    let hi = if b1 == last {
+        last as f64
+    } else {
+        (b1 as f64 - umin as f64 + reach).ceil()
+    };
+    let clip = |v: f64| (v.max(0.0) as usize).min(last);
+    (clip(lo), clip(hi))
 }
 
 fn decide_object(
@@ -369,7 +416,22 @@ fn decide_object(
     let (eps, delta) = (params.eps as f64, params.delta as f64);
     // Scan window: the previous box mapped forward, with margins.
     let (wx0, wy0, wx1, wy1) = match (params.motion, job.flow) {
-        (MotionModel::DenseFlow, Some(_)) => (0, 0, w - 1, h - 1),
+        // Only pixels whose origin lands within reach of the previous box
+        // can see a point of the track: with delta 0 the five points lie
+        // within eps + 1.5 of the origin (the rounding and the at-least-one
+        // -pixel spread), so the scan covers the box widened by the
+        // flow's range and that reach (plus one for rounding) and the
+        // result is that of the whole-image scan.
+        (MotionModel::DenseFlow, Some(_)) => match job.flow_range {
+            Some([umin, umax, vmin, vmax]) if params.delta == 0.0 => {
+                let reach = eps + 2.5;
+                let (x0, y0, x1, y1) = s1.bbox;
+                let (wx0, wx1) = flow_window(x0, x1, umin, umax, reach, w - 1);
+                let (wy0, wy1) = flow_window(y0, y1, vmin, vmax, reach, h - 1);
+                (wx0, wy0, wx1, wy1)
+            }
+            _ => (0, 0, w - 1, h - 1),
+        },
         _ => {
             let (x0, y0, x1, y1) = s1.bbox;
             let fwd = inv2(m.m_inv).unwrap_or([[1.0, 0.0], [0.0, 1.0]]);
@@ -463,12 +525,17 @@ impl TrackingDecision for Predictive {
         let area = input.p.area();
         let dims = input.p.dims();
         let params = self.params;
+        let range = match (params.motion, input.flow_back) {
+            (MotionModel::DenseFlow, Some(f)) => flow_range(f),
+            _ => None,
+        };
         let job = |c: usize| ObjectJob {
             c,
             p: input.p,
             prev: input.t_prev.plane(c),
             prev2: input.t_prev2.plane(c),
             flow: input.flow_back,
+            flow_range: range,
             dims,
         };
         if params.parallel && n > 1 {
@@ -670,6 +737,79 @@ mod tests {
             assert_eq!(outs[0], outs[1], "{motion:?}");
             assert!(outs[0].0.plane(0).contains(&1));
         }
+    }
+
+    #[test]
+    fn dense_flow_window_equals_the_whole_image_scan() {
+        // Object 0 inside, object 1 touching the left and top edges; a
+        // small random flow with outliers: a far pixel whose origin is
+        // inside object 0, and a right-edge pixel pointing off the image.
+        let (w, h) = (64, 48);
+        let t1 = planes_of(
+            w,
+            h,
+            &[
+                rect_plane(w, h, 20, 15, 30, 25),
+                rect_plane(w, h, 0, 0, 8, 6),
+            ],
+        );
+        let mut p = Planes::<f32>::new(w, h, 3).unwrap();
+        for (i, v) in p.as_mut_slice().iter_mut().enumerate() {
+            *v = ((i * 7919) % 100) as f32 / 100.0;
+        }
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut flow = imaging::Image::<FlowVec>::from_fn(w, h, |_, _| {
+            let mut r = || {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed % 600) as f32 / 100.0 - 3.0
+            };
+            [r(), r()]
+        })
+        .unwrap();
+        flow.set(60, 44, [-35.0, -24.0]); // origin (25, 20): inside object 0
+        flow.set(63, 2, [40.0, 0.0]); // origin off the right edge
+        let params = PredictiveParams {
+            motion: MotionModel::DenseFlow,
+            eps: 2.0,
+            delta: 0.0,
+            ..Default::default()
+        };
+        let range = flow_range(flow.as_ref());
+        assert_eq!(range.map(|r| (r[0], r[1])), Some((-35.0, 40.0)));
+        for c in 0..2 {
+            let mut outs = vec![];
+            for flow_range in [range, None] {
+                let job = ObjectJob {
+                    c,
+                    p: &p,
+                    prev: t1.plane(c),
+                    prev2: t1.plane(c),
+                    flow: Some(flow.as_ref()),
+                    flow_range,
+                    dims: (w, h),
+                };
+                let (mut o, mut l) = (vec![0u8; w * h], vec![0u8; w * h]);
+                decide_object(&params, &job, &mut None, &mut o, &mut l).unwrap();
+                outs.push((o, l));
+            }
+            assert_eq!(outs[0], outs[1], "object {c}");
+            assert!(outs[0].0.contains(&1), "object {c}");
+        }
+        // The far pixel sees object 0 (only the widened window reaches it).
+        let job = ObjectJob {
+            c: 0,
+            p: &p,
+            prev: t1.plane(0),
+            prev2: t1.plane(0),
+            flow: Some(flow.as_ref()),
+            flow_range: range,
+            dims: (w, h),
+        };
+        let (mut o, mut l) = (vec![0u8; w * h], vec![0u8; w * h]);
+        decide_object(&params, &job, &mut None, &mut o, &mut l).unwrap();
+        assert_eq!((o[44 * w + 60], l[44 * w + 60]), (1, label::CERTAIN_INSIDE));
     }
 
     #[test]
