@@ -3,7 +3,10 @@
 //! thesis framework (its own configuration and every variant of
 //! `recognize_track::Variant`) beside three baselines computed here:
 //! copying the first mask, propagating the previous mask by dense flow
-//! (Farneback, our best dense method on these frames), and a colour model
+//! (Farneback, our best dense method on these frames: DIS propagation
+//! scored mean J 0.465 at the ultrafast preset, 0.400 fast, 0.447 medium
+//! and 0.535 at the best variant's settings against Farneback's 0.535,
+//! with libby 0.169 against 0.264), and a colour model
 //! plus flow propagation (per-object RGB histograms of the first frame
 //! re-deciding a band around the propagated boundary).
 //!
