@@ -55,9 +55,13 @@ pub const BEST_THETA: f32 = 0.6;
 /// finest scales lose the small, fast parts; patch 6 / stride 3,
 /// stride 2, 3 or 6, 6 or 25 iterations all gave 0.785-0.804 on
 /// blackswan and 0.639-0.644 on car-shadow, so the preset's values stay.
+/// The patches take the full Gauss-Newton step (`step` 1; the flow
+/// presets take 1/8, chosen for Middlebury's end-point error): with 1/8,
+/// J 0.780 on blackswan and 0.639 on car-shadow, against 0.801 and 0.642.
 pub fn best_flow_params() -> DisParams {
     let mut p = DisParams::preset(DisPreset::UltraFast);
     p.finest_scale = 0;
+    p.step = 1.0;
     p
 }
 
