@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs the tests of every module with `unsafe` code (the SIMD kernels of
 # imaging and flow: color, box filter, integral, morphology, pyramid,
-# resize, warp, sparse LK) under valgrind memcheck. Each of these tests
+# resize, warp, sparse LK, the dense-flow kernels) under valgrind memcheck. Each of these tests
 # compares the unsafe (AVX2) path with the plain reference, so memcheck
 # sees every unsafe load and store run. Fails on any memcheck error.
 set -euo pipefail
@@ -23,4 +23,4 @@ run() {
   valgrind --quiet --error-exitcode=99 --leak-check=no "$bin" --test-threads=1 -q "$@"
 }
 run imaging color:: box_filter integral morphology pyramid resize warp simd
-run flow sparse::pyr_lk
+run flow sparse::pyr_lk dense::
