@@ -761,16 +761,16 @@ fn dense_flow_cases() -> Vec<Case> {
         ("farneback", &[("iterations", "2")]),
         ("tvl1", &[("iterations", "3"), ("warps", "1")]),
         // the OpenCV-like preset (search from scale 1, refinement at every
-        // scale) and a full-resolution one with the refinement at the
-        // finer scales and the median
+        // scale, the flow upsampled to full size) and the full-resolution
+        // one with two linearisations
         ("dis", &[("iterations", "4"), ("refine_iterations", "1")]),
         (
             "dis",
             &[
-                ("preset", "ultrafast"),
-                ("refine_finer", "true"),
+                ("preset", "accurate"),
+                ("iterations", "4"),
                 ("refine_iterations", "1"),
-                ("median", "3"),
+                ("warps", "2"),
             ],
         ),
     ];

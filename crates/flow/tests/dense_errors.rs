@@ -125,7 +125,8 @@ fn out_of_range_parameters() {
         ("dis", "patch_stride", "9"),
         ("dis", "iterations", "0"),
         ("dis", "omega", "2"),
-        ("dis", "median", "4"),
+        ("dis", "warps", "0"),
+        ("dis", "step", "0"),
         ("dis", "finest_scale", "11"),
     ] {
         let r = registry::by_name(m, &[(k.into(), v.into())]);

@@ -98,16 +98,6 @@ const METHODS: &[MethodInfo] = &[
             ("mean_norm", "true", "subtract each patch's mean residual"),
             ("propagation", "true", "try the neighbours' displacements"),
             (
-                "refine_finer",
-                "false",
-                "also refine (no search) at the scales finer than finest_scale",
-            ),
-            (
-                "median",
-                "0",
-                "median filter side on each scale's densified flow (0 = none)",
-            ),
-            (
                 "refine_iterations",
                 "5",
                 "variational fixed-point iterations per scale (0 = none)",
@@ -247,8 +237,6 @@ pub fn by_name(
                     "step" => p.step = parse(n, k, v)?,
                     "mean_norm" => p.mean_normalization = parse(n, k, v)?,
                     "propagation" => p.spatial_propagation = parse(n, k, v)?,
-                    "median" => p.median = parse(n, k, v)?,
-                    "refine_finer" => p.refine_finer = parse(n, k, v)?,
                     "refine_iterations" => p.refine.fixed_point_iterations = parse(n, k, v)?,
                     "sor_iterations" => p.refine.sor_iterations = parse(n, k, v)?,
                     "warps" => p.refine.warps = parse(n, k, v)?,

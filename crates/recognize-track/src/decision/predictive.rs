@@ -796,20 +796,13 @@ mod tests {
             }
             assert_eq!(outs[0], outs[1], "object {c}");
             assert!(outs[0].0.contains(&1), "object {c}");
+            if c == 0 {
+                // The far pixel sees object 0 (only the widened window
+                // reaches it).
+                let (o, l) = &outs[0];
+                assert_eq!((o[44 * w + 60], l[44 * w + 60]), (1, label::CERTAIN_INSIDE));
+            }
         }
-        // The far pixel sees object 0 (only the widened window reaches it).
-        let job = ObjectJob {
-            c: 0,
-            p: &p,
-            prev: t1.plane(0),
-            prev2: t1.plane(0),
-            flow: Some(flow.as_ref()),
-            flow_range: range,
-            dims: (w, h),
-        };
-        let (mut o, mut l) = (vec![0u8; w * h], vec![0u8; w * h]);
-        decide_object(&params, &job, &mut None, &mut o, &mut l).unwrap();
-        assert_eq!((o[44 * w + 60], l[44 * w + 60]), (1, label::CERTAIN_INSIDE));
     }
 
     #[test]

@@ -36,8 +36,7 @@ use super::variational::{Variational, VariationalParams};
 use super::{DenseFlow, check_inputs, require};
 use crate::error::FlowError;
 use densify::{Grid, densify_row};
-use imaging::filter::median_blur_into;
-use imaging::{Border, FlowVec, Image, ImageMut, ImageRef};
+use imaging::{FlowVec, Image, ImageMut, ImageRef};
 use rayon::prelude::*;
 use search::{
     Extended, MAX_PATCH, Plane, SearchCfg, Starts, Template, Tensor, patch_tensors, search_stripe,
@@ -129,14 +128,6 @@ pub struct DisParams {
     pub mean_normalization: bool,
     /// Try the neighbours' displacements before each search.
     pub spatial_propagation: bool,
-    /// After the finest searched scale, refine variationally at each finer
-    /// scale down to full resolution too (no patch search there): most of
-    /// the full-resolution accuracy at a fraction of a full-resolution
-    /// search.
-    pub refine_finer: bool,
-    /// Side of a median filter applied to the densified flow of each scale,
-    /// before the refinement (0 or 1: none); removes isolated wrong patches.
-    pub median: usize,
     /// The variational refinement at each scale (0 fixed-point iterations:
     /// none).
     pub refine: VariationalParams,
@@ -175,8 +166,6 @@ impl DisParams {
             step: 0.125,
             mean_normalization: true,
             spatial_propagation: true,
-            median: 0,
-            refine_finer: false,
             refine: VariationalParams {
                 fixed_point_iterations: refine,
                 warps,
@@ -211,11 +200,6 @@ impl DisParams {
             self.step.is_finite() && self.step > 0.0 && self.step <= 1.0,
             "step",
             "must be in (0, 1]",
-        )?;
-        require(
-            self.median <= 1 || (self.median % 2 == 1 && self.median <= 7),
-            "median",
-            "must be 0, 1, 3, 5 or 7",
         )?;
         self.refine.validate()
     }
@@ -481,17 +465,6 @@ impl Dis {
                 body(y, u, v, a);
             }
         }
-        if pr.median > 1 {
-            for plane in [&mut self.flow.u, &mut self.flow.v] {
-                median_blur_into(
-                    plane.as_ref(),
-                    self.acc.as_mut(),
-                    pr.median,
-                    Border::Replicate,
-                )?;
-                std::mem::swap(plane, &mut self.acc);
-            }
-        }
         self.refine
             .refine(&self.pyr0[s], &self.pyr1[s], &mut self.flow, avx2)
     }
@@ -579,15 +552,7 @@ impl DenseFlow for Dis {
             }
             self.scale(s, init.is_some(), avx2)?;
         }
-        if self.params.refine_finer {
-            for s in (0..finest).rev() {
-                let d = self.pyr0[s].dims();
-                self.flow.refine(&mut self.coarse, d)?;
-                self.refine
-                    .refine(&self.pyr0[s], &self.pyr1[s], &mut self.flow, avx2)?;
-            }
-        }
-        if finest == 0 || self.params.refine_finer {
+        if finest == 0 {
             self.flow.store(flow.rb());
         } else {
             self.full.ensure(w, h)?;
@@ -679,7 +644,7 @@ mod tests {
             }
             let n = (p * p) as f64;
             let want = (s2 - sd * sd / n, sx - sd / n * 17.0, sy + sd / n * 5.0);
-            let got = patch_eval(p, &t, &e, j, i, &s, &tensor, true, true);
+            let got = patch_eval(p, &t, &e, j, i, &s, &tensor, true);
             let close = |a: f32, b: f64| ((a as f64) - b).abs() <= 1e-4 * b.abs().max(1.0);
             assert!(
                 close(got.0, want.0) && close(got.1, want.1) && close(got.2, want.2),

@@ -98,8 +98,8 @@ pub(crate) struct Template<'a> {
 pub(crate) type Tensor = [f32; 5];
 
 /// The mean-normalised sums of one patch at one displacement: `ssd =
-/// sum (d - mean d)^2` and, with `grad`, `bx = sum gx (d - mean d)`, `by`
-/// likewise (`d = I_1(x + u) - I_0(x)`).
+/// sum (d - mean d)^2`, `bx = sum gx (d - mean d)` and `by` likewise
+/// (`d = I_1(x + u) - I_0(x)`).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn patch_eval(
@@ -111,7 +111,6 @@ pub(crate) fn patch_eval(
     s: &Sample,
     tensor: &Tensor,
     mean_norm: bool,
-    grad: bool,
 ) -> (f32, f32, f32) {
     let mut ad = [0f32; MAX_PATCH];
     let mut a2 = [0f32; MAX_PATCH];
@@ -129,10 +128,8 @@ pub(crate) fn patch_eval(
             let d = row[k] - t0[k];
             ad[k] += d;
             a2[k] += d * d;
-            if grad {
-                ax[k] += d * gx[k];
-                ay[k] += d * gy[k];
-            }
+            ax[k] += d * gx[k];
+            ay[k] += d * gy[k];
         }
     }
     let (mut sd, mut s2, mut sx, mut sy) = (0f32, 0f32, 0f32, 0f32);
@@ -301,6 +298,7 @@ fn stripe_impl(
     let (r0, r1) = (rows.start, rows.end);
     let half = p / 2;
     let limit2 = (p * p) as f32;
+    let needs_ssd = cfg.propagate || starts.init.is_some();
     for pass in 0..cfg.passes {
         let forward = pass % 2 == 0;
         for n in 0..(r1 - r0) {
@@ -316,7 +314,6 @@ fn stripe_impl(
                     sx[k] = starts.u.data[c];
                     sy[k] = starts.v.data[c];
                 }
-                let needs_ssd = cfg.propagate || starts.init.is_some();
                 let mut known = None;
                 if needs_ssd {
                     // the candidates: warm start, then the neighbour searched
@@ -343,10 +340,10 @@ fn stripe_impl(
                         }
                     }
                     let s0 = e.sample(p, j, i, sx[k], sy[k]);
-                    let mut best = patch_eval(p, t, e, j, i, &s0, tn, cfg.mean_norm, true);
+                    let mut best = patch_eval(p, t, e, j, i, &s0, tn, cfg.mean_norm);
                     for &(cx, cy) in &cand[..nc] {
                         let s = e.sample(p, j, i, cx, cy);
-                        let c = patch_eval(p, t, e, j, i, &s, tn, cfg.mean_norm, true);
+                        let c = patch_eval(p, t, e, j, i, &s, tn, cfg.mean_norm);
                         if c.0 < best.0 {
                             best = c;
                             sx[k] = cx;
@@ -367,7 +364,7 @@ fn stripe_impl(
                         Some(v) => v,
                         None => {
                             let s = e.sample(p, j, i, ux, uy);
-                            patch_eval(p, t, e, j, i, &s, tn, cfg.mean_norm, true)
+                            patch_eval(p, t, e, j, i, &s, tn, cfg.mean_norm)
                         }
                     };
                     if c >= prev {
@@ -388,15 +385,13 @@ fn stripe_impl(
                         break;
                     }
                 }
-                let (fx, fy) = (ux, uy);
-                sx[k] = fx;
-                sy[k] = fy;
                 // far from the start (more than a patch side): not trusted
-                let (ddx, ddy) = (fx - x0, fy - y0);
-                if ddx * ddx + ddy * ddy > limit2 {
-                    sx[k] = x0;
-                    sy[k] = y0;
-                }
+                let (ddx, ddy) = (ux - x0, uy - y0);
+                (sx[k], sy[k]) = if ddx * ddx + ddy * ddy > limit2 {
+                    (x0, y0)
+                } else {
+                    (ux, uy)
+                };
             }
         }
     }
