@@ -1084,6 +1084,27 @@ fn recognize_track_cases() -> Vec<Case> {
             }))
         })
     })
+    .chain(std::iter::once(case(
+        "recognize-track best at work factor 2 (downscale, step, upscale)",
+        || {
+            use recognize_track::work::{downscale_frame_into, downscale_ids_into};
+            let f = frames();
+            let m0 = Image::<u16>::from_fn(W, H, |x, y| {
+                u16::from((100..180).contains(&x) && (80..160).contains(&y))
+            })?;
+            let (mut sf, mut sm) = (Image::new(1, 1)?, Image::new(1, 1)?);
+            downscale_frame_into(f.rgb[0].as_ref(), 2, &mut sf)?;
+            downscale_ids_into(m0.as_ref(), 2, &mut sm)?;
+            let mut rt = recognize_track::Variant::Best
+                .build(&[(sf.as_ref(), sm.as_ref())], &[1], 0)?
+                .with_work_factor(2)?;
+            rt.init(f.rgb[0].as_ref(), m0.as_ref())?;
+            Ok(Box::new(move |f: &Frames, t| {
+                rt.step(f.rgb[t].as_ref())?;
+                Ok(())
+            }))
+        },
+    )))
     .collect()
 }
 

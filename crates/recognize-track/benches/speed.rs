@@ -1,13 +1,14 @@
 //! Frames per second of the framework at 854x480 with three objects
 //! (synthetic battery-2 at DAVIS 480p size), one thread and all threads,
-//! with the time split per module. `best-farneback` is the best variant
-//! with the Farneback flow it used before DIS (issue 12), run in the same
-//! session so the ratio is measured on the same load.
+//! with the time split per module. `best` runs at its own work
+//! resolution (427x240 here, `recognize_track::work`, the size its VOS
+//! scores are measured at); `best, full size` is the same variant at
+//! 854x480, run in the same session so the ratio is measured on the same
+//! load.
 //!
 //! `cargo bench -p recognize-track --bench speed` (add `-- FRAMES` to
 //! change the 30 measured frames).
 
-use flow::dense::{DenseFlow, Farneback, FarnebackParams};
 use imaging::Image;
 use recognize_track::Variant;
 use std::time::Instant;
@@ -32,13 +33,13 @@ fn main() {
     let ids: Vec<u16> = vec![1, 2, 3];
     let threads = rayon::current_num_threads();
     println!(
-        "| variant | threads | fps | static ms | dynamic ms | flow ms | decision ms | presence ms |"
+        "| variant | threads | work size | fps | static ms | dynamic ms | flow ms | decision ms | presence ms | resample ms |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
-    for (name, v, farneback) in [
-        ("thesis", Variant::Thesis, false),
-        ("best", Variant::Best, false),
-        ("best-farneback", Variant::Best, true),
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for (name, v, factor) in [
+        ("thesis", Variant::Thesis, None),
+        ("best", Variant::Best, None),
+        ("best, full size", Variant::Best, Some(1)),
     ] {
         for n in [1, threads] {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -46,14 +47,12 @@ fn main() {
                 .build()
                 .expect("pool");
             pool.install(|| {
-                let mut rt = v
-                    .build(&[(rendered[0].image.as_ref(), m0.as_ref())], &ids, 0)
-                    .expect("train");
-                if farneback {
-                    let f: Box<dyn DenseFlow + Send> =
-                        Box::new(Farneback::new(FarnebackParams::default()).expect("farneback"));
-                    rt = rt.with_flow(f);
+                let train = [(rendered[0].image.as_ref(), m0.as_ref())];
+                let mut rt = match factor {
+                    Some(f) => v.build_at(&train, &ids, 0, f),
+                    None => v.build(&train, &ids, 0),
                 }
+                .expect("train");
                 rt.init(rendered[0].image.as_ref(), m0.as_ref())
                     .expect("init");
                 let t = Instant::now();
@@ -64,14 +63,17 @@ fn main() {
                 let tm = rt.times();
                 let ms = |d: std::time::Duration| 1e3 * d.as_secs_f64() / tm.frames as f64;
                 println!(
-                    "| {} | {n} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
+                    "| {} | {n} | {}x{} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
                     name,
+                    854 / rt.work_factor(),
+                    480 / rt.work_factor(),
                     frames as f64 / secs,
                     ms(tm.static_recognition),
                     ms(tm.dynamic_recognition),
                     ms(tm.flow),
                     ms(tm.decision),
-                    ms(tm.presence)
+                    ms(tm.presence),
+                    ms(tm.resample)
                 );
             });
         }

@@ -98,6 +98,7 @@ pub mod spots;
 pub mod study;
 pub mod variants;
 pub mod viz;
+pub mod work;
 
 pub use decision::{
     Acceptance, BoxSeed, BoxSeedParams, DecisionInput, MotionModel, Predictive, PredictiveParams,

@@ -36,6 +36,9 @@ pub struct ModuleTimes {
     pub decision: Duration,
     /// Presence control and the id image.
     pub presence: Duration,
+    /// Downscaling frames to the work resolution and the id image back
+    /// ([`RecognizeTrack::with_work_factor`]; zero at factor 1).
+    pub resample: Duration,
     /// Frames stepped.
     pub frames: usize,
 }
@@ -89,6 +92,14 @@ pub struct RecognizeTrack {
     /// `P + u(P)` of the backward flow (motion compensation).
     positions: Image<[f32; 2]>,
     out: Image<u16>,
+    /// Work-resolution factor ([`crate::work`]); 1 = the input size.
+    work_factor: usize,
+    /// The input size (what `init` was given), for the size checks.
+    input_dims: (usize, usize),
+    /// The downscaled frame (taken out while a step runs on it).
+    work_frame: Option<Image<Rgb8>>,
+    /// The id image at the input size when `work_factor > 1`.
+    out_full: Image<u16>,
     started: bool,
     times: ModuleTimes,
 }
@@ -150,6 +161,10 @@ impl RecognizeTrack {
             flow_field: Image::new(1, 1)?,
             positions: Image::new(1, 1)?,
             out: Image::new(1, 1)?,
+            work_factor: 1,
+            input_dims: (0, 0),
+            work_frame: None,
+            out_full: Image::new(1, 1)?,
             started: false,
             times: ModuleTimes::default(),
         })
@@ -183,6 +198,29 @@ impl RecognizeTrack {
     pub fn with_flow_hold(mut self, level: f32) -> Self {
         self.hold = Some(level);
         self
+    }
+
+    /// Runs every module on frames downscaled by the integer `factor`
+    /// ([`crate::work`]: bilinear frames, sampled masks) and gives the id
+    /// images at the input size (nearest neighbour). [`RecognizeTrack::tracks`],
+    /// [`RecognizeTrack::probabilities`], [`RecognizeTrack::labels`] and
+    /// the static probabilities stay at the work size. The recogniser must
+    /// have been trained on frames downscaled the same way
+    /// ([`crate::Variant::build`] does this).
+    ///
+    /// # Errors
+    /// [`RecognizeTrackError::InvalidParameter`] for a factor of 0.
+    pub fn with_work_factor(mut self, factor: usize) -> Result<Self> {
+        if factor == 0 {
+            return Err(crate::error::param("work factor", "must be at least 1"));
+        }
+        self.work_factor = factor;
+        Ok(self)
+    }
+
+    /// The work-resolution factor (1: the input size).
+    pub fn work_factor(&self) -> usize {
+        self.work_factor
     }
 
     /// Turns presence control on.
@@ -252,6 +290,39 @@ impl RecognizeTrack {
                 actual: mask.dims(),
             });
         }
+        if self.work_factor == 1 {
+            self.input_dims = frame.dims();
+            return self.init_work(frame, mask);
+        }
+        let f = self.work_factor;
+        let small = self.take_work_frame(frame)?;
+        let mut small_mask = Image::new(1, 1)?;
+        crate::work::downscale_ids_into(mask, f, &mut small_mask)?;
+        let r = self.init_work(small.as_ref(), small_mask.as_ref());
+        self.work_frame = Some(small);
+        r?;
+        self.finish_input(frame.dims())
+    }
+
+    /// Downscales `frame` into the work buffer, taken out of `self`.
+    fn take_work_frame(&mut self, frame: ImageRef<'_, Rgb8>) -> Result<Image<Rgb8>> {
+        let mut small = match self.work_frame.take() {
+            Some(s) => s,
+            None => Image::new(1, 1)?,
+        };
+        crate::work::downscale_frame_into(frame, self.work_factor, &mut small)?;
+        Ok(small)
+    }
+
+    /// After a work-size init: the input size and its id image.
+    fn finish_input(&mut self, dims: (usize, usize)) -> Result<()> {
+        self.input_dims = dims;
+        self.out_full.ensure_size(dims.0, dims.1)?;
+        crate::work::upscale_ids_into(self.out.as_ref(), self.out_full.as_mut());
+        Ok(())
+    }
+
+    fn init_work(&mut self, frame: ImageRef<'_, Rgb8>, mask: ImageRef<'_, u16>) -> Result<()> {
         let (w, h) = frame.dims();
         self.size_buffers(w, h)?;
         let n = self.ids.len();
@@ -281,6 +352,18 @@ impl RecognizeTrack {
     /// Recogniser errors; [`RecognizeTrackError::ObjectAbsent`] for an
     /// object with no component when presence control is off.
     pub fn init_auto(&mut self, frame: ImageRef<'_, Rgb8>, min_area: usize) -> Result<()> {
+        if self.work_factor == 1 {
+            self.input_dims = frame.dims();
+            return self.init_auto_work(frame, min_area);
+        }
+        let small = self.take_work_frame(frame)?;
+        let r = self.init_auto_work(small.as_ref(), min_area);
+        self.work_frame = Some(small);
+        r?;
+        self.finish_input(frame.dims())
+    }
+
+    fn init_auto_work(&mut self, frame: ImageRef<'_, Rgb8>, min_area: usize) -> Result<()> {
         let (w, h) = frame.dims();
         self.size_buffers(w, h)?;
         self.recogniser.recognise_into(frame, &mut self.q)?;
@@ -371,9 +454,13 @@ impl RecognizeTrack {
         }
     }
 
-    /// The current id image.
+    /// The current id image (at the input size).
     pub fn ids_image(&self) -> &Image<u16> {
-        &self.out
+        if self.work_factor == 1 {
+            &self.out
+        } else {
+            &self.out_full
+        }
     }
 
     /// One frame: `Q = r(I)`, `p = f(p, Q, T^{t-1})`, `T = d(p, T^{t-1},
@@ -388,13 +475,31 @@ impl RecognizeTrack {
         if !self.started {
             return Err(crate::error::param("step", "call init or init_auto first"));
         }
-        if frame.dims() != self.q.dims() {
+        if frame.dims() != self.input_dims {
             return Err(RecognizeTrackError::SizeMismatch {
                 what: "frame",
-                expected: self.q.dims(),
+                expected: self.input_dims,
                 actual: frame.dims(),
             });
         }
+        if self.work_factor == 1 {
+            self.step_work(frame)?;
+            return Ok(&self.out);
+        }
+        let t = Instant::now();
+        let small = self.take_work_frame(frame)?;
+        self.times.resample += t.elapsed();
+        let r = self.step_work(small.as_ref());
+        self.work_frame = Some(small);
+        r?;
+        let t = Instant::now();
+        crate::work::upscale_ids_into(self.out.as_ref(), self.out_full.as_mut());
+        self.times.resample += t.elapsed();
+        Ok(&self.out_full)
+    }
+
+    /// [`RecognizeTrack::step`] on a frame of the work size.
+    fn step_work(&mut self, frame: ImageRef<'_, Rgb8>) -> Result<()> {
         let t0 = Instant::now();
         self.recogniser.recognise_into(frame, &mut self.q)?;
         let t1 = Instant::now();
@@ -468,6 +573,6 @@ impl RecognizeTrack {
         tm.decision += t4 - t3;
         tm.presence += t5 - t4;
         tm.frames += 1;
-        Ok(&self.out)
+        Ok(())
     }
 }

@@ -214,13 +214,83 @@ impl Variant {
         )
     }
 
+    /// The work-resolution factor [`Variant::build`] uses for `w x h`
+    /// frames ([`crate::work`]): [`Variant::Best`] works on at most
+    /// [`crate::work::BEST_MAX_WORK_PIXELS`] pixels (factor 2 on DAVIS's
+    /// 854x480, the resolution its scores were measured at); the thesis
+    /// and the other variants work at the input size, as the thesis did.
+    pub fn work_factor(self, w: usize, h: usize) -> usize {
+        match self {
+            Variant::Best => crate::work::work_factor(w, h, crate::work::BEST_MAX_WORK_PIXELS),
+            _ => 1,
+        }
+    }
+
     /// Trains the recogniser on `frames` (`(frame, id mask)` pairs) for
-    /// `ids` and builds the tracker.
+    /// `ids` and builds the tracker, at the work resolution of
+    /// [`Variant::work_factor`] for the first frame's size (the training
+    /// frames are downscaled to it, and the tracker runs at it).
     ///
     /// # Errors
     /// As [`SpotRecogniser::train`], [`GaborRecogniser::train`] and
     /// [`RecognizeTrack::new`].
     pub fn build(
+        self,
+        frames: &[(ImageRef<'_, Rgb8>, ImageRef<'_, u16>)],
+        ids: &[u16],
+        seed: u64,
+    ) -> Result<RecognizeTrack> {
+        let factor = frames
+            .first()
+            .map_or(1, |(f, _)| self.work_factor(f.width(), f.height()));
+        self.build_at(frames, ids, seed, factor)
+    }
+
+    /// [`Variant::build`] at a given work-resolution `factor` (1: the
+    /// frames' own size).
+    ///
+    /// # Errors
+    /// As [`Variant::build`], and
+    /// [`crate::RecognizeTrackError::InvalidParameter`] for a factor of 0
+    /// or one that leaves no pixel.
+    pub fn build_at(
+        self,
+        frames: &[(ImageRef<'_, Rgb8>, ImageRef<'_, u16>)],
+        ids: &[u16],
+        seed: u64,
+        factor: usize,
+    ) -> Result<RecognizeTrack> {
+        if factor == 0 {
+            return Err(param("work factor", "must be at least 1"));
+        }
+        if factor == 1 {
+            return self.train_and_build(frames, ids, seed);
+        }
+        let mut small = Vec::with_capacity(frames.len());
+        for (f, m) in frames {
+            if m.dims() != f.dims() {
+                return Err(crate::RecognizeTrackError::SizeMismatch {
+                    what: "training mask",
+                    expected: f.dims(),
+                    actual: m.dims(),
+                });
+            }
+            let mut sf = imaging::Image::new(1, 1)?;
+            let mut sm = imaging::Image::new(1, 1)?;
+            crate::work::downscale_frame_into(*f, factor, &mut sf)?;
+            crate::work::downscale_ids_into(*m, factor, &mut sm)?;
+            small.push((sf, sm));
+        }
+        let views: Vec<_> = small
+            .iter()
+            .map(|(f, m)| (f.as_ref(), m.as_ref()))
+            .collect();
+        self.train_and_build(&views, ids, seed)?
+            .with_work_factor(factor)
+    }
+
+    /// [`Variant::build`] at the frames' own size.
+    fn train_and_build(
         self,
         frames: &[(ImageRef<'_, Rgb8>, ImageRef<'_, u16>)],
         ids: &[u16],

@@ -21,7 +21,9 @@ pub const COLOURS: [Rgb8; 5] = [
 /// Draws figure 18 for all objects into `out` (the frame's size): each
 /// pixel takes the colour of the most specific label any object gives it
 /// (certain inside > uncertain accepted > uncertain rejected > outside
-/// probable), blended 60/40 with the frame.
+/// probable), blended 60/40 with the frame. Labels of another size (the
+/// work resolution of [`crate::RecognizeTrack::with_work_factor`]) are
+/// read by nearest neighbour, as the id images are upscaled.
 ///
 /// # Example
 /// ```
@@ -37,14 +39,14 @@ pub const COLOURS: [Rgb8; 5] = [
 /// ```
 ///
 /// # Errors
-/// [`crate::RecognizeTrackError::SizeMismatch`] when sizes differ.
+/// None in practice; image-size errors are passed on.
 pub fn figure18_into(
     frame: ImageRef<'_, Rgb8>,
     labels: &Planes<u8>,
     out: &mut Image<Rgb8>,
 ) -> Result<()> {
-    labels.expect_shape(frame.dims(), labels.count(), "label planes")?;
     let (w, h) = frame.dims();
+    let (lw, lh) = labels.dims();
     out.ensure_size(w, h)?;
     let rank = |l: u8| match l {
         label::CERTAIN_INSIDE => 4,
@@ -53,12 +55,13 @@ pub fn figure18_into(
         label::OUTSIDE_PROBABLE => 1,
         _ => 0,
     };
-    let area = w * h;
+    let area = lw * lh;
     for y in 0..h {
         let src = frame.row(y);
         let dst = out.row_mut(y);
+        let ly = (y * lh / h).min(lh - 1);
         for x in 0..w {
-            let i = y * w + x;
+            let i = ly * lw + (x * lw / w).min(lw - 1);
             let mut best = label::REST;
             for c in 0..labels.count() {
                 let l = labels.as_slice()[c * area + i];

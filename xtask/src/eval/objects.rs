@@ -15,7 +15,10 @@
 //! then objects. To fit CI's budget on 2 cores every method runs on the
 //! frames downscaled by 2 (bilinear; 427x240 and 256x256), and its masks
 //! are upscaled back (nearest) to be scored against the full-size ground
-//! truth. The `synth/battery-*` rows run the thesis's battery (160x120,
+//! truth. The best variant is given the full frames: it downscales them
+//! itself, to the same size and in the same way
+//! (`recognize_track::work`), so its scores are those of a user's run at
+//! 854x480. The `synth/battery-*` rows run the thesis's battery (160x120,
 //! 30 frames) for the thesis configuration and the best variant.
 
 use super::Row;
@@ -250,12 +253,17 @@ pub fn run(data: &Path) -> Result<Vec<Row>> {
             cf.push(colour_refine(&small[t], &p, &seq.ids, &model));
         }
         results.push(cf);
-        // Ours.
-        for v in [Variant::Thesis, Variant::Best] {
-            let mut rt = v.build(&[(small[0].as_ref(), m0.as_ref())], &seq.ids, 0)?;
-            rt.init(small[0].as_ref(), m0.as_ref())?;
-            let mut out = vec![m0.clone()];
-            for f in &small[1..] {
+        // Ours: the thesis on the eval's small frames, best on the full
+        // frames (it downscales to its own work resolution, the same
+        // factor 2 here: `Variant::work_factor`).
+        for (v, frames, first) in [
+            (Variant::Thesis, &small, &m0),
+            (Variant::Best, &seq.frames, &seq.gt[0]),
+        ] {
+            let mut rt = v.build(&[(frames[0].as_ref(), first.as_ref())], &seq.ids, 0)?;
+            rt.init(frames[0].as_ref(), first.as_ref())?;
+            let mut out = vec![rt.ids_image().clone()];
+            for f in &frames[1..] {
                 out.push(rt.step(f.as_ref())?.clone());
             }
             results.push(out);
