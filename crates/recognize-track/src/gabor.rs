@@ -72,6 +72,97 @@ struct Kernel {
     radius: usize,
     even: Vec<f32>,
     odd: Vec<f32>,
+    /// `even` and `odd` with each row zero-padded to `padded` taps (a
+    /// multiple of [`LANES`]), for [`response`].
+    padded: usize,
+    even_p: Vec<f32>,
+    odd_p: Vec<f32>,
+}
+
+/// Accumulator lanes of [`response`]: eight independent partial sums the
+/// compiler keeps in vector registers (a sequential `+=` chain would
+/// neither vectorise nor pipeline).
+const LANES: usize = 8;
+
+impl Kernel {
+    fn new(radius: usize, even: Vec<f32>, odd: Vec<f32>) -> Self {
+        let side = 2 * radius + 1;
+        let padded = side.next_multiple_of(LANES);
+        let pad = |k: &[f32]| {
+            let mut v = vec![0f32; side * padded];
+            for (d, s) in v.chunks_exact_mut(padded).zip(k.chunks_exact(side)) {
+                d[..side].copy_from_slice(s);
+            }
+            v
+        };
+        let (even_p, odd_p) = (pad(&even), pad(&odd));
+        Kernel {
+            radius,
+            even,
+            odd,
+            padded,
+            even_p,
+            odd_p,
+        }
+    }
+}
+
+/// The complex response `(even, odd)` of `ker` centred at `(x, y)` of the
+/// `w x h` gray image, borders replicated: the plain definition, one tap
+/// at a time. [`response`] must give the same sums.
+fn response_reference(
+    gray: &[f32],
+    w: usize,
+    h: usize,
+    ker: &Kernel,
+    x: usize,
+    y: usize,
+) -> (f32, f32) {
+    let r = ker.radius;
+    let side = 2 * r + 1;
+    let (mut re, mut im) = (0f32, 0f32);
+    for dy in 0..side {
+        let yy = (y + dy).saturating_sub(r).min(h - 1);
+        let row = &gray[yy * w..(yy + 1) * w];
+        for dx in 0..side {
+            let xx = (x + dx).saturating_sub(r).min(w - 1);
+            re += ker.even[dy * side + dx] * row[xx];
+            im += ker.odd[dy * side + dx] * row[xx];
+        }
+    }
+    (re, im)
+}
+
+/// [`response_reference`] in [`LANES`] partial sums over the zero-padded
+/// kernel rows where the padded window lies inside the image (the
+/// reference elsewhere): the same products, summed in another order.
+#[inline(always)]
+fn response(gray: &[f32], w: usize, h: usize, ker: &Kernel, x: usize, y: usize) -> (f32, f32) {
+    let r = ker.radius;
+    let pw = ker.padded;
+    if x < r || x - r + pw > w || y < r || y + r >= h {
+        return response_reference(gray, w, h, ker, x, y);
+    }
+    let (mut re, mut im) = ([0f32; LANES], [0f32; LANES]);
+    for dy in 0..2 * r + 1 {
+        let start = (y + dy - r) * w + x - r;
+        let seg = &gray[start..start + pw];
+        let ke = &ker.even_p[dy * pw..(dy + 1) * pw];
+        let ko = &ker.odd_p[dy * pw..(dy + 1) * pw];
+        for ((s, e), o) in seg
+            .chunks_exact(LANES)
+            .zip(ke.chunks_exact(LANES))
+            .zip(ko.chunks_exact(LANES))
+        {
+            for (a, (&s, &e)) in re.iter_mut().zip(s.iter().zip(e)) {
+                *a += e * s;
+            }
+            for (a, (&s, &o)) in im.iter_mut().zip(s.iter().zip(o)) {
+                *a += o * s;
+            }
+        }
+    }
+    (re.iter().sum(), im.iter().sum())
 }
 
 fn kernels(p: &GaborParams) -> Vec<Kernel> {
@@ -98,14 +189,60 @@ fn kernels(p: &GaborParams) -> Vec<Kernel> {
             // Zero-mean even part: no response to flat regions.
             let m = even.iter().sum::<f32>() / even.len() as f32;
             even.iter_mut().for_each(|e| *e -= m);
-            v.push(Kernel {
-                radius: r,
-                even,
-                odd,
-            });
+            v.push(Kernel::new(r, even, odd));
         }
     }
     v
+}
+
+/// The cell grid of a `w x h` frame: `cols x rows` cells of `step` px,
+/// each sampled at its centre `(cx step + step / 2, cy step + step / 2)`
+/// (clamped to the image).
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    w: usize,
+    h: usize,
+    step: usize,
+    cols: usize,
+    rows: usize,
+}
+
+/// Response magnitudes `|g_k * I|` of every kernel at every cell centre,
+/// cell-major (`raw[cell * kernels + k]`), with the AVX2 + FMA build of
+/// the same code when `avx2` is asked for and the CPU has it (Rust does
+/// not contract `a * b + c` into an FMA, so both builds give the same
+/// numbers).
+fn raw_responses(gray: &[f32], g: Grid, kernels: &[Kernel], raw: &mut [f32], avx2: bool) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2_build(gray: &[f32], g: Grid, kernels: &[Kernel], raw: &mut [f32]) {
+            raw_responses_body(gray, g, kernels, raw)
+        }
+        if avx2 && imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { avx2_build(gray, g, kernels, raw) };
+        }
+    }
+    let _ = avx2;
+    raw_responses_body(gray, g, kernels, raw)
+}
+
+/// The body of [`raw_responses`], compiled for the baseline and for AVX2.
+#[inline(always)]
+fn raw_responses_body(gray: &[f32], g: Grid, kernels: &[Kernel], raw: &mut [f32]) {
+    let nf = kernels.len();
+    for cy in 0..g.rows {
+        let y = (cy * g.step + g.step / 2).min(g.h - 1);
+        for cx in 0..g.cols {
+            let x = (cx * g.step + g.step / 2).min(g.w - 1);
+            let out = &mut raw[(cy * g.cols + cx) * nf..(cy * g.cols + cx + 1) * nf];
+            for (o, ker) in out.iter_mut().zip(kernels) {
+                let (re, im) = response(gray, g.w, g.h, ker, x, y);
+                *o = (re * re + im * im).sqrt();
+            }
+        }
+    }
 }
 
 /// Per-cell features of a frame.
@@ -146,39 +283,14 @@ impl CellFeatures {
         let nd = p.features();
         let cells = self.cols * self.rows;
         self.raw.resize(cells * nf, 0.0);
-        for cy in 0..self.rows {
-            let y = (cy * step + step / 2).min(h - 1);
-            for cx in 0..self.cols {
-                let x = (cx * step + step / 2).min(w - 1);
-                for (k, ker) in self.kernels.iter().enumerate() {
-                    let r = ker.radius;
-                    let side = 2 * r + 1;
-                    let (mut re, mut im) = (0f32, 0f32);
-                    for dy in 0..side {
-                        let yy = (y + dy).saturating_sub(r).min(h - 1);
-                        let row = &self.gray[yy * w..(yy + 1) * w];
-                        let (ke, ko) = (
-                            &ker.even[dy * side..(dy + 1) * side],
-                            &ker.odd[dy * side..(dy + 1) * side],
-                        );
-                        if x >= r && x + r < w {
-                            let seg = &row[x - r..x + r + 1];
-                            for i in 0..side {
-                                re += ke[i] * seg[i];
-                                im += ko[i] * seg[i];
-                            }
-                        } else {
-                            for i in 0..side {
-                                let xx = (x + i).saturating_sub(r).min(w - 1);
-                                re += ke[i] * row[xx];
-                                im += ko[i] * row[xx];
-                            }
-                        }
-                    }
-                    self.raw[(cy * self.cols + cx) * nf + k] = (re * re + im * im).sqrt();
-                }
-            }
-        }
+        let grid = Grid {
+            w,
+            h,
+            step,
+            cols: self.cols,
+            rows: self.rows,
+        };
+        raw_responses(&self.gray, grid, &self.kernels, &mut self.raw, true);
         self.feats.resize(cells * nd, 0.0);
         let d = p.dilate as isize;
         for cy in 0..self.rows {
@@ -372,5 +484,59 @@ impl StaticRecogniser for GaborRecogniser {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lane-summed responses equal the one-tap-at-a-time definition
+    /// at every position of a textured image, borders included (same
+    /// products in another order: equal to f32 rounding).
+    #[test]
+    fn lane_sums_equal_the_reference_everywhere() {
+        let (w, h) = (47, 31);
+        let mut s = 0x9e37_79b9u32;
+        let gray: Vec<f32> = (0..w * h)
+            .map(|_| {
+                s ^= s << 13;
+                s ^= s >> 17;
+                s ^= s << 5;
+                (s % 256) as f32
+            })
+            .collect();
+        let ks = kernels(&GaborParams::default());
+        let mut fast_paths = 0;
+        for ker in &ks {
+            for y in 0..h {
+                for x in 0..w {
+                    let (a, b) = response(&gray, w, h, ker, x, y);
+                    let (ra, rb) = response_reference(&gray, w, h, ker, x, y);
+                    let scale = 1e-4 * (1.0 + ra.abs().max(rb.abs()));
+                    assert!(
+                        (a - ra).abs() <= scale && (b - rb).abs() <= scale,
+                        "({x}, {y}): {a} {b} vs {ra} {rb}"
+                    );
+                    let r = ker.radius;
+                    fast_paths +=
+                        usize::from(x >= r && x - r + ker.padded <= w && y >= r && y + r < h);
+                }
+            }
+        }
+        assert!(fast_paths > 0, "the lane path ran");
+        // Both builds of the whole grid give the same numbers.
+        let g = Grid {
+            w,
+            h,
+            step: 4,
+            cols: w.div_ceil(4),
+            rows: h.div_ceil(4),
+        };
+        let n = g.cols * g.rows * ks.len();
+        let (mut a, mut b) = (vec![0f32; n], vec![0f32; n]);
+        raw_responses(&gray, g, &ks, &mut a, false);
+        raw_responses(&gray, g, &ks, &mut b, true);
+        assert_eq!(a, b);
     }
 }

@@ -166,7 +166,7 @@ impl Mlp {
             for i in 0..self.n_in {
                 a += w[i] * (x[i] - self.mean[i]) * self.scale[i];
             }
-            *h = a.tanh();
+            *h = fast_tanh(a);
         }
         for (k, o) in out.iter_mut().enumerate().take(self.n_out) {
             let w = &self.w2[k * self.n_hidden..(k + 1) * self.n_hidden];
@@ -565,8 +565,59 @@ pub(crate) fn shuffle<T>(v: &mut [T], rng: &mut SplitMix64) {
     }
 }
 
+/// `tanh` as a rational function of odd degree 13 over even degree 6 on
+/// `|x| <= 7.9053` (where `tanh` rounds to 1 in `f32`), clamped outside:
+/// the minimax form Eigen evaluates (`generic_fast_tanh_float`), here in
+/// scalar code the compiler inlines. Absolute error under `4e-7`, tested
+/// against `f64::tanh`; it replaces libm's `tanhf`, which cost a sixth of
+/// the best variant's frame time in the hidden layers of the per-cell
+/// Gabor perceptron. Training keeps `f32::tanh`.
+#[inline]
+pub(crate) fn fast_tanh(x: f32) -> f32 {
+    const CLAMP: f32 = 7.905_311;
+    const A: [f32; 7] = [
+        4.893_524_6e-3,
+        6.372_619e-4,
+        1.485_722_4e-5,
+        5.122_297e-8,
+        -8.604_672e-11,
+        2.000_188e-13,
+        -2.760_768_5e-16,
+    ];
+    const B: [f32; 4] = [4.893_525e-3, 2.268_434_6e-3, 1.185_347e-4, 1.198_258_4e-6];
+    if x.abs() < 4e-4 {
+        return x;
+    }
+    let x = x.clamp(-CLAMP, CLAMP);
+    let x2 = x * x;
+    let mut p = A[6];
+    for &c in A[..6].iter().rev() {
+        p = p * x2 + c;
+    }
+    let mut q = B[3];
+    for &c in B[..3].iter().rev() {
+        q = q * x2 + c;
+    }
+    x * p / q
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn fast_tanh_is_within_4e_7_of_tanh() {
+        let mut worst = 0f64;
+        for i in -240_000..=240_000 {
+            let x = i as f32 * 5e-5;
+            let e = (f64::from(super::fast_tanh(x)) - f64::from(x).tanh()).abs();
+            worst = worst.max(e);
+        }
+        assert!(worst < 4e-7, "max error {worst:e}");
+        // Saturated far out, and odd.
+        assert!((1.0 - super::fast_tanh(1e6)).abs() < 4e-7);
+        assert_eq!(super::fast_tanh(-1e6), -super::fast_tanh(1e6));
+        assert!(super::fast_tanh(f32::NAN).is_nan());
+    }
+
     use super::*;
 
     fn blobs(n: usize, seed: u64) -> (Vec<Vec<f32>>, Vec<usize>) {

@@ -8,7 +8,6 @@ use crate::decision::{
 };
 use crate::dynamic::{DynamicRecognition, Eq7, Possibility};
 use crate::error::{Result, param};
-use crate::features::FeatureSet;
 use crate::gabor::{GaborParams, GaborRecogniser};
 use crate::mlp::TrainParams;
 use crate::pipeline::RecognizeTrack;
@@ -86,7 +85,7 @@ pub enum Variant {
     /// Presence control + Gabor local features combined with colour spots.
     Gabor,
     /// Presence control + dense-flow motion (eps 2, delta 0: the flow
-    /// carries the scale), position features, the memory of eq 7 motion
+    /// carries the scale), the memory of eq 7 motion
     /// compensated by the same backward DIS flow ([`best_flow_params`])
     /// ([`RecognizeTrack::with_motion_compensation`]), acceptance at
     /// [`BEST_THETA`], the flow-propagated track held where static
@@ -144,15 +143,19 @@ impl Variant {
             })
     }
 
-    /// Spot settings of this variant.
+    /// Spot settings of this variant: the thesis's features (size, mean
+    /// and variance RGB) for every variant. Best used the spot position as
+    /// well until its work resolution was measured (`cargo run --release
+    /// -- recognize-track --variant best` on each VOS sequence, scored by
+    /// `pursuit eval objects`, J with position / without): blackswan
+    /// 0.801 / 0.795 and car-shadow 0.642 / 0.723 (tuning), libby 0.238 /
+    /// 0.238, gold-fish 0.559 / 0.604, kid-football 0.535 / 0.505
+    /// (validation). An absolute position learned on the first frame
+    /// votes against an object once it has moved away from where it was
+    /// trained, which is why car-shadow (a car crossing the frame) gains
+    /// most.
     pub fn spot_params(self) -> SpotParams {
-        match self {
-            Variant::Best => SpotParams {
-                features: FeatureSet::parse("size+mean+variance+position").expect("valid"),
-                ..SpotParams::default()
-            },
-            _ => SpotParams::default(),
-        }
+        SpotParams::default()
     }
 
     /// Training settings of this variant (seeded).
@@ -298,13 +301,14 @@ impl Variant {
     ) -> Result<RecognizeTrack> {
         let tp = self.train_params(seed);
         let (spots, _) = SpotRecogniser::train(frames, ids, self.spot_params(), &tp)?;
-        let recogniser: Box<dyn StaticRecogniser> = if self == Variant::Gabor {
-            let gp = TrainParams { hidden: 32, ..tp };
-            let (g, _) = GaborRecogniser::train(frames, ids, GaborParams::default(), &gp)?;
-            Box::new(Combined::new(spots, g, 0.5)?)
-        } else {
-            Box::new(spots)
-        };
+        let recogniser: Box<dyn StaticRecogniser> =
+            if matches!(self, Variant::Gabor | Variant::Best) {
+                let gp = TrainParams { hidden: 32, ..tp };
+                let (g, _) = GaborRecogniser::train(frames, ids, GaborParams::default(), &gp)?;
+                Box::new(Combined::new(spots, g, 0.5)?)
+            } else {
+                Box::new(spots)
+            };
         self.build_with(recogniser, ids)
     }
 

@@ -35,7 +35,12 @@ fn run(factor: usize) -> ObjectScore {
     ids.dedup();
     ids.retain(|&i| i != 0);
     let mut rt = Variant::Best
-        .build_at(&[(frames[0].image.as_ref(), gt[0].as_ref())], &ids, 0, factor)
+        .build_at(
+            &[(frames[0].image.as_ref(), gt[0].as_ref())],
+            &ids,
+            0,
+            factor,
+        )
         .unwrap();
     assert_eq!(rt.work_factor(), factor);
     rt.init(frames[0].image.as_ref(), gt[0].as_ref()).unwrap();
@@ -60,11 +65,19 @@ fn run(factor: usize) -> ObjectScore {
 fn half_resolution_tracks_nearly_as_well_as_full() {
     let full = run(1);
     let half = run(2);
-    println!("battery-2 320x240: J full {:.3}, half {:.3}", full.j, half.j);
+    println!(
+        "battery-2 320x240: J full {:.3}, half {:.3}",
+        full.j, half.j
+    );
     // Nearest upscaling of a half-size mask misplaces at most a one-pixel
     // band of the input size along each boundary; the objects here are
     // 30-60 px across, so that band costs a few hundredths of J, not more.
-    assert!(half.j > full.j - 0.08, "half {:.3} vs full {:.3}", half.j, full.j);
+    assert!(
+        half.j > full.j - 0.08,
+        "half {:.3} vs full {:.3}",
+        half.j,
+        full.j
+    );
     // And the half-size run still tracks: well above what copying the
     // first mask would keep of moving objects.
     assert!(half.j > 0.6, "half-size J {:.3}", half.j);
@@ -74,7 +87,12 @@ fn half_resolution_tracks_nearly_as_well_as_full() {
 fn frames_of_another_size_are_rejected() {
     let (frames, gt) = scene();
     let mut rt = Variant::Best
-        .build_at(&[(frames[0].image.as_ref(), gt[0].as_ref())], &[1, 2, 3], 0, 2)
+        .build_at(
+            &[(frames[0].image.as_ref(), gt[0].as_ref())],
+            &[1, 2, 3],
+            0,
+            2,
+        )
         .unwrap();
     rt.init(frames[0].image.as_ref(), gt[0].as_ref()).unwrap();
     let small = Image::<[u8; 3]>::filled(SIZE.0 / 2, SIZE.1 / 2, [0; 3]).unwrap();

@@ -109,7 +109,7 @@ pub fn run(root: &Path, a: EvalArgs) -> Result<()> {
         std::fs::write(p, serde_json::to_string_pretty(&v)?)?;
     }
     if a.check {
-        check_floors(root, &rows)?;
+        check_floors(root, &rows, a.only.is_some())?;
     }
     Ok(())
 }
@@ -137,14 +137,22 @@ fn print_table(name: &str, rows: &[Row]) {
     }
 }
 
-fn check_floors(root: &Path, rows: &[Row]) -> Result<()> {
+/// Checks every recorded floor against `rows`. With `partial` (an
+/// `--only` run) floors of capability families that did not run (`flow`,
+/// `objects`, ...: the capability's part before its first `/`) are skipped
+/// and counted, not failed; a family that ran must still have every row.
+fn check_floors(root: &Path, rows: &[Row], partial: bool) -> Result<()> {
     let path = root.join("xtask").join("eval-floors.json");
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let floors: BTreeMap<String, f64> =
         serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let family = |c: &str| c.split('/').next().unwrap_or(c).to_string();
+    let ran: std::collections::BTreeSet<String> =
+        rows.iter().map(|r| family(&r.capability)).collect();
     let mut bad = Vec::new();
     let mut checked = 0;
+    let mut skipped = 0;
     for (key, &floor) in &floors {
         let (key_base, is_max) = match key.strip_suffix("_max") {
             Some(k) => (k, true),
@@ -157,6 +165,10 @@ fn check_floors(root: &Path, rows: &[Row]) -> Result<()> {
                 path.display()
             );
         };
+        if partial && !ran.contains(&family(capability)) {
+            skipped += 1;
+            continue;
+        }
         let Some(row) = rows
             .iter()
             .find(|r| r.capability == capability && r.sequence == sequence)
@@ -179,7 +191,14 @@ fn check_floors(root: &Path, rows: &[Row]) -> Result<()> {
             ));
         }
     }
-    println!("eval floors: {checked} checked, {} failed", bad.len());
+    if partial {
+        println!(
+            "eval floors: {checked} checked, {} failed, {skipped} skipped (not run under --only)",
+            bad.len()
+        );
+    } else {
+        println!("eval floors: {checked} checked, {} failed", bad.len());
+    }
     if !bad.is_empty() {
         bail!("scores regressed:\n  {}", bad.join("\n  "));
     }
