@@ -34,51 +34,45 @@
 //! ## Measured on the shared VOS sequences
 //!
 //! `cargo run --release -p xtask -- eval --data ../shared/datasets --only
-//! objects` (frames downscaled by 2, DAVIS frames 1..T-2, 35 s on the
-//! loaded 2 cores), J per sequence; [`Variant::Best`]'s settings were
-//! chosen on the synthetic battery and the tuning sequences blackswan and
+//! objects` (DAVIS frames 1..T-2; the baselines and the thesis run on the
+//! frames downscaled by 2 to fit CI's budget, best is given the full
+//! frames and downscales them itself to the same 427x240 / 256x256,
+//! [`work`]), J per sequence; [`Variant::Best`]'s settings were chosen on
+//! the synthetic battery and the tuning sequences blackswan and
 //! car-shadow; libby, gold-fish and kid-football are validation only.
-//! "Best (Farneback)" is best with the Farneback flow it used before its
-//! flow became DIS ([`variants::best_flow_params`], issue 12):
+//! The three columns of best show its last two changes: "DIS, position"
+//! is best as it was (spot features with position, colour spots alone),
+//! "no position" drops the spot position, and "best" adds the Gabor
+//! recogniser ([`Combined`], equal weights):
 //!
-//! | sequence | copy | flow (Farneback) | colour + flow | thesis | best before | best (Farneback) | best |
+//! | sequence | copy | flow (Farneback) | colour + flow | thesis | best: DIS, position | no position | **best** |
 //! |---|---|---|---|---|---|---|---|
-//! | blackswan (tuning) | 0.540 | 0.748 | 0.520 | 0.386 | 0.453 | 0.795 | **0.801** |
-//! | car-shadow (tuning) | 0.409 | 0.622 | 0.336 | 0.305 | 0.472 | 0.638 | **0.642** |
-//! | libby | 0.301 | 0.264 | **0.328** | 0.227 | 0.443 | 0.288 | 0.238 |
-//! | gold-fish | 0.313 | 0.542 | 0.486 | 0.281 | 0.346 | 0.536 | **0.559** |
-//! | kid-football | 0.302 | 0.497 | 0.508 | 0.393 | 0.495 | 0.531 | **0.535** |
-//! | mean | 0.373 | 0.535 | 0.436 | 0.318 | 0.442 | 0.558 | 0.555 |
+//! | blackswan (tuning) | 0.540 | 0.748 | 0.520 | 0.386 | 0.801 | 0.795 | **0.903** |
+//! | car-shadow (tuning) | 0.409 | 0.622 | 0.336 | 0.305 | 0.642 | 0.723 | **0.730** |
+//! | libby | 0.301 | 0.264 | 0.328 | 0.227 | 0.238 | 0.238 | **0.370** |
+//! | gold-fish | 0.313 | 0.542 | 0.486 | 0.281 | 0.559 | 0.604 | **0.695** |
+//! | kid-football | 0.302 | 0.497 | 0.508 | 0.393 | 0.535 | 0.505 | **0.597** |
+//! | mean | 0.373 | 0.535 | 0.436 | 0.318 | 0.555 | 0.573 | **0.659** |
 //!
-//! Boundary F of best: 0.734, 0.557, 0.496, 0.527, 0.587 (mean 0.580;
-//! 0.574 with Farneback, 0.401 before). "Best before" is the variant
-//! without motion compensation, flow hold and object-versus-background
-//! support, at theta 0.4. Best beats every baseline on blackswan,
-//! car-shadow, gold-fish and kid-football and loses on libby (a small dog
-//! moving fast: the flow misses it, more often with DIS than with
-//! Farneback, and theta 0.6 lets no pixel outside the compensated track
-//! in), so the issue's target (mean J 0.65, every baseline beaten on
-//! every sequence) is not met. The flow baseline stays Farneback: DIS
-//! propagation scores mean J 0.465 (ultrafast), 0.400 (fast), 0.447
-//! (medium) and 0.535 (best's settings, libby 0.169 against 0.264).
+//! Best beats every baseline on every sequence and its mean J is 0.659,
+//! over the issue's 0.65; boundary F of best: 0.951, 0.601, 0.572,
+//! 0.722, 0.660 (mean 0.701). Both changes were chosen on the tuning
+//! pair (both rise with each) and the validation sequences rose with
+//! them, except kid-football without position alone. Why they help:
+//! - an absolute position learned on the first frame votes against an
+//!   object that has moved away from where it was trained (car-shadow is
+//!   a car crossing the frame);
+//! - the Gabor cells add local texture to the colour spots' evidence;
+//!   libby's recall rose from 0.25 to 0.39 (precision 0.88 to 0.91):
+//!   the track erodes less where the colour spots alone call the dog
+//!   background.
+//! The flow baseline stays Farneback: DIS propagation scores mean J 0.465
+//! (ultrafast), 0.400 (fast), 0.447 (medium) and 0.535 (best's settings,
+//! libby 0.169 against 0.264).
 //!
-//! Speed (`cargo bench -p recognize-track --bench speed -- 10`, 854x480,
-//! three objects, 2 cores shared with another engineer's builds; medians
-//! per column of 3 runs, each running the rows in turn): one thread,
-//! thesis 11.8 fps (static recognition 73.9 ms, dynamic 2.8 ms, decision
-//! 7.1 ms per frame), best 7.1 fps (static 71.3 ms, DIS flow 45.1 ms,
-//! dynamic with the two compensation warps 15.5 ms, decision 6.0 ms,
-//! presence 3.2 ms), best with Farneback 2.6 fps (its flow 275 ms); both
-//! threads, best 7.6 fps (static 66.1 ms, flow 43.3 ms) and with
-//! Farneback 2.9 fps (the second core was busy with the other builds).
-//! Against best with Farneback in the same runs, best is 2.8 times faster
-//! on one thread (the runs' ratios 3.0, 2.6, 2.8) and 2.5 on both (2.3,
-//! 2.5, 2.6); against best before issue 12's work (Farneback and the
-//! whole-image decision scan, 2.6 fps on one thread and both, measured an
-//! hour earlier the same way) 2.7 and 2.9 times. Static recognition is
-//! now the largest part and 25 fps is not reached. The flow was already
-//! computed for best's motion model before the compensation; the
-//! compensation reuses it.
+//! Speed: see the [`pipeline`] and `benches/speed.rs` (`cargo bench -p
+//! recognize-track --bench speed`); the numbers measured are in the
+//! README.
 #![deny(missing_docs)]
 
 pub mod compensate;

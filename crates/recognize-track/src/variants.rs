@@ -84,7 +84,10 @@ pub enum Variant {
     Kalman,
     /// Presence control + Gabor local features combined with colour spots.
     Gabor,
-    /// Presence control + dense-flow motion (eps 2, delta 0: the flow
+    /// Static recognition by the colour spots and the Gabor cells
+    /// combined (as [`Variant::Gabor`]), at the work resolution of
+    /// [`Variant::work_factor`] (427x240 for DAVIS frames), presence
+    /// control + dense-flow motion (eps 2, delta 0: the flow
     /// carries the scale), the memory of eq 7 motion
     /// compensated by the same backward DIS flow ([`best_flow_params`])
     /// ([`RecognizeTrack::with_motion_compensation`]), acceptance at

@@ -15,7 +15,12 @@
 //! then objects. To fit CI's budget on 2 cores every method runs on the
 //! frames downscaled by 2 (bilinear; 427x240 and 256x256), and its masks
 //! are upscaled back (nearest) to be scored against the full-size ground
-//! truth. The best variant is given the full frames: it downscales them
+//! truth. Floors (`xtask/eval-floors.json`): the best variant's VOS J and
+//! boundary F are held to their measured values minus 0.01 and its mean J
+//! to the target 0.65, so CI fails when it stops meeting the
+//! target; each of its per-sequence J floors lies above every baseline's J
+//! on that sequence (copy, flow, colour + flow: deterministic, like best).
+//! The best variant is given the full frames: it downscales them
 //! itself, to the same size and in the same way
 //! (`recognize_track::work`), so its scores are those of a user's run at
 //! 854x480. The `synth/battery-*` rows run the thesis's battery (160x120,
