@@ -67,13 +67,12 @@ impl GaborParams {
     }
 }
 
+/// One Gabor pair of radius `radius`: its even (cosine) and odd (sine)
+/// parts, `2 radius + 1` rows each zero-padded from `2 radius + 1` to
+/// `padded` taps (a multiple of [`LANES`]), for [`response`].
 #[derive(Debug, Clone)]
 struct Kernel {
     radius: usize,
-    even: Vec<f32>,
-    odd: Vec<f32>,
-    /// `even` and `odd` with each row zero-padded to `padded` taps (a
-    /// multiple of [`LANES`]), for [`response`].
     padded: usize,
     even_p: Vec<f32>,
     odd_p: Vec<f32>,
@@ -98,8 +97,6 @@ impl Kernel {
         let (even_p, odd_p) = (pad(&even), pad(&odd));
         Kernel {
             radius,
-            even,
-            odd,
             padded,
             even_p,
             odd_p,
@@ -107,6 +104,7 @@ impl Kernel {
     }
 }
 
+#[cfg(test)]
 /// The complex response `(even, odd)` of `ker` centred at `(x, y)` of the
 /// `w x h` gray image, borders replicated: the plain definition, one tap
 /// at a time. [`response`] must give the same sums.
@@ -126,27 +124,75 @@ fn response_reference(
         let row = &gray[yy * w..(yy + 1) * w];
         for dx in 0..side {
             let xx = (x + dx).saturating_sub(r).min(w - 1);
-            re += ker.even[dy * side + dx] * row[xx];
-            im += ker.odd[dy * side + dx] * row[xx];
+            re += ker.even_p[dy * ker.padded + dx] * row[xx];
+            im += ker.odd_p[dy * ker.padded + dx] * row[xx];
         }
     }
     (re, im)
 }
 
-/// [`response_reference`] in [`LANES`] partial sums over the zero-padded
-/// kernel rows where the padded window lies inside the image (the
-/// reference elsewhere): the same products, summed in another order.
+/// A border cell's window copied with replicated borders, and the
+/// `(x, y, radius, padded)` it was copied for: the kernels of one
+/// wavelength share a radius, so consecutive kernels reuse the copy.
+#[derive(Debug, Default)]
+struct Patch {
+    buf: Vec<f32>,
+    key: Option<(usize, usize, usize, usize)>,
+}
+
+/// The window of `ker` centred at `(x, y)`: `(buffer, first, stride)`
+/// with row `dy` of the window at `buffer[first + dy * stride..][..padded]`.
+/// Inside the image that is the gray image itself; near a border the
+/// window is copied into `patch` with replicated borders (the reference's
+/// clamped taps; the padding columns meet zero weights).
 #[inline(always)]
-fn response(gray: &[f32], w: usize, h: usize, ker: &Kernel, x: usize, y: usize) -> (f32, f32) {
-    let r = ker.radius;
-    let pw = ker.padded;
-    if x < r || x - r + pw > w || y < r || y + r >= h {
-        return response_reference(gray, w, h, ker, x, y);
+fn window<'a>(
+    gray: &'a [f32],
+    w: usize,
+    h: usize,
+    ker: &Kernel,
+    x: usize,
+    y: usize,
+    patch: &'a mut Patch,
+) -> (&'a [f32], usize, usize) {
+    let (r, pw) = (ker.radius, ker.padded);
+    if x >= r && x - r + pw <= w && y >= r && y + r < h {
+        return (gray, (y - r) * w + x - r, w);
     }
+    if patch.key != Some((x, y, r, pw)) {
+        patch.buf.clear();
+        for dy in 0..2 * r + 1 {
+            let yy = (y + dy).saturating_sub(r).min(h - 1);
+            let row = &gray[yy * w..(yy + 1) * w];
+            patch
+                .buf
+                .extend((0..pw).map(|dx| row[(x + dx).saturating_sub(r).min(w - 1)]));
+        }
+        patch.key = Some((x, y, r, pw));
+    }
+    (&patch.buf, 0, pw)
+}
+
+/// [`response_reference`] in [`LANES`] partial sums over the zero-padded
+/// kernel rows: the same products, summed in another order. Lane `l`
+/// accumulates columns `l, l + 8, ...` of every row in row order, and the
+/// lanes are then summed in order, exactly as the AVX2 build
+/// ([`response_avx2`]) does, so the two give the same bits.
+#[inline(always)]
+fn response(
+    gray: &[f32],
+    w: usize,
+    h: usize,
+    ker: &Kernel,
+    x: usize,
+    y: usize,
+    patch: &mut Patch,
+) -> (f32, f32) {
+    let (buf, first, stride) = window(gray, w, h, ker, x, y, patch);
+    let pw = ker.padded;
     let (mut re, mut im) = ([0f32; LANES], [0f32; LANES]);
-    for dy in 0..2 * r + 1 {
-        let start = (y + dy - r) * w + x - r;
-        let seg = &gray[start..start + pw];
+    for dy in 0..2 * ker.radius + 1 {
+        let seg = &buf[first + dy * stride..first + dy * stride + pw];
         let ke = &ker.even_p[dy * pw..(dy + 1) * pw];
         let ko = &ker.odd_p[dy * pw..(dy + 1) * pw];
         for ((s, e), o) in seg
@@ -154,15 +200,61 @@ fn response(gray: &[f32], w: usize, h: usize, ker: &Kernel, x: usize, y: usize) 
             .zip(ke.chunks_exact(LANES))
             .zip(ko.chunks_exact(LANES))
         {
-            for (a, (&s, &e)) in re.iter_mut().zip(s.iter().zip(e)) {
-                *a += e * s;
-            }
-            for (a, (&s, &o)) in im.iter_mut().zip(s.iter().zip(o)) {
-                *a += o * s;
+            for l in 0..LANES {
+                re[l] += e[l] * s[l];
+                im[l] += o[l] * s[l];
             }
         }
     }
     (re.iter().sum(), im.iter().sum())
+}
+
+/// [`response`] with the eight lanes in one AVX register each: the same
+/// multiplies and adds per lane in the same order (no FMA), so the same
+/// numbers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn response_avx2(
+    gray: &[f32],
+    w: usize,
+    h: usize,
+    ker: &Kernel,
+    x: usize,
+    y: usize,
+    patch: &mut Patch,
+) -> (f32, f32) {
+    use std::arch::x86_64::{
+        _mm256_add_ps, _mm256_loadu_ps, _mm256_mul_ps, _mm256_setzero_ps, _mm256_storeu_ps,
+    };
+    let (buf, first, stride) = window(gray, w, h, ker, x, y, patch);
+    let pw = ker.padded;
+    let (mut re, mut im) = (_mm256_setzero_ps(), _mm256_setzero_ps());
+    for dy in 0..2 * ker.radius + 1 {
+        let seg = &buf[first + dy * stride..first + dy * stride + pw];
+        let ke = &ker.even_p[dy * pw..(dy + 1) * pw];
+        let ko = &ker.odd_p[dy * pw..(dy + 1) * pw];
+        for c in (0..pw).step_by(LANES) {
+            // SAFETY: `seg`, `ke` and `ko` hold `pw` floats (the slices
+            // above; `pw` is a multiple of LANES), so 8 floats from `c`.
+            let (sv, ev, ov) = unsafe {
+                (
+                    _mm256_loadu_ps(seg.as_ptr().add(c)),
+                    _mm256_loadu_ps(ke.as_ptr().add(c)),
+                    _mm256_loadu_ps(ko.as_ptr().add(c)),
+                )
+            };
+            re = _mm256_add_ps(re, _mm256_mul_ps(ev, sv));
+            im = _mm256_add_ps(im, _mm256_mul_ps(ov, sv));
+        }
+    }
+    let (mut a, mut b) = ([0f32; LANES], [0f32; LANES]);
+    // SAFETY: `a` and `b` hold 8 floats each.
+    unsafe {
+        _mm256_storeu_ps(a.as_mut_ptr(), re);
+        _mm256_storeu_ps(b.as_mut_ptr(), im);
+    }
+    (a.iter().sum(), b.iter().sum())
 }
 
 fn kernels(p: &GaborParams) -> Vec<Kernel> {
@@ -212,25 +304,51 @@ struct Grid {
 /// the same code when `avx2` is asked for and the CPU has it (Rust does
 /// not contract `a * b + c` into an FMA, so both builds give the same
 /// numbers).
-fn raw_responses(gray: &[f32], g: Grid, kernels: &[Kernel], raw: &mut [f32], avx2: bool) {
+fn raw_responses(
+    gray: &[f32],
+    g: Grid,
+    kernels: &[Kernel],
+    raw: &mut [f32],
+    patch: &mut Patch,
+    avx2: bool,
+) {
+    // A new image: no copied window is valid any more.
+    patch.key = None;
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx2,fma")]
-        fn avx2_build(gray: &[f32], g: Grid, kernels: &[Kernel], raw: &mut [f32]) {
-            raw_responses_body(gray, g, kernels, raw)
+        fn avx2_build(
+            gray: &[f32],
+            g: Grid,
+            kernels: &[Kernel],
+            raw: &mut [f32],
+            patch: &mut Patch,
+        ) {
+            raw_responses_body(gray, g, kernels, raw, patch, |gray, ker, x, y, patch| {
+                response_avx2(gray, g.w, g.h, ker, x, y, patch)
+            })
         }
         if avx2 && imaging::simd::avx2_available() {
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { avx2_build(gray, g, kernels, raw) };
+            return unsafe { avx2_build(gray, g, kernels, raw, patch) };
         }
     }
     let _ = avx2;
-    raw_responses_body(gray, g, kernels, raw)
+    raw_responses_body(gray, g, kernels, raw, patch, |gray, ker, x, y, patch| {
+        response(gray, g.w, g.h, ker, x, y, patch)
+    })
 }
 
-/// The body of [`raw_responses`], compiled for the baseline and for AVX2.
+/// The body of [`raw_responses`], over one response function.
 #[inline(always)]
-fn raw_responses_body(gray: &[f32], g: Grid, kernels: &[Kernel], raw: &mut [f32]) {
+fn raw_responses_body(
+    gray: &[f32],
+    g: Grid,
+    kernels: &[Kernel],
+    raw: &mut [f32],
+    patch: &mut Patch,
+    resp: impl Fn(&[f32], &Kernel, usize, usize, &mut Patch) -> (f32, f32),
+) {
     let nf = kernels.len();
     for cy in 0..g.rows {
         let y = (cy * g.step + g.step / 2).min(g.h - 1);
@@ -238,7 +356,7 @@ fn raw_responses_body(gray: &[f32], g: Grid, kernels: &[Kernel], raw: &mut [f32]
             let x = (cx * g.step + g.step / 2).min(g.w - 1);
             let out = &mut raw[(cy * g.cols + cx) * nf..(cy * g.cols + cx + 1) * nf];
             for (o, ker) in out.iter_mut().zip(kernels) {
-                let (re, im) = response(gray, g.w, g.h, ker, x, y);
+                let (re, im) = resp(gray, ker, x, y, patch);
                 *o = (re * re + im * im).sqrt();
             }
         }
@@ -252,6 +370,8 @@ struct CellFeatures {
     gray: Vec<f32>,
     raw: Vec<f32>,
     feats: Vec<f32>,
+    /// A border cell's window with replicated borders ([`window`]).
+    patch: Patch,
     cols: usize,
     rows: usize,
 }
@@ -263,6 +383,7 @@ impl CellFeatures {
             gray: Vec::new(),
             raw: Vec::new(),
             feats: Vec::new(),
+            patch: Patch::default(),
             cols: 0,
             rows: 0,
         }
@@ -290,7 +411,14 @@ impl CellFeatures {
             cols: self.cols,
             rows: self.rows,
         };
-        raw_responses(&self.gray, grid, &self.kernels, &mut self.raw, true);
+        raw_responses(
+            &self.gray,
+            grid,
+            &self.kernels,
+            &mut self.raw,
+            &mut self.patch,
+            true,
+        );
         self.feats.resize(cells * nd, 0.0);
         let d = p.dilate as isize;
         for cy in 0..self.rows {
@@ -508,10 +636,11 @@ mod tests {
             .collect();
         let ks = kernels(&GaborParams::default());
         let mut fast_paths = 0;
+        let mut patch = Patch::default();
         for ker in &ks {
             for y in 0..h {
                 for x in 0..w {
-                    let (a, b) = response(&gray, w, h, ker, x, y);
+                    let (a, b) = response(&gray, w, h, ker, x, y, &mut patch);
                     let (ra, rb) = response_reference(&gray, w, h, ker, x, y);
                     let scale = 1e-4 * (1.0 + ra.abs().max(rb.abs()));
                     assert!(
@@ -535,8 +664,15 @@ mod tests {
         };
         let n = g.cols * g.rows * ks.len();
         let (mut a, mut b) = (vec![0f32; n], vec![0f32; n]);
-        raw_responses(&gray, g, &ks, &mut a, false);
-        raw_responses(&gray, g, &ks, &mut b, true);
+        raw_responses(&gray, g, &ks, &mut a, &mut patch, false);
+        raw_responses(&gray, g, &ks, &mut b, &mut patch, true);
         assert_eq!(a, b);
+        // A second frame through the same scratch: its own border windows.
+        let other: Vec<f32> = gray.iter().map(|v| 255.0 - v).collect();
+        let mut c = vec![0f32; n];
+        raw_responses(&other, g, &ks, &mut c, &mut patch, true);
+        let mut fresh = Patch::default();
+        raw_responses(&other, g, &ks, &mut b, &mut fresh, true);
+        assert_eq!(c, b);
     }
 }

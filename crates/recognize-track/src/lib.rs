@@ -66,6 +66,7 @@
 //!   libby's recall rose from 0.25 to 0.39 (precision 0.88 to 0.91):
 //!   the track erodes less where the colour spots alone call the dog
 //!   background.
+//!
 //! The flow baseline stays Farneback: DIS propagation scores mean J 0.465
 //! (ultrafast), 0.400 (fast), 0.447 (medium) and 0.535 (best's settings,
 //! libby 0.169 against 0.264).
