@@ -160,13 +160,37 @@ impl Mlp {
     /// `out` (`outputs()` values summing to 1); `hidden` is scratch of
     /// `hidden()` values. No allocation.
     pub fn forward_into(&self, x: &[f32], hidden: &mut [f32], out: &mut [f32]) {
-        for (j, h) in hidden.iter_mut().enumerate().take(self.n_hidden) {
-            let w = &self.w1[j * self.n_in..(j + 1) * self.n_in];
-            let mut a = self.b1[j];
-            for i in 0..self.n_in {
-                a += w[i] * (x[i] - self.mean[i]) * self.scale[i];
+        // Four hidden units at a time: four independent sums (each in the
+        // order of the one-unit loop below, so the same numbers) that the
+        // CPU overlaps instead of waiting on one chain of adds.
+        let n = self.n_in;
+        let (x, mean, scale) = (&x[..n], &self.mean[..n], &self.scale[..n]);
+        let blocks = self.n_hidden / 4;
+        for b in 0..blocks {
+            let j = 4 * b;
+            let w = &self.w1[j * n..(j + 4) * n];
+            let (w0, rest) = w.split_at(n);
+            let (w1, rest) = rest.split_at(n);
+            let (w2, w3) = rest.split_at(n);
+            let mut a = [self.b1[j], self.b1[j + 1], self.b1[j + 2], self.b1[j + 3]];
+            for i in 0..n {
+                let d = x[i] - mean[i];
+                a[0] += w0[i] * d * scale[i];
+                a[1] += w1[i] * d * scale[i];
+                a[2] += w2[i] * d * scale[i];
+                a[3] += w3[i] * d * scale[i];
             }
-            *h = fast_tanh(a);
+            for (h, a) in hidden[j..j + 4].iter_mut().zip(a) {
+                *h = fast_tanh(a);
+            }
+        }
+        for j in 4 * blocks..self.n_hidden {
+            let w = &self.w1[j * n..(j + 1) * n];
+            let mut a = self.b1[j];
+            for i in 0..n {
+                a += w[i] * (x[i] - mean[i]) * scale[i];
+            }
+            hidden[j] = fast_tanh(a);
         }
         for (k, o) in out.iter_mut().enumerate().take(self.n_out) {
             let w = &self.w2[k * self.n_hidden..(k + 1) * self.n_hidden];

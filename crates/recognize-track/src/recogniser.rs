@@ -64,7 +64,8 @@ impl StaticRecogniser for Box<dyn StaticRecogniser> {
 
 /// Two recognisers combined per pixel: `Q = w Qa + (1 - w) Qb` (a mixture
 /// of experts with a fixed gate), e.g. colour spots with Gabor local
-/// features.
+/// features. The two run in parallel (`rayon::join`) when there is a
+/// second thread.
 ///
 /// # Example
 /// See the crate tests (`combined_recogniser_mixes`).
@@ -107,9 +108,16 @@ impl<A: StaticRecogniser, B: StaticRecogniser> StaticRecogniser for Combined<A, 
         self.a.classes()
     }
     fn recognise_into(&mut self, frame: ImageRef<'_, Rgb8>, q: &mut Planes<f32>) -> Result<()> {
-        self.a.recognise_into(frame, q)?;
         self.scratch.ensure(q.width(), q.height(), q.count())?;
-        self.b.recognise_into(frame, &mut self.scratch)?;
+        // The two recognisers are independent: run them side by side when
+        // the pool has a second thread (sequentially on one thread; the
+        // results are the same either way).
+        let (ra, rb) = rayon::join(
+            || self.a.recognise_into(frame, q),
+            || self.b.recognise_into(frame, &mut self.scratch),
+        );
+        ra?;
+        rb?;
         let w = self.weight;
         for (o, s) in q.as_mut_slice().iter_mut().zip(self.scratch.as_slice()) {
             *o = w * *o + (1.0 - w) * s;
