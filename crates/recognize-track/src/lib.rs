@@ -71,9 +71,24 @@
 //! (ultrafast), 0.400 (fast), 0.447 (medium) and 0.535 (best's settings,
 //! libby 0.169 against 0.264).
 //!
-//! Speed: see the [`pipeline`] and `benches/speed.rs` (`cargo bench -p
-//! recognize-track --bench speed`); the numbers measured are in the
-//! README.
+//! Speed (`cargo bench -p recognize-track --bench speed`: 854x480 input,
+//! three objects, 30 frames; three runs on the shared 2-core AMD EPYC):
+//!
+//! | run | best, 1 thread | best, 2 threads | best at full size, 1 thread | thesis, 1 thread |
+//! |---|---|---|---|---|
+//! | 1 (before the parallel [`Combined`]) | 24.6 fps | 27.6 fps | 5.9 fps | 12.3 fps |
+//! | 2 | 21.4 fps | 36.0 fps | 5.3 fps | 11.3 fps |
+//! | 3 | 23.4 fps | 28.2 fps | 5.5 fps | |
+//!
+//! Best's time per frame on one thread (run 1): static recognition 24.1
+//! ms (colour spots and Gabor cells), DIS flow 9.4 ms, dynamic
+//! recognition with the two compensation warps 3.5 ms, decision 1.7 ms,
+//! presence 0.5 ms, and 1.3 ms to downscale the frame and upscale the id
+//! image. On two threads the two recognisers run side by side (static
+//! 15.3 ms in run 2). So 25 fps is reached with both threads and not
+//! quite on one (21-25 fps, this machine's noise included); the thesis
+//! needed 20 s per object and frame. Best at full size is 4.2 times
+//! slower (run 1), which is what the work resolution buys.
 #![deny(missing_docs)]
 
 pub mod compensate;

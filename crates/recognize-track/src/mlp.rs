@@ -184,13 +184,18 @@ impl Mlp {
                 *h = fast_tanh(a);
             }
         }
-        for j in 4 * blocks..self.n_hidden {
+        for (j, h) in hidden
+            .iter_mut()
+            .enumerate()
+            .take(self.n_hidden)
+            .skip(4 * blocks)
+        {
             let w = &self.w1[j * n..(j + 1) * n];
             let mut a = self.b1[j];
             for i in 0..n {
                 a += w[i] * (x[i] - mean[i]) * scale[i];
             }
-            hidden[j] = fast_tanh(a);
+            *h = fast_tanh(a);
         }
         for (k, o) in out.iter_mut().enumerate().take(self.n_out) {
             let w = &self.w2[k * self.n_hidden..(k + 1) * self.n_hidden];
