@@ -132,12 +132,13 @@ fn response_reference(
 }
 
 /// A border cell's window copied with replicated borders, and the
-/// `(x, y, radius, padded)` it was copied for: the kernels of one
-/// wavelength share a radius, so consecutive kernels reuse the copy.
+/// `(x, y, radius)` it was copied for (the padded width follows from the
+/// radius): the kernels of one wavelength share a radius, so consecutive
+/// kernels reuse the copy.
 #[derive(Debug, Default)]
 struct Patch {
     buf: Vec<f32>,
-    key: Option<(usize, usize, usize, usize)>,
+    key: Option<(usize, usize, usize)>,
 }
 
 /// The window of `ker` centred at `(x, y)`: `(buffer, first, stride)`
@@ -159,7 +160,7 @@ fn window<'a>(
     if x >= r && x - r + pw <= w && y >= r && y + r < h {
         return (gray, (y - r) * w + x - r, w);
     }
-    if patch.key != Some((x, y, r, pw)) {
+    if patch.key != Some((x, y, r)) {
         patch.buf.clear();
         for dy in 0..2 * r + 1 {
             let yy = (y + dy).saturating_sub(r).min(h - 1);
@@ -168,9 +169,33 @@ fn window<'a>(
                 .buf
                 .extend((0..pw).map(|dx| row[(x + dx).saturating_sub(r).min(w - 1)]));
         }
-        patch.key = Some((x, y, r, pw));
+        patch.key = Some((x, y, r));
     }
     (&patch.buf, 0, pw)
+}
+
+/// Row `dy` of the window of `ker` at `(x, y)` beside the same rows of
+/// its even and odd parts, each `padded` floats: what [`response`] and
+/// [`response_avx2`] sum over.
+#[inline(always)]
+fn window_rows<'a>(
+    gray: &'a [f32],
+    w: usize,
+    h: usize,
+    ker: &'a Kernel,
+    x: usize,
+    y: usize,
+    patch: &'a mut Patch,
+) -> impl Iterator<Item = (&'a [f32], &'a [f32], &'a [f32])> {
+    let (buf, first, stride) = window(gray, w, h, ker, x, y, patch);
+    let pw = ker.padded;
+    (0..2 * ker.radius + 1).map(move |dy| {
+        (
+            &buf[first + dy * stride..first + dy * stride + pw],
+            &ker.even_p[dy * pw..(dy + 1) * pw],
+            &ker.odd_p[dy * pw..(dy + 1) * pw],
+        )
+    })
 }
 
 /// [`response_reference`] in [`LANES`] partial sums over the zero-padded
@@ -188,13 +213,8 @@ fn response(
     y: usize,
     patch: &mut Patch,
 ) -> (f32, f32) {
-    let (buf, first, stride) = window(gray, w, h, ker, x, y, patch);
-    let pw = ker.padded;
     let (mut re, mut im) = ([0f32; LANES], [0f32; LANES]);
-    for dy in 0..2 * ker.radius + 1 {
-        let seg = &buf[first + dy * stride..first + dy * stride + pw];
-        let ke = &ker.even_p[dy * pw..(dy + 1) * pw];
-        let ko = &ker.odd_p[dy * pw..(dy + 1) * pw];
+    for (seg, ke, ko) in window_rows(gray, w, h, ker, x, y, patch) {
         for ((s, e), o) in seg
             .chunks_exact(LANES)
             .zip(ke.chunks_exact(LANES))
@@ -227,16 +247,11 @@ fn response_avx2(
     use std::arch::x86_64::{
         _mm256_add_ps, _mm256_loadu_ps, _mm256_mul_ps, _mm256_setzero_ps, _mm256_storeu_ps,
     };
-    let (buf, first, stride) = window(gray, w, h, ker, x, y, patch);
-    let pw = ker.padded;
     let (mut re, mut im) = (_mm256_setzero_ps(), _mm256_setzero_ps());
-    for dy in 0..2 * ker.radius + 1 {
-        let seg = &buf[first + dy * stride..first + dy * stride + pw];
-        let ke = &ker.even_p[dy * pw..(dy + 1) * pw];
-        let ko = &ker.odd_p[dy * pw..(dy + 1) * pw];
-        for c in (0..pw).step_by(LANES) {
-            // SAFETY: `seg`, `ke` and `ko` hold `pw` floats (the slices
-            // above; `pw` is a multiple of LANES), so 8 floats from `c`.
+    for (seg, ke, ko) in window_rows(gray, w, h, ker, x, y, patch) {
+        for c in (0..seg.len()).step_by(LANES) {
+            // SAFETY: `seg`, `ke` and `ko` hold `padded` floats each
+            // (`window_rows`; a multiple of LANES), so 8 floats from `c`.
             let (sv, ev, ov) = unsafe {
                 (
                     _mm256_loadu_ps(seg.as_ptr().add(c)),
