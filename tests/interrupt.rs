@@ -76,7 +76,13 @@ fn sigint_during_detect_leaves_complete_masks_and_a_summary() {
     // Wait until some masks are out, then interrupt.
     let t0 = Instant::now();
     loop {
-        let n = std::fs::read_dir(&out).map_or(0, |d| d.count());
+        // Count finished masks only: a mask being written shows as a
+        // temporary first and is not there yet if the signal lands now.
+        let n = std::fs::read_dir(&out).map_or(0, |d| {
+            d.flatten()
+                .filter(|e| !e.file_name().to_string_lossy().contains(".tmp-"))
+                .count()
+        });
         if n >= 5 {
             break;
         }
