@@ -178,11 +178,18 @@ pub struct SampleConsensus {
     guard: SequenceGuard,
     /// Row blocks of `n * cn` planes of `w` samples (see [`matching`]).
     samples: Vec<u8>,
-    /// The frame split into channel planes, row by row.
+    /// Scratch of each band: a frame row split into channel planes.
     planar: Vec<u8>,
     raw: Vec<u8>,
     out: Vec<u8>,
-    upd: Vec<u8>,
+    /// Classification codes of each band's first and last rows.
+    edges: Vec<u8>,
+    /// Rows per band of [`SampleConsensus::classify_and_update`] (`None`:
+    /// [`rows_per_task`]; tests vary it).
+    band_rows: Option<usize>,
+    /// Classify every row, then update every row with the plain per-pixel
+    /// reference: the model's definition (tests).
+    reference_update: bool,
     /// Raw shadow mask and its vote.
     shadow_raw: Vec<u8>,
     shadow: Vec<u8>,
@@ -316,7 +323,9 @@ impl SampleConsensus {
             planar: Vec::new(),
             raw: Vec::new(),
             out: Vec::new(),
-            upd: Vec::new(),
+            edges: Vec::new(),
+            band_rows: None,
+            reference_update: false,
             shadow_raw: Vec::new(),
             shadow: Vec::new(),
             prev: Vec::new(),
@@ -360,6 +369,440 @@ impl SampleConsensus {
     }
 }
 
+/// What classifying and updating a row need, borrowed for one frame.
+struct Rows<'a> {
+    p: &'a SampleConsensusParams,
+    frame: Frame<'a>,
+    w: usize,
+    h: usize,
+    cn: usize,
+    n: usize,
+    radius: u32,
+    shadows: bool,
+    avx2: bool,
+    /// Samples per row: `w * n * cn`.
+    block_len: usize,
+    /// Frame index, and the update's phi, blind and still switches.
+    fi: u64,
+    phi: u64,
+    blind: bool,
+    still: bool,
+    /// The previous frame while `still` is on, else empty.
+    prev: &'a [u8],
+    modn: FastMod,
+    /// Update with [`Rows::update_reference`], in one pass after the
+    /// classification of every row (tests).
+    reference: bool,
+}
+
+impl Rows<'_> {
+    /// Classifies row `y` against the (read-only) samples into `codes`:
+    /// bit 0 foreground for the output, bit 1 foreground for the update
+    /// (not matched by its own samples), bit 2 shadow (then not bit 0); so
+    /// 0 background, 2 matched by a neighbour's samples, 6 shadow, 3
+    /// foreground. `samples` holds the rows from `first` on and must hold
+    /// rows `y - 1 ..= y + 1` (clamped to the image); `plane` is scratch
+    /// of `w * cn`.
+    fn classify(&self, y: usize, samples: &[u8], first: usize, codes: &mut [u8], plane: &mut [u8]) {
+        let (p, frame, w, h, cn, n) = (self.p, self.frame, self.w, self.h, self.cn, self.n);
+        let block_of = |r: usize| &samples[(r - first) * self.block_len..][..self.block_len];
+        let src = &frame.row(y)[..w * cn];
+        if cn == 3 {
+            let (p0, rest) = plane.split_at_mut(w);
+            let (p1, p2) = rest.split_at_mut(w);
+            for ((px, a), (b, c)) in src
+                .chunks_exact(3)
+                .zip(p0.iter_mut())
+                .zip(p1.iter_mut().zip(p2.iter_mut()))
+            {
+                (*a, *b, *c) = (px[0], px[1], px[2]);
+            }
+        } else {
+            plane[..w].copy_from_slice(src);
+        }
+        let block = block_of(y);
+        own_matches(
+            self.avx2,
+            plane,
+            block,
+            w,
+            n,
+            cn,
+            self.radius,
+            p.min_matches,
+            codes,
+        );
+        // `CANDIDATE` marks the unmatched pixels the shadow test decides,
+        // for the whole row after this loop.
+        let mut candidates = false;
+        for x0 in (0..w).step_by(32) {
+            let chunk = &mut codes[x0..(x0 + 32).min(w)];
+            for (x, r) in (x0..).zip(chunk.iter_mut()) {
+                if *r != 0 {
+                    *r = 0;
+                    continue;
+                }
+                // The few unmatched pixels: neighbours' samples, shadows.
+                let px = &src[x * cn..(x + 1) * cn];
+                let mut bg = false;
+                if p.neighbour_matching && edge_strength(frame, x, y, cn) >= p.edge_threshold {
+                    for (dx, dy) in NEIGHBOURS {
+                        let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
+                        let ny = (y as isize + dy).clamp(0, h as isize - 1) as usize;
+                        if matches_at(px, block_of(ny), nx, w, n, self.radius, p.min_matches) {
+                            bg = true;
+                            break;
+                        }
+                    }
+                }
+                *r = if bg {
+                    2
+                } else if self.shadows {
+                    candidates = true;
+                    CANDIDATE
+                } else {
+                    3
+                };
+            }
+        }
+        if candidates {
+            shadow_row(
+                self.avx2,
+                plane,
+                block,
+                w,
+                n,
+                p.shadow_tau,
+                p.shadow_radius as f32,
+                p.min_matches,
+                codes,
+                [CANDIDATE, 2 | 4, 3],
+            );
+        }
+    }
+
+    /// The conservative update and diffusion of row `y`'s samples
+    /// (`block`), given the classification codes of rows `y - 1, y, y + 1`
+    /// (clamped): pixel `x` draws `r = rand(seed, frame, x, y)`; if `r` is
+    /// a multiple of phi and the pixel is background for the update (code
+    /// 0; during the fast start any pixel that has not `moved`), sample
+    /// `(r >> 16) % N` takes its value; if `r >> 8` is a multiple of phi
+    /// and its 8-neighbour `(r >> 24) % 8` is background, sample
+    /// `(r >> 32) % N` takes the neighbour's value (the pull after the own
+    /// update, so it wins when both pick the same sample). Each pixel
+    /// writes only its own samples; the pulls read the frame, never the
+    /// samples.
+    ///
+    /// This is the fast form (see [`update_body`]); the plain per-pixel
+    /// [`Rows::update_reference`] is the definition it is tested against.
+    fn update(&self, y: usize, block: &mut [u8], codes: [&[u8]; 3]) {
+        if self.reference {
+            return self.update_reference(y, block, codes);
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2")]
+            fn avx2_build<const CN: usize>(
+                rows: &Rows<'_>,
+                y: usize,
+                block: &mut [u8],
+                codes: [&[u8]; 3],
+            ) {
+                update_body::<CN>(rows, y, block, codes)
+            }
+            if self.avx2 && imaging::simd::avx2_available() {
+                // SAFETY: the CPU has AVX2, checked just above.
+                return unsafe {
+                    if self.cn == 1 {
+                        avx2_build::<1>(self, y, block, codes)
+                    } else {
+                        avx2_build::<3>(self, y, block, codes)
+                    }
+                };
+            }
+        }
+        if self.cn == 1 {
+            update_body::<1>(self, y, block, codes)
+        } else {
+            update_body::<3>(self, y, block, codes)
+        }
+    }
+
+    /// The plain per-pixel update of [`Rows::update`]: its definition.
+    fn update_reference(&self, y: usize, block: &mut [u8], codes: [&[u8]; 3]) {
+        let (w, h, cn) = (self.w, self.h, self.cn);
+        let (seed, fi, phi, blind, still) =
+            (self.p.seed, self.fi, self.phi, self.blind, self.still);
+        // `r % phi == 0` without a division when phi is a power of two (the
+        // defaults 16 and 2): a mask, the same test.
+        let every = |r: u64| {
+            if phi.is_power_of_two() {
+                r & (phi - 1) == 0
+            } else {
+                r.is_multiple_of(phi)
+            }
+        };
+        // Rows y - 1, y, y + 1 (replicated at the borders).
+        let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| self.frame.row(r));
+        let prev: &[u8] = if still {
+            &self.prev[y * w * cn..][..w * cn]
+        } else {
+            &[]
+        };
+        // During the fast start half of the pixels update at random, where
+        // a branch per choice mispredicts half the time: the choices of a
+        // chunk of pixels are listed first without branches, then the
+        // listed writes are made, the pixel's own update before its pull
+        // (the diffusion wins when both pick sample k, the order the model
+        // always used).
+        const CHUNK: usize = 64;
+        let mut writes = [(0usize, 0usize, 0usize); 2 * CHUNK];
+        for x0 in (0..w).step_by(CHUNK) {
+            let (mut n_own, mut n_pull) = (0, CHUNK);
+            for x in x0..(x0 + CHUNK).min(w) {
+                let r = rand(seed, fi, x, y);
+                let v = &rows[1][x * cn..(x + 1) * cn];
+                // Changed since the previous frame (`prev` is only kept,
+                // and only read, while `still` is on).
+                let moved = still && {
+                    let b = &prev[x * cn..(x + 1) * cn];
+                    (0..cn).map(|c| v[c].abs_diff(b[c]) as u32).sum::<u32>() >= self.radius
+                };
+                let own = every(r) && (codes[1][x] == 0 || (blind && !moved));
+                writes[n_own] = (x, self.modn.rem(r >> 16) as usize, 1 + 3 * x);
+                n_own += usize::from(own);
+                let (dx, dy) = NEIGHBOURS[((r >> 24) % 8) as usize];
+                let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
+                let row = (dy + 1) as usize;
+                let pull = every(r >> 8) && codes[row][nx] == 0;
+                writes[n_pull] = (x, self.modn.rem(r >> 32) as usize, row + 3 * nx);
+                n_pull += usize::from(pull);
+            }
+            for &(x, k, at) in writes[..n_own].iter().chain(&writes[CHUNK..n_pull]) {
+                let (row, sx) = (at % 3, at / 3);
+                let v = &rows[row][sx * cn..(sx + 1) * cn];
+                for (c, &v) in v.iter().enumerate() {
+                    block[(k * cn + c) * w + x] = v;
+                }
+            }
+        }
+    }
+}
+
+/// Pixels per chunk of [`update_body`].
+const UPDATE_CHUNK: usize = 64;
+
+/// The body of [`Rows::update`] for `CN` channels, compiled for the
+/// baseline and for AVX2. Per chunk of 64 pixels, in passes the compiler
+/// vectorises: the hashes; whether each pixel moved since the previous
+/// frame; the background mask of each pixel's 8 neighbours (as bits, from
+/// a padded copy of the three code rows, so no gather); the own and pull
+/// decisions. Then the chosen pixels are listed without branches (half of
+/// them update during the fast start, where a branch per pixel
+/// mispredicts half the time) and only their sample indices are computed
+/// and written, owns before pulls. The same draws and writes as
+/// [`Rows::update_reference`], in the same order per pixel (tested).
+#[inline(always)]
+fn update_body<const CN: usize>(ctx: &Rows<'_>, y: usize, block: &mut [u8], codes: [&[u8]; 3]) {
+    const C: usize = UPDATE_CHUNK;
+    let (w, h) = (ctx.w, ctx.h);
+    let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| &ctx.frame.row(r)[..w * CN]);
+    let codes = codes.map(|c| &c[..w]);
+    let prev: &[u8] = if ctx.still {
+        &ctx.prev[y * w * CN..][..w * CN]
+    } else {
+        &[]
+    };
+    let base = ctx.p.seed ^ ctx.fi.wrapping_mul(0x9e3779b97f4a7c15) ^ ((y as u64) << 32);
+    let (phi, pow2) = (ctx.phi, ctx.phi.is_power_of_two());
+    let low = phi.wrapping_sub(1);
+    let blind = ctx.blind;
+    let radius = ctx.radius;
+    let mut hash = [0u64; C];
+    let mut still = [1u8; C];
+    let mut nbg = [0u8; C];
+    let mut own = [0u8; C];
+    let mut pull = [0u8; C];
+    let mut pad = [[0u8; C + 2]; 3];
+    let mut list = [0u8; 2 * C];
+    for x0 in (0..w).step_by(C) {
+        let len = C.min(w - x0);
+        for (i, r) in hash[..len].iter_mut().enumerate() {
+            *r = mix(base ^ (x0 + i) as u64);
+        }
+        if ctx.still {
+            let v = &rows[1][x0 * CN..][..len * CN];
+            let b = &prev[x0 * CN..][..len * CN];
+            for ((s, v), b) in still[..len]
+                .iter_mut()
+                .zip(v.chunks_exact(CN))
+                .zip(b.chunks_exact(CN))
+            {
+                let mut d = 0u32;
+                for c in 0..CN {
+                    d += v[c].abs_diff(b[c]) as u32;
+                }
+                *s = u8::from(d < radius);
+            }
+        }
+        // Codes of columns x0 - 1 ..= x0 + len (replicated at the borders).
+        for (p, c) in pad.iter_mut().zip(codes) {
+            p[0] = c[x0.saturating_sub(1)];
+            p[1..len + 1].copy_from_slice(&c[x0..x0 + len]);
+            p[len + 1] = c[(x0 + len).min(w - 1)];
+        }
+        nbg[..len].fill(0);
+        for (j, &(dx, dy)) in NEIGHBOURS.iter().enumerate() {
+            let src = &pad[(dy + 1) as usize][(1 + dx) as usize..][..len];
+            for (b, &c) in nbg[..len].iter_mut().zip(src) {
+                *b |= u8::from(c == 0) << j;
+            }
+        }
+        let mid = &pad[1][1..len + 1];
+        for i in 0..len {
+            let r = hash[i];
+            let (e_own, e_pull) = if pow2 {
+                (r & low == 0, (r >> 8) & low == 0)
+            } else {
+                (r.is_multiple_of(phi), (r >> 8).is_multiple_of(phi))
+            };
+            let bg = mid[i] == 0 || (blind && still[i] != 0);
+            own[i] = u8::from(e_own && bg);
+            pull[i] = u8::from(e_pull) & ((nbg[i] as u32 >> ((r >> 24) & 7)) & 1) as u8;
+        }
+        let (mut n_own, mut n_pull) = (0, C);
+        for i in 0..len {
+            list[n_own & (2 * C - 1)] = i as u8;
+            n_own += own[i] as usize;
+            list[n_pull & (2 * C - 1)] = i as u8;
+            n_pull += pull[i] as usize;
+        }
+        for &i in &list[..n_own] {
+            let (i, x) = (i as usize, x0 + i as usize);
+            let k = ctx.modn.rem(hash[i] >> 16) as usize;
+            let v = &rows[1][x * CN..][..CN];
+            for c in 0..CN {
+                block[(k * CN + c) * w + x] = v[c];
+            }
+        }
+        for &i in &list[C..n_pull] {
+            let (i, x) = (i as usize, x0 + i as usize);
+            let r = hash[i];
+            let (dx, dy) = NEIGHBOURS[((r >> 24) & 7) as usize];
+            let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
+            let k = ctx.modn.rem(r >> 32) as usize;
+            let v = &rows[(dy + 1) as usize][nx * CN..][..CN];
+            for c in 0..CN {
+                block[(k * CN + c) * w + x] = v[c];
+            }
+        }
+    }
+}
+
+/// The codes of row `r` seen from band `i` (rows `a..b`, width `w`): its
+/// inner rows are in the band's `codes`, its first and last rows and the
+/// neighbouring bands' (rows `a - 1` and `b`) in `edges`, two rows a band.
+fn band_codes<'c>(
+    r: usize,
+    (i, a, b, w): (usize, usize, usize, usize),
+    codes: &'c [u8],
+    edges: &'c [u8],
+) -> &'c [u8] {
+    let edge = |j: usize| &edges[j * w..][..w];
+    if r + 1 == a {
+        edge(2 * i - 1)
+    } else if r == a {
+        edge(2 * i)
+    } else if r + 1 == b {
+        edge(2 * i + 1)
+    } else if r == b {
+        edge(2 * i + 2)
+    } else {
+        &codes[(r - a) * w..][..w]
+    }
+}
+
+impl SampleConsensus {
+    /// Classification and update of one frame in bands of `band` rows (at
+    /// least 2), the same result for every band size as classifying every
+    /// row and then updating every row (the model's definition, tested).
+    ///
+    /// Why bands: the model (N samples x channels per pixel, 20 MB at
+    /// 720x480 RGB) does not fit in cache, and a classification pass
+    /// followed by an update pass streams it from memory twice. Row `y`'s
+    /// samples are read only by the classification of rows `y - 1 ..= y +
+    /// 1` (neighbour matching) and written only by row `y`'s update, which
+    /// needs the codes of the same rows; so within a band, row `y - 1` is
+    /// updated right after row `y` is classified, while its samples are in
+    /// cache. Only each band's first and last rows, which neighbouring
+    /// bands read, are classified before the bands run (into `edges`).
+    fn classify_and_update(&mut self, ctx: &Rows<'_>, band: usize) {
+        let (w, h, cn) = (ctx.w, ctx.h, ctx.cn);
+        if self.reference_update {
+            // The definition: every row classified, then every row updated.
+            self.raw.resize(w * h, 0);
+            self.planar.resize(w * cn, 0);
+            for (y, codes) in self.raw.chunks_exact_mut(w).enumerate() {
+                ctx.classify(y, &self.samples, 0, codes, &mut self.planar);
+            }
+            for (y, block) in self.samples.chunks_exact_mut(ctx.block_len).enumerate() {
+                let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)];
+                ctx.update(y, block, rows.map(|r| &self.raw[r * w..][..w]));
+            }
+            return;
+        }
+        let band = band.max(2);
+        let bands = h.div_ceil(band);
+        let bounds = move |i: usize| (i * band, ((i + 1) * band).min(h));
+        self.edges.resize(bands * 2 * w, 0);
+        self.planar.resize(bands * w * cn, 0);
+        self.raw.resize(w * h, 0);
+        // 1. The first and last row of every band, against the model as
+        // it came in.
+        let samples = &self.samples;
+        self.edges
+            .par_chunks_mut(2 * w)
+            .zip(self.planar.par_chunks_mut(w * cn))
+            .enumerate()
+            .for_each(|(i, (edge, plane))| {
+                let (a, b) = bounds(i);
+                let (top, bottom) = edge.split_at_mut(w);
+                ctx.classify(a, samples, 0, top, plane);
+                ctx.classify(b - 1, samples, 0, bottom, plane);
+            });
+        // 2. Per band: the inner rows, each followed by the update of the
+        // row above it, then the band's last updates.
+        let edges = &self.edges;
+        self.samples
+            .par_chunks_mut(band * ctx.block_len)
+            .zip(self.raw.par_chunks_mut(band * w))
+            .zip(self.planar.par_chunks_mut(w * cn))
+            .enumerate()
+            .for_each(|(i, ((samples, codes), plane))| {
+                let (a, b) = bounds(i);
+                let update = |u: usize, samples: &mut [u8], codes: &[u8]| {
+                    let rows = [u.saturating_sub(1), u, (u + 1).min(h - 1)]
+                        .map(|r| band_codes(r, (i, a, b, w), codes, edges));
+                    let block = &mut samples[(u - a) * ctx.block_len..][..ctx.block_len];
+                    ctx.update(u, block, rows);
+                };
+                for y in a + 1..b - 1 {
+                    ctx.classify(y, samples, a, &mut codes[(y - a) * w..][..w], plane);
+                    update(y - 1, samples, codes);
+                }
+                for u in b.saturating_sub(2).max(a)..b {
+                    update(u, samples, codes);
+                }
+            });
+        for i in 0..bands {
+            let (a, b) = bounds(i);
+            let edge = &self.edges[2 * i * w..][..2 * w];
+            self.raw[a * w..][..w].copy_from_slice(&edge[..w]);
+            self.raw[(b - 1) * w..][..w].copy_from_slice(&edge[w..]);
+        }
+    }
+}
+
 impl Detector for SampleConsensus {
     fn name(&self) -> &'static str {
         "sample_consensus"
@@ -374,86 +817,41 @@ impl Detector for SampleConsensus {
             return Ok(());
         }
         self.frame_index += 1;
-        let p = &self.p;
-        let n = p.samples;
-        let radius = if cn == 3 { p.radius_color } else { p.radius };
-        let shadows = p.shadows && cn == 3;
-        let shadow_radius = p.shadow_radius as f32;
-        // 1. Classification against the samples (read-only model).
-        self.raw.resize(w * h, 0);
-        self.planar.resize(w * h * cn, 0);
-        let samples = &self.samples;
-        let avx2 = imaging::simd::avx2_enabled();
-        let block_len = w * n * cn;
-        self.raw
-            .par_chunks_mut(w)
-            .zip(self.planar.par_chunks_mut(w * cn))
-            .enumerate()
-            .with_min_len(rows_per_task(w))
-            .for_each(|(y, (raw, plane))| {
-                let src = frame.row(y);
-                for (c, plane) in plane.chunks_exact_mut(w).enumerate() {
-                    for (d, px) in plane.iter_mut().zip(src.chunks_exact(cn)) {
-                        *d = px[c];
-                    }
-                }
-                let block = &samples[y * block_len..(y + 1) * block_len];
-                own_matches(avx2, plane, block, w, n, cn, radius, p.min_matches, raw);
-                // Bit 0: foreground for the output; bit 1: foreground for
-                // the update (not own-matched); bit 2: shadow (then not
-                // bit 0). `CANDIDATE` marks the unmatched pixels the
-                // shadow test decides, row by row after this pass.
-                let mut candidates = false;
-                for (x, r) in raw.iter_mut().enumerate() {
-                    let own = *r != 0;
-                    if own {
-                        *r = 0;
-                        continue;
-                    }
-                    // The few unmatched pixels: neighbours' samples, shadows.
-                    let px = &src[x * cn..(x + 1) * cn];
-                    let mut bg = false;
-                    if p.neighbour_matching && edge_strength(frame, x, y, cn) >= p.edge_threshold {
-                        for (dx, dy) in NEIGHBOURS {
-                            let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
-                            let ny = (y as isize + dy).clamp(0, h as isize - 1) as usize;
-                            let nb = &samples[ny * block_len..(ny + 1) * block_len];
-                            if matches_at(px, nb, nx, w, n, radius, p.min_matches) {
-                                bg = true;
-                                break;
-                            }
-                        }
-                    }
-                    *r = if bg {
-                        2
-                    } else if shadows {
-                        candidates = true;
-                        CANDIDATE
-                    } else {
-                        3
-                    };
-                }
-                if candidates {
-                    shadow_row(
-                        avx2,
-                        plane,
-                        block,
-                        w,
-                        n,
-                        p.shadow_tau,
-                        shadow_radius,
-                        p.min_matches,
-                        raw,
-                        [CANDIDATE, 2 | 4, 3],
-                    );
-                }
-            });
+        let p = self.p.clone();
+        let fi = self.frame_index;
+        let blind = fi < p.fast_start as u64;
+        let still = blind && p.fast_start_still;
+        let prev = std::mem::take(&mut self.prev);
+        let ctx = Rows {
+            p: &p,
+            frame,
+            w,
+            h,
+            cn,
+            n: p.samples,
+            radius: if cn == 3 { p.radius_color } else { p.radius },
+            shadows: p.shadows && cn == 3,
+            avx2: imaging::simd::avx2_enabled(),
+            block_len: w * p.samples * cn,
+            fi,
+            phi: if blind {
+                p.fast_subsampling
+            } else {
+                p.subsampling
+            } as u64,
+            blind,
+            still,
+            prev: if still { &prev } else { &[] },
+            modn: FastMod::new(p.samples as u64),
+            reference: self.reference_update,
+        };
+        // 1. Classification against the samples, then the conservative
+        // update and diffusion, each pixel writing its own samples.
+        self.classify_and_update(&ctx, self.band_rows.unwrap_or(rows_per_task(w)));
+        let shadows = ctx.shadows;
+        self.prev = prev;
         // 2. Spatial consistency.
         self.out.resize(w * h, 0);
-        self.upd.resize(w * h, 0);
-        for (o, &r) in self.upd.iter_mut().zip(&self.raw) {
-            *o = if r & 2 != 0 { 255 } else { 0 };
-        }
         let mut any_shadow = false;
         if shadows {
             self.shadow_raw.resize(w * h, 0);
@@ -493,79 +891,6 @@ impl Detector for SampleConsensus {
         for (y, m) in mask.rows_mut().enumerate() {
             m.copy_from_slice(&self.out[y * w..(y + 1) * w]);
         }
-        // 3. Conservative update and diffusion, each pixel writing its own samples.
-        let fi = self.frame_index;
-        let phi = if fi < p.fast_start as u64 {
-            p.fast_subsampling
-        } else {
-            p.subsampling
-        } as u64;
-        let seed = p.seed;
-        let blind = fi < p.fast_start as u64;
-        let upd = &self.upd;
-        let still = blind && p.fast_start_still;
-        let prev: &[u8] = if still { &self.prev } else { &[] };
-        // `r % phi == 0` without a division when phi is a power of two (the
-        // defaults 16 and 2): a mask, the same test.
-        let every = |r: u64| {
-            if phi.is_power_of_two() {
-                r & (phi - 1) == 0
-            } else {
-                r.is_multiple_of(phi)
-            }
-        };
-        let modn = FastMod::new(n as u64);
-        self.samples
-            .par_chunks_mut(w * n * cn)
-            .enumerate()
-            .with_min_len(rows_per_task(w))
-            .for_each(|(y, block)| {
-                // Rows y - 1, y, y + 1 (replicated at the borders).
-                let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| frame.row(r));
-                let ups = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| &upd[r * w..][..w]);
-                let prev: &[u8] = if still {
-                    &prev[y * w * cn..][..w * cn]
-                } else {
-                    &[]
-                };
-                // During the fast start half of the pixels update at
-                // random, where a branch per choice mispredicts half the
-                // time: the choices of a chunk of pixels are listed first
-                // without branches, then the listed writes are made, the
-                // pixel's own update before its pull (the diffusion wins
-                // when both pick sample k, the order the model always used).
-                const CHUNK: usize = 64;
-                let mut writes = [(0usize, 0usize, 0usize); 2 * CHUNK];
-                for x0 in (0..w).step_by(CHUNK) {
-                    let (mut n_own, mut n_pull) = (0, CHUNK);
-                    for x in x0..(x0 + CHUNK).min(w) {
-                        let r = rand(seed, fi, x, y);
-                        let v = &rows[1][x * cn..(x + 1) * cn];
-                        // Changed since the previous frame (`prev` is only
-                        // kept, and only read, while `still` is on).
-                        let moved = still && {
-                            let b = &prev[x * cn..(x + 1) * cn];
-                            (0..cn).map(|c| v[c].abs_diff(b[c]) as u32).sum::<u32>() >= radius
-                        };
-                        let own = every(r) && (ups[1][x] == 0 || (blind && !moved));
-                        writes[n_own] = (x, modn.rem(r >> 16) as usize, 1 + 3 * x);
-                        n_own += usize::from(own);
-                        let (dx, dy) = NEIGHBOURS[((r >> 24) % 8) as usize];
-                        let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
-                        let row = (dy + 1) as usize;
-                        let pull = every(r >> 8) && ups[row][nx] == 0;
-                        writes[n_pull] = (x, modn.rem(r >> 32) as usize, row + 3 * nx);
-                        n_pull += usize::from(pull);
-                    }
-                    for &(x, k, at) in writes[..n_own].iter().chain(&writes[CHUNK..n_pull]) {
-                        let (row, sx) = (at % 3, at / 3);
-                        let v = &rows[row][sx * cn..(sx + 1) * cn];
-                        for (c, &v) in v.iter().enumerate() {
-                            block[(k * cn + c) * w + x] = v;
-                        }
-                    }
-                }
-            });
         if still {
             for (y, d) in self.prev.chunks_exact_mut(w * cn).enumerate() {
                 d.copy_from_slice(&frame.row(y)[..w * cn]);
@@ -733,5 +1058,83 @@ mod tests {
         let m = run(&mut SampleConsensus::new(p).unwrap(), &frames);
         let blind = count(&m, 102, 122, 10, 22, crate::FOREGROUND);
         assert!(blind < inside, "blind {blind} vs gated {inside}");
+    }
+
+    /// A textured scene with a moving object, a ghost and camera shake:
+    /// every update branch (own, pull, blind, still, shadows) is taken.
+    fn busy_frames(w: usize, h: usize, n: usize) -> Vec<Image<Rgb8>> {
+        let bg = background(w + 4, h + 4);
+        (0..n)
+            .map(|k| {
+                let (sx, sy) = (k % 3, (k / 2) % 3);
+                let mut f = Image::<Rgb8>::new(w, h).unwrap();
+                for y in 0..h {
+                    for x in 0..w {
+                        let mut p = bg.row(y + sy)[x + sx];
+                        let ox = 3 + 2 * k;
+                        if (ox..ox + 9).contains(&x) && (4..12).contains(&y) {
+                            p = [200, 40, (x * 9) as u8];
+                        } else if (ox + 9..ox + 15).contains(&x) && (8..14).contains(&y) {
+                            p = p.map(|c| c / 2);
+                        }
+                        if k == 0 && x < 6 && y > h / 2 {
+                            p = [250, 250, 250];
+                        }
+                        f.row_mut(y)[x] = p;
+                    }
+                }
+                f
+            })
+            .collect()
+    }
+
+    #[test]
+    fn bands_and_the_fast_update_give_the_reference_model() {
+        // Widths not a multiple of the update's 64-pixel chunk, heights
+        // that leave a one-row last band; gray and RGB; the fast start and
+        // after it (phi 2, then 16; 3 checks the non-power-of-two path).
+        for (w, h) in [(70, 23), (130, 9), (5, 2)] {
+            let frames = busy_frames(w, h, 14);
+            for (phi, gray) in [(2, false), (3, false), (16, true)] {
+                let p = SampleConsensusParams {
+                    fast_start: 6,
+                    fast_subsampling: phi,
+                    subsampling: if phi == 2 { 16 } else { phi },
+                    ..Default::default()
+                };
+                let run_with = |band: usize, reference: bool| {
+                    let mut d = SampleConsensus::new(p.clone()).unwrap();
+                    d.band_rows = Some(band);
+                    d.reference_update = reference;
+                    let mut masks = Vec::new();
+                    let mut mask = Image::<u8>::new(w, h).unwrap();
+                    for f in &frames {
+                        if gray {
+                            let g = imaging::color::rgb_to_gray(f.as_ref());
+                            d.apply((&g).into(), mask.as_mut()).unwrap();
+                        } else {
+                            d.apply(f.into(), mask.as_mut()).unwrap();
+                        }
+                        masks.push(mask.clone());
+                    }
+                    (d.samples, masks)
+                };
+                // The definition: every row classified, then every row
+                // updated, in the plain per-pixel update.
+                let (want, want_masks) = run_with(0, true);
+                assert!(want_masks.iter().any(|m| m.as_slice().contains(&255)));
+                // Both builds of the fast update (the portable one pinned on
+                // an AVX2 machine too).
+                for path in imaging::simd::paths() {
+                    let _pinned = imaging::simd::force(path);
+                    for band in [2, 3, 5, h, usize::MAX / 2] {
+                        let (got, masks) = run_with(band, false);
+                        let case = format!("{w}x{h} phi {phi} {path:?} band {band}");
+                        assert!(got == want, "{case}: samples differ");
+                        assert!(masks == want_masks, "{case}: masks differ");
+                    }
+                }
+            }
+        }
     }
 }
