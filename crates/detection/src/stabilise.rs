@@ -110,6 +110,7 @@ impl<D: Detector> Stabilised<D> {
             return (0, 0);
         }
         let t = self.p.truncate;
+        let run = (u16::MAX / u16::from(t.max(1))) as usize;
         let (g, rf) = (&self.gray_split, &self.reference_split);
         // Column `x` of a split row: evens first, then odds.
         let evens = w.div_ceil(2);
@@ -131,12 +132,16 @@ impl<D: Detector> Stabilised<D> {
                 let yy = (y as isize + dy) as usize;
                 let cur = &g[yy * w + c0..][..count];
                 let refr = &rf[y * w + r0..][..count];
-                let row: u32 = cur
-                    .iter()
-                    .zip(refr)
-                    .map(|(a, b)| u32::from(a.abs_diff(*b).min(t)))
-                    .sum();
-                s += row as u64;
+                // u16 sums over runs short enough not to overflow (16
+                // lanes a vector instead of 8), added up in u64.
+                for (cur, refr) in cur.chunks(run).zip(refr.chunks(run)) {
+                    let part: u16 = cur
+                        .iter()
+                        .zip(refr)
+                        .map(|(a, b)| u16::from(a.abs_diff(*b).min(t)))
+                        .sum();
+                    s += part as u64;
+                }
             }
             // Ties go to the smallest shift.
             (s, (dx * dx + dy * dy) as u64, dx, dy)
@@ -248,11 +253,20 @@ fn unsplit_columns(split: &[u8], w: usize) -> Vec<u8> {
     out
 }
 
+/// The frame's luma ([`luma`]), row after row into `dst`.
 fn gray_of(frame: Frame<'_>, dst: &mut Vec<u8>) {
-    let cn = frame.channels();
-    dst.clear();
-    for y in 0..frame.height() {
-        dst.extend(frame.row(y).chunks_exact(cn).map(luma));
+    let (w, h) = frame.dims();
+    dst.resize(w * h, 0);
+    for (y, d) in dst.chunks_exact_mut(w).enumerate() {
+        let row = &frame.row(y)[..w * frame.channels()];
+        if frame.channels() == 1 {
+            d.copy_from_slice(row);
+        } else {
+            // One loop over exact RGB triples, which the compiler vectorises.
+            for (d, px) in d.iter_mut().zip(row.chunks_exact(3)) {
+                *d = luma(px);
+            }
+        }
     }
 }
 

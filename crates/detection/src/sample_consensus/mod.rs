@@ -345,17 +345,27 @@ impl SampleConsensus {
             .par_chunks_mut(w * n * cn)
             .enumerate()
             .for_each(|(y, block)| {
-                for x in 0..w {
-                    for k in 0..n {
-                        let r = rand(seed, u64::MAX - k as u64, x, y);
-                        // Sample k: the first frame at a random point of the 3x3 neighbourhood.
-                        let nx =
-                            (x as isize + (r % 3) as isize - 1).clamp(0, w as isize - 1) as usize;
-                        let ny = (y as isize + ((r >> 8) % 3) as isize - 1).clamp(0, h as isize - 1)
-                            as usize;
-                        let src = &frame.row(ny)[nx * cn..(nx + 1) * cn];
-                        for (c, &v) in src.iter().enumerate() {
-                            block[(k * cn + c) * w + x] = v;
+                let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| frame.row(r));
+                let mut hash = [0u64; UPDATE_CHUNK];
+                for k in 0..n {
+                    // Sample k: the first frame at a random point of the 3x3
+                    // neighbourhood; one plane of the block after the other
+                    // (contiguous writes), the hashes of a chunk first.
+                    let base = seed
+                        ^ (u64::MAX - k as u64).wrapping_mul(0x9e3779b97f4a7c15)
+                        ^ ((y as u64) << 32);
+                    let planes = &mut block[k * cn * w..][..cn * w];
+                    for x0 in (0..w).step_by(UPDATE_CHUNK) {
+                        let len = UPDATE_CHUNK.min(w - x0);
+                        for (i, r) in hash[..len].iter_mut().enumerate() {
+                            *r = mix(base ^ (x0 + i) as u64);
+                        }
+                        for (x, &r) in (x0..).zip(&hash[..len]) {
+                            let nx = (x + (r % 3) as usize).saturating_sub(1).min(w - 1);
+                            let src = &rows[((r >> 8) % 3) as usize][nx * cn..][..cn];
+                            for (c, &v) in src.iter().enumerate() {
+                                planes[c * w + x] = v;
+                            }
                         }
                     }
                 }
