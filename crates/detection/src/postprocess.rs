@@ -16,6 +16,7 @@ use crate::{MaskStage, SHADOW};
 use imaging::components::{BlobStats, ComponentsScratch, Connectivity};
 use imaging::morphology::{HoleFiller, MorphWorkspace, StructuringElement};
 use imaging::{Image, ImageMut, ImageRef, Point2, Rect};
+use rayon::prelude::*;
 
 /// Parameters of [`PostProcess`]. Every step can be switched off (size 0).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -329,10 +330,8 @@ impl MaskStage for PostProcess {
 /// Reusable buffers of [`binary_median_into`] (they grow only with the width).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct MedianScratch {
-    /// Column counts of the general path.
+    /// Column counts of the general path (the 3x3 path needs none).
     columns: Vec<u16>,
-    /// Padded column counts of the 3x3 path.
-    counts: Vec<u8>,
 }
 
 /// The `k x k` median (odd `k`, replicated border) of a mask whose pixels
@@ -350,7 +349,7 @@ pub(crate) fn binary_median_into(
 ) {
     let (w, h) = src.dims();
     if k == 3 {
-        return majority3_into(src, dst, &mut scratch.counts);
+        return majority3_into(src, dst);
     }
     let columns = &mut scratch.columns;
     let r = (k / 2) as isize;
@@ -388,33 +387,74 @@ pub(crate) fn binary_median_into(
 }
 
 /// The 3x3 case of [`binary_median_into`], the spatial vote that
-/// sample-consensus iterates 8 times per frame: per row, the column counts
-/// of the three rows (0..=3, in `u8`) go into a buffer padded by one
-/// replicated column each side, and the output is the sum of three
-/// neighbouring counts against 5. Straight-line `u8` arithmetic over
-/// contiguous rows, which the compiler vectorises (32 pixels per AVX2
-/// instruction, 16 with SSE2); the general sliding-sum path has a serial
-/// dependency along the row. Same output (the tests compare both with
-/// `filter::median_blur`).
-fn majority3_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>, counts: &mut Vec<u8>) {
+/// sample-consensus iterates 8 times per frame: output pixel `x` is 255
+/// where at least 5 of the 3x3 window around it are (borders replicated).
+/// Rows are independent (rayon over rows, the same result at any thread
+/// count); each row is [`majority3_row`].
+fn majority3_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>) {
     let (w, h) = src.dims();
-    counts.clear();
-    counts.resize(w + 2, 0);
-    let cols = &mut counts[..];
-    for y in 0..h {
-        let a = src.row(y.saturating_sub(1));
-        let b = src.row(y);
-        let c = src.row((y + 1).min(h - 1));
-        for (((d, &a), &b), &c) in cols[1..=w].iter_mut().zip(a).zip(b).zip(c) {
-            *d = (a >> 7) + (b >> 7) + (c >> 7);
+    let avx2 = imaging::simd::avx2_enabled();
+    dst.par_rows_mut()
+        .with_min_len(crate::frame::rows_per_task(w))
+        .for_each(|(y, out)| {
+            let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| src.row(r));
+            majority3_row(avx2, rows, out);
+        });
+}
+
+/// One output row of [`majority3_into`] from its three source rows: the
+/// inner pixels as straight-line `u8` arithmetic over shifted contiguous
+/// runs (nine `>> 7` terms against 5), which the compiler vectorises (32
+/// pixels per AVX2 instruction with `avx2`, which must only be true on an
+/// AVX2 CPU: pass `imaging::simd::avx2_enabled()`; 16 with SSE2); the two
+/// border pixels replicate their column. The general sliding-sum path of
+/// [`binary_median_into`] has a serial dependency along the row; both give
+/// the median (the tests compare them with `filter::median_blur`).
+fn majority3_row(avx2: bool, rows: [&[u8]; 3], out: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2_build(rows: [&[u8]; 3], out: &mut [u8]) {
+            majority3_row_body(rows, out)
         }
-        cols[0] = cols[1];
-        cols[w + 1] = cols[w];
-        let out = dst.row_mut(y);
-        for (x, o) in out.iter_mut().enumerate() {
-            let s = cols[x] + cols[x + 1] + cols[x + 2];
-            *o = if s >= 5 { 255 } else { 0 };
+        if avx2 && imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2_build(rows, out) };
         }
+    }
+    let _ = avx2;
+    majority3_row_body(rows, out)
+}
+
+/// The body of [`majority3_row`], compiled for the baseline and for AVX2.
+#[inline(always)]
+fn majority3_row_body(rows: [&[u8]; 3], out: &mut [u8]) {
+    let w = out.len();
+    let [a, b, c] = rows.map(|r| &r[..w]);
+    let col = |x: usize| (a[x] >> 7) + (b[x] >> 7) + (c[x] >> 7);
+    let vote = |s: u8| if s >= 5 { 255 } else { 0 };
+    if w == 1 {
+        out[0] = vote(3 * col(0));
+        return;
+    }
+    out[0] = vote(2 * col(0) + col(1));
+    out[w - 1] = vote(col(w - 2) + 2 * col(w - 1));
+    let n = w - 2;
+    let inner = out[1..w - 1].iter_mut();
+    let (a0, a1, a2) = (&a[..n], &a[1..n + 1], &a[2..n + 2]);
+    let (b0, b1, b2) = (&b[..n], &b[1..n + 1], &b[2..n + 2]);
+    let (c0, c1, c2) = (&c[..n], &c[1..n + 1], &c[2..n + 2]);
+    for (i, o) in inner.enumerate() {
+        let s = (a0[i] >> 7)
+            + (a1[i] >> 7)
+            + (a2[i] >> 7)
+            + (b0[i] >> 7)
+            + (b1[i] >> 7)
+            + (b2[i] >> 7)
+            + (c0[i] >> 7)
+            + (c1[i] >> 7)
+            + (c2[i] >> 7);
+        *o = vote(s);
     }
 }
 
@@ -434,12 +474,14 @@ mod tests {
             (40, 31, 9, 90),
             (6, 5, 15, 128), // window larger than the image
             // The vectorised 3x3 path: widths past one and two SIMD blocks,
-            // one pixel, one column.
+            // one pixel, one column, two columns (no inner pixel), a
+            // height past one rayon task (`rows_per_task`).
             (77, 19, 3, 128),
             (33, 4, 3, 60),
             (1, 1, 3, 128),
             (1, 6, 3, 128),
             (2, 2, 3, 100),
+            (3, 7000, 3, 128),
         ] {
             let m = Image::<u8>::from_fn(w, h, |_, _| {
                 s ^= s << 13;
@@ -448,11 +490,16 @@ mod tests {
                 if (s >> 56) as u8 > density { 255 } else { 0 }
             })
             .unwrap();
-            let mut ours = Image::<u8>::new(w, h).unwrap();
-            binary_median_into(m.as_ref(), ours.as_mut(), k, &mut columns);
             let theirs =
                 imaging::filter::median_blur(m.as_ref(), k, imaging::Border::Replicate).unwrap();
-            assert_eq!(ours, theirs, "{w}x{h} k={k}");
+            // Both builds of the 3x3 row kernel (the portable one pinned on
+            // an AVX2 machine too).
+            for path in imaging::simd::paths() {
+                let _pinned = imaging::simd::force(path);
+                let mut ours = Image::<u8>::new(w, h).unwrap();
+                binary_median_into(m.as_ref(), ours.as_mut(), k, &mut columns);
+                assert_eq!(ours, theirs, "{w}x{h} k={k} {path:?}");
+            }
         }
     }
 
