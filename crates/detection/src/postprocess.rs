@@ -404,7 +404,8 @@ fn majority3_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>) {
 
 /// One output row of [`majority3_into`] from its three source rows: the
 /// inner pixels as straight-line `u8` arithmetic over shifted contiguous
-/// runs (nine `>> 7` terms against 5), which the compiler vectorises (32
+/// runs (a wrapping sum of the nine 0/255 terms, which is minus their
+/// count, against 5), which the compiler vectorises (32
 /// pixels per AVX2 instruction with `avx2`, which must only be true on an
 /// AVX2 CPU: pass `imaging::simd::avx2_enabled()`; 16 with SSE2); the two
 /// border pixels replicate their column. The general sliding-sum path of
@@ -445,16 +446,18 @@ fn majority3_row_body(rows: [&[u8]; 3], out: &mut [u8]) {
     let (b0, b1, b2) = (&b[..n], &b[1..n + 1], &b[2..n + 2]);
     let (c0, c1, c2) = (&c[..n], &c[1..n + 1], &c[2..n + 2]);
     for (i, o) in inner.enumerate() {
-        let s = (a0[i] >> 7)
-            + (a1[i] >> 7)
-            + (a2[i] >> 7)
-            + (b0[i] >> 7)
-            + (b1[i] >> 7)
-            + (b2[i] >> 7)
-            + (c0[i] >> 7)
-            + (c1[i] >> 7)
-            + (c2[i] >> 7);
-        *o = vote(s);
+        // Each term is 0 or 255 = -1 (mod 256): the wrapping sum of the
+        // nine is minus their count of 255s, with no shift per term.
+        let s = a0[i]
+            .wrapping_add(a1[i])
+            .wrapping_add(a2[i])
+            .wrapping_add(b0[i])
+            .wrapping_add(b1[i])
+            .wrapping_add(b2[i])
+            .wrapping_add(c0[i])
+            .wrapping_add(c1[i])
+            .wrapping_add(c2[i]);
+        *o = vote(s.wrapping_neg());
     }
 }
 
