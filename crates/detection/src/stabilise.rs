@@ -15,11 +15,7 @@
 //! Speed: the grid takes every second column, so each luma row is kept
 //! split into its even and its odd columns; every candidate shift then
 //! compares two contiguous runs, which the compiler vectorises (the plain
-//! strided loop is kept as the test reference, same estimate). The search
-//! starts from the previous frame's shift and drops a candidate as soon as
-//! its partial sum exceeds the best full cost so far (branch and bound:
-//! the sums only grow, so the minimiser and its ties are never dropped,
-//! and the result is the exhaustive one at any thread count).
+//! strided loop is kept as the test reference, same estimate).
 
 use crate::error::{Result, param};
 use crate::frame::{Frame, FrameBuf};
@@ -27,7 +23,6 @@ use crate::util::luma;
 use crate::{BACKGROUND, Detector};
 use imaging::{Image, ImageMut};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Parameters of [`Stabilised`].
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -130,18 +125,10 @@ impl<D: Detector> Stabilised<D> {
         let count = (w - 2 * m).div_ceil(2);
         let side = 2 * r + 1;
         let shift = |i: isize| (i % side - r, i / side - r);
-        // The cost of a shift, or None once its partial sum exceeds
-        // `bound` (the full cost of some shift already measured): the sum
-        // only grows, so such a shift cannot be the minimiser, nor tie
-        // with it. Checked every 8 grid rows.
-        let bound = AtomicU64::new(u64::MAX);
-        let cost = |(dx, dy): (isize, isize)| -> Option<(u64, u64, isize, isize)> {
+        let cost = |(dx, dy): (isize, isize)| -> (u64, u64, isize, isize) {
             let mut s = 0u64;
             let (c0, r0) = (at((m as isize + dx) as usize), at(m));
-            for (i, y) in (m..h - m).step_by(2).enumerate() {
-                if i % 8 == 7 && s > bound.load(Ordering::Relaxed) {
-                    return None;
-                }
+            for y in (m..h - m).step_by(2) {
                 let yy = (y as isize + dy) as usize;
                 let cur = &g[yy * w + c0..][..count];
                 let refr = &rf[y * w + r0..][..count];
@@ -156,19 +143,14 @@ impl<D: Detector> Stabilised<D> {
                     s += part as u64;
                 }
             }
-            bound.fetch_min(s, Ordering::Relaxed);
             // Ties go to the smallest shift.
-            Some((s, (dx * dx + dy * dy) as u64, dx, dy))
+            (s, (dx * dx + dy * dy) as u64, dx, dy)
         };
-        // The previous frame's shift first: usually the best or close, so
-        // the bound is tight from the start (the result does not depend on
-        // the order or on the thread count; only how much is skipped).
-        let first = cost(self.shift).expect("an unbounded cost completes");
         let best = (0..side * side)
             .into_par_iter()
-            .filter_map(|i| cost(shift(i)))
+            .map(|i| cost(shift(i)))
             .min()
-            .map_or(first, |b| b.min(first));
+            .expect("at least one shift");
         (best.2, best.3)
     }
 
@@ -416,18 +398,5 @@ mod tests {
                 }
             }
         }
-        // Every shift ties on a flat scene: the smallest shift wins, even
-        // when the pruned search starts from another one.
-        let flat = Image::<u8>::filled(50, 40, 90).unwrap();
-        let mut d = Stabilised::new(
-            FrameDifference::new(Default::default()).unwrap(),
-            StabiliseParams::default(),
-        )
-        .unwrap();
-        d.apply_new((&flat).into()).unwrap();
-        d.apply_new((&flat).into()).unwrap();
-        d.shift = (2, -3);
-        assert_eq!(d.estimate(50, 40), (0, 0));
-        assert_eq!(d.estimate_reference(50, 40), (0, 0));
     }
 }
