@@ -17,8 +17,10 @@
 //! `F cv2-dec` is our F on cv2's pixels, and its difference from `F` is the
 //! decoder's effect.
 //!
-//! Speed: per-frame time (median over frames after a warm-up) of our MOG2,
-//! running average, median background and frame differencing (RGB to gray,
+//! Speed: per-frame time (median over frames after a warm-up) of our
+//! sample-consensus model (the default method, behind its stabiliser as
+//! `pursuit detect` runs it; no post-processing), MOG2, running average, median background and frame
+//! differencing (RGB to gray,
 //! then two-frame difference, like the cv2 absdiff pipeline), against cv2's
 //! MOG2, KNN and absdiff pipeline (`opencv_detection.py speed`), on the first
 //! CDnet video at its resolution and at 640x480 (bilinear resize done
@@ -558,7 +560,13 @@ fn time_ours(video: &(String, PathBuf), a: &DetectionArgs) -> Result<Timings> {
         .collect::<imaging::Result<_>>()?;
     let mut out = Vec::new();
     for (frames, label) in [(&native, format!("{w}x{h}")), (&vga, "640x480".to_string())] {
-        for method in ["mog2", "running_average", "median", "frame_difference"] {
+        for method in [
+            "sample_consensus",
+            "mog2",
+            "running_average",
+            "median",
+            "frame_difference",
+        ] {
             let t1 = with_threads(1, || per_frame(method, frames, a.detection_warmup))?;
             let tn = with_threads(0, || per_frame(method, frames, a.detection_warmup))?;
             out.push((method, label.clone(), t1, tn));
@@ -574,6 +582,7 @@ fn per_frame(method: &str, frames: &[Image<Rgb8>], warmup: usize) -> Result<f64>
     let mut gray = Image::<u8>::new(w, h)?;
     let mut times = Vec::with_capacity(frames.len());
     let registry_name = match method {
+        "sample_consensus" => "sample-consensus",
         "running_average" => "running-average",
         "frame_difference" => "frame-difference",
         other => other,
@@ -632,7 +641,8 @@ fn print_speed(
     labels.dedup();
     let mut json = Vec::new();
     for size in &labels {
-        let pairs: [(Option<&str>, Option<&str>); 5] = [
+        let pairs: [(Option<&str>, Option<&str>); 6] = [
+            (Some("sample_consensus"), None),
             (Some("mog2"), Some("mog2")),
             (None, Some("knn")),
             (Some("running_average"), None),

@@ -45,21 +45,28 @@
 //! identical at any thread count.
 //!
 //! Speed: the samples are stored as planes (one contiguous row of values
-//! per row, sample and channel, see the `matching` module) so that matching runs
-//! 32 pixels per vector instruction with a per-block early exit; the 3x3
-//! votes are vectorised `u8` sums; the shadow test of the unmatched pixels
-//! runs over groups of 8 pixels in `f32` lanes (`matching::shadow_row`);
-//! the fast start's random writes are listed without branches before they
-//! are made. `cargo xtask compare
-//! --job-only` times the whole `pursuit detect` job (this model behind the
-//! stabiliser, with the default post-processing) against OpenCV's raw MOG2
-//! loop, 101 JPEGs of 720x480 on an AMD EPYC: 3.54 s against 1.82 s on one
-//! core, 2.30 against 1.29 on two (8.23 s and 6.33 s before; same masks).
-//! The grouped shadow test then took the one-thread CPU time of the job
-//! (`RAYON_NUM_THREADS=1 taskset -c 0 perf stat -e task-clock pursuit
-//! detect ...`, three runs each, load about 4) from 3.30-3.44 s to
-//! 3.06-3.19 s, same masks; the job table on that loaded machine gave
-//! 3.45 s against OpenCV's 1.96 s on one core (ratio 1.75).
+//! per row, sample and channel, see the `matching` module) so that matching
+//! runs 32 pixels per vector instruction with a per-block early exit; the
+//! shadow test of the unmatched pixels runs over groups of 8 pixels in
+//! `f32` lanes (`matching::shadow_row`). The model (20 MB at 720x480 RGB)
+//! does not fit in cache, so classification and update run fused in bands
+//! of rows (`SampleConsensus::classify_and_update`: row `y - 1` is updated
+//! right after row `y` is classified). The update computes its draws in
+//! vectorisable passes over 64-pixel chunks (hashes, stillness, the
+//! neighbours' background bits, the decisions), packs the chosen pixels
+//! into a 64-bit mask and makes one write per set bit (`update_body`); the 3x3
+//! votes are a vectorised row kernel, rayon over rows. Each fast form has
+//! its plain reference beside it and is tested equal to it.
+//!
+//! Measured: `cargo xtask compare --job-only` times the whole `pursuit
+//! detect` job (this model behind the stabiliser, with the default
+//! post-processing) against OpenCV's raw MOG2 loop, 101 JPEGs of 720x480
+//! on an AMD EPYC. At the start of the fused bands and vectorised update
+//! (one run): 3.22 s against 1.89 s on one core (ratio 1.70), 2.23 s
+//! against 1.38 s on two (1.62); after them (`--job-runs 5`, one run):
+//! 2.24 s against 1.83 s (1.22) and 1.49 s against 1.37 s (1.09), the
+//! same masks byte for byte. The machine is shared and the one-core ratio
+//! moved between 0.90 and 1.22 over four runs of the same build.
 
 mod matching;
 
@@ -599,6 +606,20 @@ impl Rows<'_> {
     }
 }
 
+/// Bit `i` of the result is `flags[i]` (each 0 or 1): eight flags at a
+/// time, gathered into one byte by a multiplication (bit `j` of byte `j`
+/// lands in bit `56 + j`, no carries since each byte is 0 or 1).
+#[inline(always)]
+fn pack_bits(flags: &[u8; UPDATE_CHUNK]) -> u64 {
+    let (chunks, _) = flags.as_chunks::<8>();
+    let mut m = 0u64;
+    for (j, c) in chunks.iter().enumerate() {
+        let x = u64::from_le_bytes(*c);
+        m |= (x.wrapping_mul(0x0102_0408_1020_4080) >> 56) << (8 * j);
+    }
+    m
+}
+
 /// Pixels per chunk of [`update_body`].
 const UPDATE_CHUNK: usize = 64;
 
@@ -607,10 +628,11 @@ const UPDATE_CHUNK: usize = 64;
 /// vectorises: the hashes; whether each pixel moved since the previous
 /// frame; the background mask of each pixel's 8 neighbours (as bits, from
 /// a padded copy of the three code rows, so no gather); the own and pull
-/// decisions. Then the chosen pixels are listed without branches (half of
-/// them update during the fast start, where a branch per pixel
-/// mispredicts half the time) and only their sample indices are computed
-/// and written, owns before pulls. The same draws and writes as
+/// decisions. Then the chosen pixels become the bits of a mask
+/// ([`pack_bits`]; half of them update during the fast start, where a
+/// branch per pixel mispredicts half the time) and only their sample
+/// indices are computed and written, one set bit after the other, owns
+/// before pulls. The same draws and writes as
 /// [`Rows::update_reference`], in the same order per pixel (tested).
 #[inline(always)]
 fn update_body<const CN: usize>(ctx: &Rows<'_>, y: usize, block: &mut [u8], codes: [&[u8]; 3]) {
@@ -634,7 +656,6 @@ fn update_body<const CN: usize>(ctx: &Rows<'_>, y: usize, block: &mut [u8], code
     let mut own = [0u8; C];
     let mut pull = [0u8; C];
     let mut pad = [[0u8; C + 2]; 3];
-    let mut list = [0u8; 2 * C];
     for x0 in (0..w).step_by(C) {
         let len = C.min(w - x0);
         for (i, r) in hash[..len].iter_mut().enumerate() {
@@ -680,23 +701,29 @@ fn update_body<const CN: usize>(ctx: &Rows<'_>, y: usize, block: &mut [u8], code
             own[i] = u8::from(e_own && bg);
             pull[i] = u8::from(e_pull) & ((nbg[i] as u32 >> ((r >> 24) & 7)) & 1) as u8;
         }
-        let (mut n_own, mut n_pull) = (0, C);
-        for i in 0..len {
-            list[n_own & (2 * C - 1)] = i as u8;
-            n_own += own[i] as usize;
-            list[n_pull & (2 * C - 1)] = i as u8;
-            n_pull += pull[i] as usize;
-        }
-        for &i in &list[..n_own] {
-            let (i, x) = (i as usize, x0 + i as usize);
+        // The chosen pixels as bits, then one write per set bit (owns
+        // before pulls): no branch per pixel, no serial list.
+        let valid = if len == C {
+            u64::MAX
+        } else {
+            (1u64 << len) - 1
+        };
+        let mut owns = pack_bits(&own) & valid;
+        while owns != 0 {
+            let i = owns.trailing_zeros() as usize;
+            owns &= owns - 1;
+            let x = x0 + i;
             let k = ctx.modn.rem(hash[i] >> 16) as usize;
             let v = &rows[1][x * CN..][..CN];
             for c in 0..CN {
                 block[(k * CN + c) * w + x] = v[c];
             }
         }
-        for &i in &list[C..n_pull] {
-            let (i, x) = (i as usize, x0 + i as usize);
+        let mut pulls = pack_bits(&pull) & valid;
+        while pulls != 0 {
+            let i = pulls.trailing_zeros() as usize;
+            pulls &= pulls - 1;
+            let x = x0 + i;
             let r = hash[i];
             let (dx, dy) = NEIGHBOURS[((r >> 24) & 7) as usize];
             let nx = (x as isize + dx).clamp(0, w as isize - 1) as usize;
