@@ -424,19 +424,7 @@ impl Rows<'_> {
         let (p, frame, w, h, cn, n) = (self.p, self.frame, self.w, self.h, self.cn, self.n);
         let block_of = |r: usize| &samples[(r - first) * self.block_len..][..self.block_len];
         let src = &frame.row(y)[..w * cn];
-        if cn == 3 {
-            let (p0, rest) = plane.split_at_mut(w);
-            let (p1, p2) = rest.split_at_mut(w);
-            for ((px, a), (b, c)) in src
-                .chunks_exact(3)
-                .zip(p0.iter_mut())
-                .zip(p1.iter_mut().zip(p2.iter_mut()))
-            {
-                (*a, *b, *c) = (px[0], px[1], px[2]);
-            }
-        } else {
-            plane[..w].copy_from_slice(src);
-        }
+        split_planes(self.avx2, src, &mut plane[..w * cn], cn);
         let block = block_of(y);
         own_matches(
             self.avx2,
@@ -450,15 +438,27 @@ impl Rows<'_> {
             codes,
         );
         // `CANDIDATE` marks the unmatched pixels the shadow test decides,
-        // for the whole row after this loop.
+        // for the whole row after this loop. Matched pixels (most) become
+        // 0 chunk by chunk; the unmatched ones are visited through the
+        // bits of a mask, with no branch per pixel.
         let mut candidates = false;
-        for x0 in (0..w).step_by(32) {
-            let chunk = &mut codes[x0..(x0 + 32).min(w)];
-            for (x, r) in (x0..).zip(chunk.iter_mut()) {
-                if *r != 0 {
-                    *r = 0;
-                    continue;
-                }
+        let mut unmatched = [0u8; UPDATE_CHUNK];
+        for x0 in (0..w).step_by(UPDATE_CHUNK) {
+            let chunk = &mut codes[x0..(x0 + UPDATE_CHUNK).min(w)];
+            for (u, &r) in unmatched.iter_mut().zip(chunk.iter()) {
+                *u = u8::from(r == 0);
+            }
+            let valid = if chunk.len() == UPDATE_CHUNK {
+                u64::MAX
+            } else {
+                (1u64 << chunk.len()) - 1
+            };
+            let mut bits = pack_bits(&unmatched) & valid;
+            chunk.fill(0);
+            while bits != 0 {
+                let i = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let x = x0 + i;
                 // The few unmatched pixels: neighbours' samples, shadows.
                 let px = &src[x * cn..(x + 1) * cn];
                 let mut bg = false;
@@ -472,7 +472,7 @@ impl Rows<'_> {
                         }
                     }
                 }
-                *r = if bg {
+                chunk[i] = if bg {
                     2
                 } else if self.shadows {
                     candidates = true;
@@ -603,6 +603,46 @@ impl Rows<'_> {
                 }
             }
         }
+    }
+}
+
+/// Splits a row of `cn`-channel pixels (`src`) into `cn` planes of `w`
+/// values (`planes`), the layout the matching kernels read. `avx2` selects
+/// the AVX2 build of the same loop (pass `imaging::simd::avx2_enabled()`).
+fn split_planes(avx2: bool, src: &[u8], planes: &mut [u8], cn: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2_build(src: &[u8], planes: &mut [u8], cn: usize) {
+            split_planes_body(src, planes, cn)
+        }
+        if avx2 && imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2_build(src, planes, cn) };
+        }
+    }
+    let _ = avx2;
+    split_planes_body(src, planes, cn)
+}
+
+/// The body of [`split_planes`], compiled for the baseline and for AVX2.
+#[inline(always)]
+fn split_planes_body(src: &[u8], planes: &mut [u8], cn: usize) {
+    if cn == 3 {
+        let w = planes.len() / 3;
+        let (p0, rest) = planes.split_at_mut(w);
+        let (p1, p2) = rest.split_at_mut(w);
+        for ((px, a), (b, c)) in src
+            .as_chunks::<3>()
+            .0
+            .iter()
+            .zip(p0.iter_mut())
+            .zip(p1.iter_mut().zip(p2.iter_mut()))
+        {
+            (*a, *b, *c) = (px[0], px[1], px[2]);
+        }
+    } else {
+        planes.copy_from_slice(&src[..planes.len()]);
     }
 }
 
@@ -990,6 +1030,31 @@ mod tests {
         (y0..y1)
             .map(|y| mask.row(y)[x0..x1].iter().filter(|&&m| m == v).count())
             .sum()
+    }
+
+    #[test]
+    fn packed_bits_and_split_planes_match_their_definitions() {
+        let mut s = 0x0bad_5eed_1234_5678u64;
+        for _ in 0..200 {
+            s = mix(s);
+            let flags: [u8; UPDATE_CHUNK] = std::array::from_fn(|i| ((s >> (i % 64)) & 1) as u8);
+            let bits = pack_bits(&flags);
+            for (i, &f) in flags.iter().enumerate() {
+                assert_eq!((bits >> i) & 1, u64::from(f), "bit {i}");
+            }
+        }
+        for (w, cn) in [(1, 3), (37, 3), (100, 1), (65, 3)] {
+            let src: Vec<u8> = (0..w * cn).map(|i| (mix(i as u64) >> 7) as u8).collect();
+            for avx2 in [false, imaging::simd::avx2_available()] {
+                let mut planes = vec![0u8; w * cn];
+                split_planes(avx2, &src, &mut planes, cn);
+                for x in 0..w {
+                    for c in 0..cn {
+                        assert_eq!(planes[c * w + x], src[x * cn + c], "{w}x{cn} avx2 {avx2}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
