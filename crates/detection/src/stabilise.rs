@@ -111,6 +111,7 @@ impl<D: Detector> Stabilised<D> {
         }
         let t = self.p.truncate;
         let run = (u16::MAX / u16::from(t.max(1))) as usize;
+        let avx2 = imaging::simd::avx2_enabled();
         let (g, rf) = (&self.gray_split, &self.reference_split);
         // Column `x` of a split row: evens first, then odds.
         let evens = w.div_ceil(2);
@@ -132,16 +133,7 @@ impl<D: Detector> Stabilised<D> {
                 let yy = (y as isize + dy) as usize;
                 let cur = &g[yy * w + c0..][..count];
                 let refr = &rf[y * w + r0..][..count];
-                // u16 sums over runs short enough not to overflow (16
-                // lanes a vector instead of 8), added up in u64.
-                for (cur, refr) in cur.chunks(run).zip(refr.chunks(run)) {
-                    let part: u16 = cur
-                        .iter()
-                        .zip(refr)
-                        .map(|(a, b)| u16::from(a.abs_diff(*b).min(t)))
-                        .sum();
-                    s += part as u64;
-                }
+                s += truncated_sad(avx2, cur, refr, t, run);
             }
             // Ties go to the smallest shift.
             (s, (dx * dx + dy * dy) as u64, dx, dy)
@@ -194,6 +186,42 @@ impl<D: Detector> Stabilised<D> {
     }
 }
 
+/// `sum_i min(|a_i - b_i|, t)` over two equal runs: `u16` sums over
+/// pieces of `run` values (at most `65535 / t`, so they cannot overflow;
+/// 16 lanes a vector instead of 8 in `u32`), added up in `u64`. `avx2`
+/// selects the AVX2 build of the same loop (pass
+/// `imaging::simd::avx2_enabled()`).
+fn truncated_sad(avx2: bool, a: &[u8], b: &[u8], t: u8, run: usize) -> u64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2_build(a: &[u8], b: &[u8], t: u8, run: usize) -> u64 {
+            truncated_sad_body(a, b, t, run)
+        }
+        if avx2 && imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2_build(a, b, t, run) };
+        }
+    }
+    let _ = avx2;
+    truncated_sad_body(a, b, t, run)
+}
+
+/// The body of [`truncated_sad`], compiled for the baseline and for AVX2.
+#[inline(always)]
+fn truncated_sad_body(a: &[u8], b: &[u8], t: u8, run: usize) -> u64 {
+    let mut s = 0u64;
+    for (a, b) in a.chunks(run).zip(b.chunks(run)) {
+        let part: u16 = a
+            .iter()
+            .zip(b)
+            .map(|(a, b)| u16::from(a.abs_diff(*b).min(t)))
+            .sum();
+        s += part as u64;
+    }
+    s
+}
+
 /// `out(x) = src(x + dx)` over a row of `cn`-channel pixels, the border
 /// pixel replicated outside: one copy of the overlap and two fills.
 fn shift_row(src: &[u8], out: &mut [u8], dx: isize, cn: usize) {
@@ -225,22 +253,19 @@ fn unshift_row(src: &[u8], out: &mut [u8], dx: isize) {
     out[hi.max(lo)..].fill(BACKGROUND);
 }
 
-/// `src`'s rows (`w` wide) with each row's even columns first, then its odd ones.
-fn split_columns(src: &[u8], w: usize, dst: &mut Vec<u8>) {
-    dst.resize(src.len(), 0);
-    let evens = w.div_ceil(2);
-    for (s, d) in src.chunks_exact(w).zip(dst.chunks_exact_mut(w)) {
-        let (e, o) = d.split_at_mut(evens);
-        for (e, &v) in e.iter_mut().zip(s.iter().step_by(2)) {
-            *e = v;
-        }
-        for (o, &v) in o.iter_mut().zip(s.iter().skip(1).step_by(2)) {
-            *o = v;
-        }
+/// A row with its even columns first, then its odd ones.
+#[inline(always)]
+fn split_row(s: &[u8], d: &mut [u8]) {
+    let (e, o) = d.split_at_mut(s.len().div_ceil(2));
+    for (e, &v) in e.iter_mut().zip(s.iter().step_by(2)) {
+        *e = v;
+    }
+    for (o, &v) in o.iter_mut().zip(s.iter().skip(1).step_by(2)) {
+        *o = v;
     }
 }
 
-/// The inverse of [`split_columns`] (for the test reference).
+/// The inverse of [`split_row`] over rows of `w` (for the test reference).
 #[cfg(test)]
 fn unsplit_columns(split: &[u8], w: usize) -> Vec<u8> {
     let evens = w.div_ceil(2);
@@ -253,21 +278,53 @@ fn unsplit_columns(split: &[u8], w: usize) -> Vec<u8> {
     out
 }
 
-/// The frame's luma ([`luma`]), row after row into `dst`.
-fn gray_of(frame: Frame<'_>, dst: &mut Vec<u8>) {
+/// The frame's luma ([`luma`]) into `gray`, and the same rows split into
+/// even then odd columns into `split` (what the estimate reads). `avx2`
+/// selects the AVX2 build of the same loops (pass
+/// `imaging::simd::avx2_enabled()`).
+fn luma_split(avx2: bool, frame: Frame<'_>, gray: &mut Vec<u8>, split: &mut Vec<u8>) {
     let (w, h) = frame.dims();
-    dst.resize(w * h, 0);
-    for (y, d) in dst.chunks_exact_mut(w).enumerate() {
-        let row = &frame.row(y)[..w * frame.channels()];
-        if frame.channels() == 1 {
-            d.copy_from_slice(row);
-        } else {
-            // One loop over exact RGB triples, which the compiler vectorises.
-            for (d, px) in d.iter_mut().zip(row.chunks_exact(3)) {
-                *d = luma(px);
-            }
+    gray.resize(w * h, 0);
+    split.resize(w * h, 0);
+    let cn = frame.channels();
+    for (y, (g, s)) in gray
+        .chunks_exact_mut(w)
+        .zip(split.chunks_exact_mut(w))
+        .enumerate()
+    {
+        luma_split_row(avx2, &frame.row(y)[..w * cn], cn, g, s);
+    }
+}
+
+/// One row of [`luma_split`].
+fn luma_split_row(avx2: bool, row: &[u8], cn: usize, gray: &mut [u8], split: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2_build(row: &[u8], cn: usize, gray: &mut [u8], split: &mut [u8]) {
+            luma_split_row_body(row, cn, gray, split)
+        }
+        if avx2 && imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2_build(row, cn, gray, split) };
         }
     }
+    let _ = avx2;
+    luma_split_row_body(row, cn, gray, split)
+}
+
+/// The body of [`luma_split_row`], compiled for the baseline and for AVX2.
+#[inline(always)]
+fn luma_split_row_body(row: &[u8], cn: usize, gray: &mut [u8], split: &mut [u8]) {
+    if cn == 1 {
+        gray.copy_from_slice(row);
+    } else {
+        // One loop over exact RGB triples, which the compiler vectorises.
+        for (d, px) in gray.iter_mut().zip(row.as_chunks::<3>().0) {
+            *d = luma(px);
+        }
+    }
+    split_row(gray, split);
 }
 
 impl<D: Detector> Detector for Stabilised<D> {
@@ -280,8 +337,12 @@ impl<D: Detector> Detector for Stabilised<D> {
         let cn = frame.channels();
         mask.expect_dims((w, h), "foreground mask")?;
         let first = self.reference_split.len() != w * h;
-        gray_of(frame, &mut self.gray);
-        split_columns(&self.gray, w, &mut self.gray_split);
+        luma_split(
+            imaging::simd::avx2_enabled(),
+            frame,
+            &mut self.gray,
+            &mut self.gray_split,
+        );
         if first {
             self.reference_split.clone_from(&self.gray_split);
             self.shift = (0, 0);
@@ -363,6 +424,36 @@ mod tests {
     /// frames shifted by every offset in range (and one beyond), with a
     /// moving block, at even and odd widths.
     #[test]
+    fn luma_split_rows_match_their_definition_on_both_builds() {
+        for (w, h) in [(1, 2), (33, 3), (70, 2)] {
+            let img = Image::<imaging::Rgb8>::from_fn(w, h, |x, y| {
+                [
+                    (x * 37 + y) as u8,
+                    (x * 11 + 5 * y) as u8,
+                    (x * x + y) as u8,
+                ]
+            })
+            .unwrap();
+            for avx2 in [false, imaging::simd::avx2_available()] {
+                let (mut gray, mut split) = (Vec::new(), Vec::new());
+                luma_split(avx2, (&img).into(), &mut gray, &mut split);
+                for y in 0..h {
+                    for x in 0..w {
+                        let l = luma(&img.row(y)[x]);
+                        assert_eq!(gray[y * w + x], l, "{w}x{h} avx2 {avx2}");
+                        let at = if x % 2 == 0 {
+                            x / 2
+                        } else {
+                            w.div_ceil(2) + x / 2
+                        };
+                        assert_eq!(split[y * w + at], l, "{w}x{h} avx2 {avx2}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn the_split_estimate_equals_the_strided_reference() {
         let mut s = 0x1234_5678_9abc_def1u64;
         let mut noise = move || {
@@ -392,6 +483,10 @@ mod tests {
                 d.apply_new((&f).into()).unwrap();
                 let fast = d.estimate(w, h);
                 assert_eq!(fast, d.estimate_reference(w, h), "{w}x{h} at ({dx}, {dy})");
+                // The portable build of the row sums too (pinned on an
+                // AVX2 machine).
+                let portable = imaging::simd::with_portable(|| d.estimate(w, h));
+                assert_eq!(portable, fast, "{w}x{h} at ({dx}, {dy}), portable");
                 if (dx as isize - 8).abs() <= 3 && (dy as isize - 8).abs() <= 3 {
                     // frame(x + sx, y + sy) = first(x, y): content moved by -(d - 8).
                     assert_eq!(fast, (8 - dx as isize, 8 - dy as isize), "{w}x{h}");
