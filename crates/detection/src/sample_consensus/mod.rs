@@ -63,10 +63,10 @@
 //! post-processing) against OpenCV's raw MOG2 loop, 101 JPEGs of 720x480
 //! on an AMD EPYC. At the start of the fused bands and vectorised update
 //! (one run): 3.22 s against 1.89 s on one core (ratio 1.70), 2.23 s
-//! against 1.38 s on two (1.62); after them (`--job-runs 5`, one run):
-//! 2.24 s against 1.83 s (1.22) and 1.49 s against 1.37 s (1.09), the
-//! same masks byte for byte. The machine is shared and the one-core ratio
-//! moved between 0.90 and 1.22 over four runs of the same build.
+//! against 1.38 s on two (1.62); after them and the other steps of that
+//! change (`--job-runs 5`, one run): 1.51 s against 1.51 s (1.00) and
+//! 0.98 s against 1.08 s (0.90), the same masks byte for byte. The
+//! machine is shared: the run before gave 1.08 and 0.98.
 
 mod matching;
 
