@@ -65,8 +65,8 @@ pub struct Stabilised<D> {
     /// The wrapped detector.
     pub detector: D,
     p: StabiliseParams,
-    /// This frame's luma (scratch for `gray_split`).
-    gray: Vec<u8>,
+    /// One row of this frame's luma (scratch for `gray_split`).
+    luma_row: Vec<u8>,
     /// This frame's and the first frame's luma, each row split into its
     /// even then its odd columns (what the estimate reads).
     gray_split: Vec<u8>,
@@ -88,7 +88,7 @@ impl<D: Detector> Stabilised<D> {
         Ok(Stabilised {
             detector,
             p,
-            gray: Vec::new(),
+            luma_row: Vec::new(),
             gray_split: Vec::new(),
             reference_split: Vec::new(),
             aligned: FrameBuf::default(),
@@ -110,7 +110,6 @@ impl<D: Detector> Stabilised<D> {
             return (0, 0);
         }
         let t = self.p.truncate;
-        let run = (u16::MAX / u16::from(t.max(1))) as usize;
         let avx2 = imaging::simd::avx2_enabled();
         let (g, rf) = (&self.gray_split, &self.reference_split);
         // Column `x` of a split row: evens first, then odds.
@@ -133,7 +132,7 @@ impl<D: Detector> Stabilised<D> {
                 let yy = (y as isize + dy) as usize;
                 let cur = &g[yy * w + c0..][..count];
                 let refr = &rf[y * w + r0..][..count];
-                s += truncated_sad(avx2, cur, refr, t, run);
+                s += truncated_sad(avx2, cur, refr, t);
             }
             // Ties go to the smallest shift.
             (s, (dx * dx + dy * dy) as u64, dx, dy)
@@ -155,7 +154,8 @@ impl<D: Detector> Stabilised<D> {
             return (0, 0);
         }
         let t = self.p.truncate as u32;
-        let (g, rf) = (&self.gray, &unsplit_columns(&self.reference_split, w));
+        let g = &unsplit_columns(&self.gray_split, w);
+        let rf = &unsplit_columns(&self.reference_split, w);
         // Shift i of the (2r + 1)^2 candidates, row by row.
         let side = 2 * r + 1;
         let shift = |i: isize| (i % side - r, i / side - r);
@@ -187,29 +187,30 @@ impl<D: Detector> Stabilised<D> {
 }
 
 /// `sum_i min(|a_i - b_i|, t)` over two equal runs: `u16` sums over
-/// pieces of `run` values (at most `65535 / t`, so they cannot overflow;
+/// pieces of `65535 / t` values (so they cannot overflow;
 /// 16 lanes a vector instead of 8 in `u32`), added up in `u64`. `avx2`
 /// selects the AVX2 build of the same loop (pass
 /// `imaging::simd::avx2_enabled()`).
-fn truncated_sad(avx2: bool, a: &[u8], b: &[u8], t: u8, run: usize) -> u64 {
+fn truncated_sad(avx2: bool, a: &[u8], b: &[u8], t: u8) -> u64 {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx2")]
-        fn avx2_build(a: &[u8], b: &[u8], t: u8, run: usize) -> u64 {
-            truncated_sad_body(a, b, t, run)
+        fn avx2_build(a: &[u8], b: &[u8], t: u8) -> u64 {
+            truncated_sad_body(a, b, t)
         }
         if avx2 && imaging::simd::avx2_available() {
             // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { avx2_build(a, b, t, run) };
+            return unsafe { avx2_build(a, b, t) };
         }
     }
     let _ = avx2;
-    truncated_sad_body(a, b, t, run)
+    truncated_sad_body(a, b, t)
 }
 
 /// The body of [`truncated_sad`], compiled for the baseline and for AVX2.
 #[inline(always)]
-fn truncated_sad_body(a: &[u8], b: &[u8], t: u8, run: usize) -> u64 {
+fn truncated_sad_body(a: &[u8], b: &[u8], t: u8) -> u64 {
+    let run = (u16::MAX / u16::from(t.max(1))) as usize;
     let mut s = 0u64;
     for (a, b) in a.chunks(run).zip(b.chunks(run)) {
         let part: u16 = a
@@ -278,21 +279,17 @@ fn unsplit_columns(split: &[u8], w: usize) -> Vec<u8> {
     out
 }
 
-/// The frame's luma ([`luma`]) into `gray`, and the same rows split into
-/// even then odd columns into `split` (what the estimate reads). `avx2`
-/// selects the AVX2 build of the same loops (pass
+/// The frame's luma ([`luma`]), each row split into even then odd columns
+/// (what the estimate reads), into `split`; `row` is one row of scratch.
+/// `avx2` selects the AVX2 build of the same loops (pass
 /// `imaging::simd::avx2_enabled()`).
-fn luma_split(avx2: bool, frame: Frame<'_>, gray: &mut Vec<u8>, split: &mut Vec<u8>) {
+fn luma_split(avx2: bool, frame: Frame<'_>, row: &mut Vec<u8>, split: &mut Vec<u8>) {
     let (w, h) = frame.dims();
-    gray.resize(w * h, 0);
+    row.resize(w, 0);
     split.resize(w * h, 0);
     let cn = frame.channels();
-    for (y, (g, s)) in gray
-        .chunks_exact_mut(w)
-        .zip(split.chunks_exact_mut(w))
-        .enumerate()
-    {
-        luma_split_row(avx2, &frame.row(y)[..w * cn], cn, g, s);
+    for (y, s) in split.chunks_exact_mut(w).enumerate() {
+        luma_split_row(avx2, &frame.row(y)[..w * cn], cn, row, s);
     }
 }
 
@@ -340,7 +337,7 @@ impl<D: Detector> Detector for Stabilised<D> {
         luma_split(
             imaging::simd::avx2_enabled(),
             frame,
-            &mut self.gray,
+            &mut self.luma_row,
             &mut self.gray_split,
         );
         if first {
@@ -435,12 +432,11 @@ mod tests {
             })
             .unwrap();
             for avx2 in [false, imaging::simd::avx2_available()] {
-                let (mut gray, mut split) = (Vec::new(), Vec::new());
-                luma_split(avx2, (&img).into(), &mut gray, &mut split);
+                let (mut row, mut split) = (Vec::new(), Vec::new());
+                luma_split(avx2, (&img).into(), &mut row, &mut split);
                 for y in 0..h {
                     for x in 0..w {
                         let l = luma(&img.row(y)[x]);
-                        assert_eq!(gray[y * w + x], l, "{w}x{h} avx2 {avx2}");
                         let at = if x % 2 == 0 {
                             x / 2
                         } else {
