@@ -71,15 +71,20 @@ def cases(d):
     }
 
 
-def fastest_time(f, runs):
+def fastest_time(f, runs, min_time):
+    """Fastest of at least `runs` runs after 3 warm-ups, running on until
+    `min_time` seconds have passed (as xtask's `fastest_time_over`)."""
     for _ in range(3):
         f()
-    ts = []
-    for _ in range(runs):
+    best = float("inf")
+    n = 0
+    start = time.perf_counter()
+    while n < runs or time.perf_counter() - start < min_time:
         t = time.perf_counter()
         f()
-        ts.append(time.perf_counter() - t)
-    return min(ts)
+        best = min(best, time.perf_counter() - t)
+        n += 1
+    return best
 
 
 def main():
@@ -88,6 +93,7 @@ def main():
     ap.add_argument("--gftt", help="print cv2.goodFeaturesToTrack(gray, 500, 0.01, 10) of this image as JSON")
     ap.add_argument("--threads", type=int, default=0, help="0 = OpenCV default (all cores)")
     ap.add_argument("--runs", type=int, default=50)
+    ap.add_argument("--min-time", type=float, default=0.0, help="seconds each case runs at least")
     ap.add_argument("--dump", help="write each case's outputs to this folder instead of timing")
     ap.add_argument("names", nargs="*")
     a = ap.parse_args()
@@ -109,7 +115,7 @@ def main():
     out = {}
     for n in names:
         if n in table:
-            out[n] = fastest_time(table[n], a.runs)
+            out[n] = fastest_time(table[n], a.runs, a.min_time)
     print(json.dumps({"opencv": cv2.__version__, "threads": cv2.getNumThreads(), "cases": out}))
 
 

@@ -24,6 +24,32 @@ pub fn fastest_time(warmup: usize, runs: usize, mut f: impl FnMut()) -> Duration
     times[0]
 }
 
+/// Fastest wall time of `f` over at least `runs` runs after `warmup` runs,
+/// running on until `min_window` has passed: a kernel of 0.1 ms timed 20
+/// times is measured over 2 ms, short enough for one burst of another
+/// tenant's load to cover every run; a window of 100 ms or more lets the
+/// minimum find the quiet runs. The OpenCV side's `--min-time` is the same.
+pub fn fastest_time_over(
+    warmup: usize,
+    runs: usize,
+    min_window: Duration,
+    mut f: impl FnMut(),
+) -> Duration {
+    for _ in 0..warmup {
+        f();
+    }
+    let start = Instant::now();
+    let mut best = Duration::MAX;
+    let mut n = 0;
+    while n < runs.max(1) || start.elapsed() < min_window {
+        let t = Instant::now();
+        f();
+        best = best.min(t.elapsed());
+        n += 1;
+    }
+    best
+}
+
 /// Runs `f` inside a rayon pool of `threads` threads (0 = all cores).
 pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
     let pool = rayon::ThreadPoolBuilder::new()

@@ -175,7 +175,10 @@ pub fn integral_sq_into(src: ImageRef<'_, u8>, mut sq: ImageMut<'_, f64>) -> Res
 /// prefix sum (two in-lane byte shifts and a cross-lane add), plus the
 /// carry of the previous steps, plus the row above. The carry advances by
 /// the block total (one add per 8 pixels on the loop-carried chain, the
-/// prefix sums of successive blocks are independent). Integer sums are
+/// prefix sums of successive blocks are independent). The pixel sums take
+/// 16 pixels at a time in `u16` lanes instead ([`sum16`]: a block of 16
+/// sums to at most 4,080), which halves the shuffles of the `u32` prefix
+/// (measured 0.148 -> 0.115 ms for a 640x480 table). Integer sums are
 /// exact, so the results equal the portable loops'.
 #[cfg(target_arch = "x86_64")]
 mod simd {
@@ -243,6 +246,32 @@ mod simd {
         }
     }
 
+    /// Running sums of pixels `x..x + 16` of `s` plus `carry` (broadcast),
+    /// as two vectors of 8 `u32` lanes; advances `carry` by the block's
+    /// total. The prefix runs in `u16` lanes, three in-lane shifts and adds
+    /// (each 128-bit lane sums its own 8 pixels, at most 2,040), then the
+    /// first lane's total is added to the second lane's `u32` sums.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn sum16(s: &[u8], x: usize, carry: &mut __m256i) -> (__m256i, __m256i, __m256i) {
+        let b = &s[x..x + 16];
+        // SAFETY: `b` holds 16 bytes.
+        let v = unsafe { _mm_loadu_si128(b.as_ptr() as *const __m128i) };
+        let w0 = _mm256_cvtepu8_epi16(v);
+        let w = _mm256_add_epi16(w0, _mm256_slli_si256::<2>(w0));
+        let w = _mm256_add_epi16(w, _mm256_slli_si256::<4>(w));
+        let w = _mm256_add_epi16(w, _mm256_slli_si256::<8>(w));
+        let lo = _mm256_cvtepu16_epi32(_mm256_castsi256_si128(w));
+        let hi = _mm256_cvtepu16_epi32(_mm256_extracti128_si256::<1>(w));
+        // Broadcast of the last lane of `v`: its upper half, then its top dword.
+        let last =
+            |v: __m256i| _mm256_shuffle_epi32::<0xFF>(_mm256_permute2x128_si256::<0x11>(v, v));
+        let a = _mm256_add_epi32(lo, *carry);
+        let b = _mm256_add_epi32(hi, _mm256_add_epi32(*carry, last(lo)));
+        *carry = last(b);
+        (a, b, w0)
+    }
+
     /// Prefix sums of two successive 8-lane blocks plus `carry`; advances `carry`.
     #[target_feature(enable = "avx2")]
     #[inline]
@@ -264,8 +293,7 @@ mod simd {
         let mut carry = _mm256_setzero_si256();
         let mut x = 0;
         while x + 16 <= n {
-            let (a, b) = load16(s, x);
-            let (a, b) = step16(a, b, &mut carry);
+            let (a, b, _) = sum16(s, x, &mut carry);
             store_sum(a, prev, out, x);
             store_sum(b, prev, out, x + 8);
             x += 16;
@@ -302,9 +330,14 @@ mod simd {
         let (mut cs, mut cq) = (_mm256_setzero_si256(), _mm256_setzero_si256());
         let mut x = 0;
         while x + 16 <= n {
-            let (a, b) = load16(s, x);
-            let (qa, qb) = step16(square(a), square(b), &mut cq);
-            let (a, b) = step16(a, b, &mut cs);
+            let (a, b, w) = sum16(s, x, &mut cs);
+            // Squares of the `u16` pixels fit `u16` (at most 65,025).
+            let q = _mm256_mullo_epi16(w, w);
+            let (qa, qb) = (
+                _mm256_cvtepu16_epi32(_mm256_castsi256_si128(q)),
+                _mm256_cvtepu16_epi32(_mm256_extracti128_si256::<1>(q)),
+            );
+            let (qa, qb) = step16(qa, qb, &mut cq);
             store_sum(a, ps, os, x);
             store_sum(b, ps, os, x + 8);
             store_sq(qa, pq, oq, x);
@@ -501,53 +534,55 @@ mod tests {
 
     #[test]
     fn every_path_equals_brute_force_on_views() {
-        let big = img(47, 13, 77);
-        for &(x0, w, h) in &[
-            (0, 1, 1),
-            (2, 7, 3),
-            (1, 8, 5),
-            (3, 9, 13 - 1),
-            (0, 47, 13),
-            (5, 33, 2),
-        ] {
-            let v = big.view(Rect::new(x0, 0, w, h)).unwrap();
-            let want_s = Image::<u32>::from_fn(w + 1, h + 1, |x, y| {
-                (0..y)
-                    .flat_map(|j| (0..x).map(move |i| (i, j)))
-                    .map(|(i, j)| v.get(i, j) as u32)
-                    .sum()
-            })
-            .unwrap();
-            let want_q = Image::<f64>::from_fn(w + 1, h + 1, |x, y| {
-                (0..y)
-                    .flat_map(|j| (0..x).map(move |i| (i, j)))
-                    .map(|(i, j)| (v.get(i, j) as f64).powi(2))
-                    .sum()
-            })
-            .unwrap();
-            for portable in [false, true] {
-                let go = || {
-                    let mut s = Image::<u32>::new(w + 1, h + 1).unwrap();
-                    let mut q = Image::<f64>::new(w + 1, h + 1).unwrap();
-                    s.fill(9);
-                    q.fill(9.0);
-                    integral_into(v, s.as_mut()).unwrap();
-                    integral_sq_into(v, q.as_mut()).unwrap();
-                    let mut s2 = Image::<u32>::new(w + 1, h + 1).unwrap();
-                    let mut q2 = Image::<f64>::new(w + 1, h + 1).unwrap();
-                    s2.fill(7);
-                    q2.fill(7.0);
-                    integral2_into(v, s2.as_mut(), q2.as_mut()).unwrap();
-                    assert_eq!((&s, &q), (&s2, &q2), "integral2 {w}x{h}");
-                    (s, q)
-                };
-                let (s, q) = if portable {
-                    crate::simd::with_portable(go)
-                } else {
-                    go()
-                };
-                assert_eq!(s, want_s, "{w}x{h} portable={portable}");
-                assert_eq!(q, want_q, "{w}x{h} portable={portable}");
+        // Noise, and white (the largest block sums the u16 prefix holds).
+        for big in [img(47, 13, 77), Image::<u8>::filled(47, 13, 255).unwrap()] {
+            for &(x0, w, h) in &[
+                (0, 1, 1),
+                (2, 7, 3),
+                (1, 8, 5),
+                (3, 9, 13 - 1),
+                (0, 47, 13),
+                (5, 33, 2),
+            ] {
+                let v = big.view(Rect::new(x0, 0, w, h)).unwrap();
+                let want_s = Image::<u32>::from_fn(w + 1, h + 1, |x, y| {
+                    (0..y)
+                        .flat_map(|j| (0..x).map(move |i| (i, j)))
+                        .map(|(i, j)| v.get(i, j) as u32)
+                        .sum()
+                })
+                .unwrap();
+                let want_q = Image::<f64>::from_fn(w + 1, h + 1, |x, y| {
+                    (0..y)
+                        .flat_map(|j| (0..x).map(move |i| (i, j)))
+                        .map(|(i, j)| (v.get(i, j) as f64).powi(2))
+                        .sum()
+                })
+                .unwrap();
+                for portable in [false, true] {
+                    let go = || {
+                        let mut s = Image::<u32>::new(w + 1, h + 1).unwrap();
+                        let mut q = Image::<f64>::new(w + 1, h + 1).unwrap();
+                        s.fill(9);
+                        q.fill(9.0);
+                        integral_into(v, s.as_mut()).unwrap();
+                        integral_sq_into(v, q.as_mut()).unwrap();
+                        let mut s2 = Image::<u32>::new(w + 1, h + 1).unwrap();
+                        let mut q2 = Image::<f64>::new(w + 1, h + 1).unwrap();
+                        s2.fill(7);
+                        q2.fill(7.0);
+                        integral2_into(v, s2.as_mut(), q2.as_mut()).unwrap();
+                        assert_eq!((&s, &q), (&s2, &q2), "integral2 {w}x{h}");
+                        (s, q)
+                    };
+                    let (s, q) = if portable {
+                        crate::simd::with_portable(go)
+                    } else {
+                        go()
+                    };
+                    assert_eq!(s, want_s, "{w}x{h} portable={portable}");
+                    assert_eq!(q, want_q, "{w}x{h} portable={portable}");
+                }
             }
         }
     }

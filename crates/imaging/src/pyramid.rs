@@ -53,6 +53,13 @@ mod sealed {
         fn down_out(s: Self::Acc) -> Self;
         /// Normalises a pyrUp sum (weight 64).
         fn up_out(s: Self::Acc) -> Self;
+        /// One pyrDown row by a hand-vectorised kernel when this type and
+        /// CPU have one (`tmp` holds at least `w + 6` accumulators); `false`
+        /// leaves the row to the generic loop.
+        #[inline(always)]
+        fn down_row_simd(_rows: &[&[Self]; 5], _tmp: &mut [Self::Acc], _out: &mut [Self]) -> bool {
+            false
+        }
     }
 }
 
@@ -84,6 +91,126 @@ impl sealed::PyramidTaps for u8 {
     #[inline(always)]
     fn up_out(s: u16) -> u8 {
         ((s as u32 + 32) >> 6) as u8
+    }
+    #[inline(always)]
+    fn down_row_simd(rows: &[&[u8]; 5], tmp: &mut [u16], out: &mut [u8]) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::avx2() && rows[0].len() >= 64 {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            unsafe { down_avx2::down_row_u8(rows, tmp, out) };
+            return true;
+        }
+        let _ = (rows, tmp, out);
+        false
+    }
+}
+
+/// The `u8` pyrDown row with AVX2, the generic loop's sums in another order.
+///
+/// The vertical pass splits each 32-byte load of the five source rows into
+/// its even and odd columns for free (`u16` lanes: the low byte masked, the
+/// high byte shifted down), so the horizontal pass with stride 2 needs no
+/// shuffle: with `E[k]`, `O[k]` the vertical sums of columns `2k`, `2k + 1`,
+/// `out[x] = E[x-1] + 4 O[x-1] + 6 E[x] + 4 O[x] + E[x+1]`, five unaligned
+/// loads per 16 outputs. Every sum is the generic loop's exact integer
+/// (vertical sums at most 4,080, horizontal at most 65,280 < 2^16), so the
+/// output is identical.
+#[cfg(target_arch = "x86_64")]
+mod down_avx2 {
+    use std::arch::x86_64::*;
+
+    /// `a + 4 (b + d) + 6 c + e` in `u16` lanes.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn taps5(a: __m256i, b: __m256i, c: __m256i, d: __m256i, e: __m256i) -> __m256i {
+        let bd = _mm256_slli_epi16::<2>(_mm256_add_epi16(b, d));
+        let c6 = _mm256_add_epi16(_mm256_slli_epi16::<2>(c), _mm256_slli_epi16::<1>(c));
+        _mm256_add_epi16(_mm256_add_epi16(a, e), _mm256_add_epi16(bd, c6))
+    }
+
+    /// The scalar vertical sum of column `c` (reflect-101 into `0..w`).
+    fn column(rows: &[&[u8]; 5], c: isize) -> u16 {
+        let c = super::reflect101(c, rows[0].len());
+        let t = |k: usize| rows[k][c] as u16;
+        t(0) + t(4) + 4 * (t(1) + t(3)) + 6 * t(2)
+    }
+
+    /// One output row (`rows[0].len() >= 64`, `tmp.len() >= w + 6`).
+    #[target_feature(enable = "avx2")]
+    pub(super) fn down_row_u8(rows: &[&[u8]; 5], tmp: &mut [u16], out: &mut [u8]) {
+        let w = rows[0].len();
+        let ne = w.div_ceil(2);
+        assert!(w >= 64 && out.len() == ne && tmp.len() >= 2 * ne + 4);
+        // `ev[k + 1] = E[k]` for k in -1..=ne, `od[k + 1] = O[k]` for k in -1..ne.
+        let (ev, od) = tmp.split_at_mut(ne + 2);
+        let (ev, od) = (&mut ev[..ne + 2], &mut od[..ne + 1]);
+        let lo = _mm256_set1_epi16(0xFF);
+        let mut x = 0;
+        while x + 32 <= w {
+            let ld = |k: usize| {
+                let r = &rows[k][x..x + 32];
+                // SAFETY: `r` holds 32 bytes.
+                unsafe { _mm256_loadu_si256(r.as_ptr() as *const __m256i) }
+            };
+            let v = [ld(0), ld(1), ld(2), ld(3), ld(4)];
+            let e = v.map(|v| _mm256_and_si256(v, lo));
+            let o = v.map(|v| _mm256_srli_epi16::<8>(v));
+            let (se, so) = (
+                taps5(e[0], e[1], e[2], e[3], e[4]),
+                taps5(o[0], o[1], o[2], o[3], o[4]),
+            );
+            let k = x / 2 + 1;
+            let (de, dd) = (&mut ev[k..k + 16], &mut od[k..k + 16]);
+            // SAFETY: `de` and `dd` hold 16 u16 each.
+            unsafe {
+                _mm256_storeu_si256(de.as_mut_ptr() as *mut __m256i, se);
+                _mm256_storeu_si256(dd.as_mut_ptr() as *mut __m256i, so);
+            }
+            x += 32;
+        }
+        for c in x..w {
+            let v = column(rows, c as isize);
+            if c % 2 == 0 {
+                ev[c / 2 + 1] = v;
+            } else {
+                od[c / 2 + 1] = v;
+            }
+        }
+        // Border cells: columns -2, -1, 2 ne, and 2 ne - 1 when w is odd.
+        ev[0] = column(rows, -2);
+        od[0] = column(rows, -1);
+        ev[ne + 1] = column(rows, 2 * ne as isize);
+        od[ne] = column(rows, 2 * ne as isize - 1);
+        let ld = |s: &[u16], k: usize| {
+            let r = &s[k..k + 16];
+            // SAFETY: `r` holds 16 u16.
+            unsafe { _mm256_loadu_si256(r.as_ptr() as *const __m256i) }
+        };
+        let half = _mm256_set1_epi16(128);
+        let row16 = |x: usize| {
+            let s = taps5(
+                ld(ev, x),
+                ld(od, x),
+                ld(ev, x + 1),
+                ld(od, x + 1),
+                ld(ev, x + 2),
+            );
+            // (s + 128) >> 8: s <= 65,280, so the add does not wrap.
+            _mm256_srli_epi16::<8>(_mm256_add_epi16(s, half))
+        };
+        let mut x = 0;
+        while x + 32 <= ne {
+            let p = _mm256_packus_epi16(row16(x), row16(x + 16));
+            let p = _mm256_permute4x64_epi64::<0b11_01_10_00>(p);
+            let o = &mut out[x..x + 32];
+            // SAFETY: `o` holds 32 bytes.
+            unsafe { _mm256_storeu_si256(o.as_mut_ptr() as *mut __m256i, p) };
+            x += 32;
+        }
+        for (x, o) in out.iter_mut().enumerate().skip(x) {
+            let s = ev[x] + od[x] * 4 + ev[x + 1] * 6 + od[x + 1] * 4 + ev[x + 2];
+            *o = ((s as u32 + 128) >> 8) as u8;
+        }
     }
 }
 
@@ -138,10 +265,13 @@ pub fn pyr_down_into<P: PyramidPixel>(
     // Padded vertical-pass row: index i + 2 holds column i, i in -2..w+2.
     crate::filter::separable::for_each_pixel_row_pooled(
         dst.rb(),
-        |tmp: &mut Vec<P::Acc>| crate::scratch::refill(tmp, w + 4, P::Acc::default()),
+        |tmp: &mut Vec<P::Acc>| crate::scratch::refill(tmp, w + 6, P::Acc::default()),
         |tmp, (y, out)| {
             let rows: [&[P]; 5] =
                 std::array::from_fn(|k| src.row(reflect101(2 * y as isize + k as isize - 2, h)));
+            if P::down_row_simd(&rows, tmp, &mut out[..dw]) {
+                return;
+            }
             #[cfg(target_arch = "x86_64")]
             if crate::simd::avx2() {
                 // SAFETY: the CPU supports AVX2 (checked just above).
@@ -431,7 +561,20 @@ mod tests {
     fn down_and_up_match_reference_on_odd_sizes_and_views_on_every_path() {
         for path in crate::simd::paths() {
             let _pinned = crate::simd::force(path);
-            for &(w, h) in &[(1, 1), (1, 7), (7, 1), (2, 2), (5, 3), (13, 9), (64, 31)] {
+            // Widths from 64 take the AVX2 kernel: even and odd, with
+            // and without a tail after the 32-column steps.
+            for &(w, h) in &[
+                (1, 1),
+                (1, 7),
+                (7, 1),
+                (2, 2),
+                (5, 3),
+                (13, 9),
+                (64, 31),
+                (65, 4),
+                (127, 5),
+                (130, 6),
+            ] {
                 let big = noise(w + 3, h + 2, (w * 31 + h) as u32);
                 let v = big.view(Rect::new(2, 1, w, h)).unwrap();
                 assert_eq!(
@@ -481,7 +624,7 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         #[test]
-        fn down_and_up_of_constant_is_constant(w in 1usize..20, h in 1usize..20, v in 0u8..=255) {
+        fn down_and_up_of_constant_is_constant(w in 1usize..140, h in 1usize..20, v in 0u8..=255) {
             let img = Image::filled(w, h, v).unwrap();
             prop_assert!(pyr_down(img.as_ref()).unwrap().as_slice().iter().all(|&p| p == v));
             prop_assert!(pyr_up(img.as_ref()).unwrap().as_slice().iter().all(|&p| p == v));

@@ -35,7 +35,7 @@ pub mod job;
 pub mod points;
 pub mod tracking;
 
-use crate::timing::{cpu_model, fastest_time, median, with_threads};
+use crate::timing::{cpu_model, fastest_time_over, median, with_threads};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::path::Path;
@@ -50,6 +50,11 @@ pub struct CompareArgs {
     /// Timed runs per case (the fastest is reported).
     #[arg(long, default_value_t = 30)]
     runs: usize,
+    /// Each kernel case, on each side, runs on until this many seconds
+    /// have passed (at least --runs runs): the fastest of a longer window
+    /// is steadier for kernels of a fraction of a millisecond.
+    #[arg(long, default_value_t = 0.2)]
+    min_time: f64,
     /// Repeats of the whole interleaved sequence; the table shows the median
     /// over repeats of each time and of each ratio (3 gives the "median of
     /// three runs" the README reports).
@@ -99,6 +104,7 @@ fn opencv_times(
     dir: &Path,
     threads: usize,
     runs: usize,
+    min_time: f64,
     names: &[String],
 ) -> Result<(String, serde_json::Map<String, serde_json::Value>)> {
     let out = Command::new(python)
@@ -109,6 +115,8 @@ fn opencv_times(
         .arg(threads.to_string())
         .arg("--runs")
         .arg(runs.to_string())
+        .arg("--min-time")
+        .arg(min_time.to_string())
         .args(names)
         .output()
         .with_context(|| format!("running {python} {}", script.display()))?;
@@ -219,15 +227,17 @@ fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
     // both sides of a ratio see the same load on a shared machine; the whole
     // sequence is repeated `--repeat` times.
     let repeat = a.repeat.max(1);
+    let mt = a.min_time.max(0.0);
+    let window = std::time::Duration::from_secs_f64(mt);
     let mut samples: Vec<Vec<[Option<f64>; 4]>> = vec![Vec::new(); cases.len()];
     let mut version = String::new();
     for _ in 0..repeat {
         for (k, (case, name)) in cases.iter_mut().zip(&names).enumerate() {
             let one = std::slice::from_ref(name);
-            let t1 = with_threads(1, || fastest_time(3, a.runs, &mut case.run));
-            let (v, c1) = opencv_times(&a.python, &script, dir.path(), 1, a.runs, one)?;
-            let tn = with_threads(0, || fastest_time(3, a.runs, &mut case.run));
-            let (_, cn) = opencv_times(&a.python, &script, dir.path(), 0, a.runs, one)?;
+            let t1 = with_threads(1, || fastest_time_over(3, a.runs, window, &mut case.run));
+            let (v, c1) = opencv_times(&a.python, &script, dir.path(), 1, a.runs, mt, one)?;
+            let tn = with_threads(0, || fastest_time_over(3, a.runs, window, &mut case.run));
+            let (_, cn) = opencv_times(&a.python, &script, dir.path(), 0, a.runs, mt, one)?;
             version = v;
             samples[k].push([
                 Some(t1.as_secs_f64()),
@@ -239,7 +249,7 @@ fn run_kernels(root: &Path, a: CompareArgs) -> Result<()> {
     }
 
     println!(
-        "Pursuit vs OpenCV {version}, {w}x{h}, fastest of {} runs, median of {repeat} repeat(s), \
+        "Pursuit vs OpenCV {version}, {w}x{h}, fastest of >= {} runs over >= {mt} s, median of {repeat} repeat(s), \
          {cores} cores, CPU: {} (ms; ratio = ours / OpenCV)",
         a.runs,
         cpu_model()
