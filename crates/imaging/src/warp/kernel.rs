@@ -533,6 +533,11 @@ mod avx2 {
             return super::row_linear_gray(src, coords, y, out, border);
         }
         let cval = constant(border);
+        let cvec = match border {
+            WarpBorder::Constant(_) => Some(_mm256_set1_epi32(cval as i32)),
+            _ => None,
+        };
+        let (wf, hf) = (w as f32, h as f32);
         let (mut xs, mut ys) = ([0f32; CHUNK], [0f32; CHUNK]);
         let wm1 = _mm256_set1_epi32(w as i32 - 1);
         let hm1 = _mm256_set1_epi32(h as i32 - 1);
@@ -586,16 +591,10 @@ mod avx2 {
                     }
                 }
             }
-            // One group of 8: the rounded lanes and the mask of the lanes
-            // they hold (the others take the border rule afterwards; mask 0:
-            // no lane reads the interior, e.g. a constant border around a warp).
-            let group = |i: usize| -> (__m256i, i32) {
-                let (ix, iy, a, b) = cells8(&xs[i..i + 8], &ys[i..i + 8]);
-                let (p00, d0, p01, d1, mask) = if let Some((p00, d0, p01, d1)) =
-                    local_taps(data, stride, w, h, ix, iy)
-                {
-                    (p00, d0, p01, d1, 0xFF)
-                } else {
+            // The lanes of a group that `local_taps` does not cover: the
+            // interior ones by gathers, with their mask.
+            let gathered = |ix: __m256i, iy: __m256i, a: __m256, b: __m256| -> (__m256i, i32) {
+                let (p00, d0, p01, d1, mask) = {
                     let off = _mm256_add_epi32(_mm256_mullo_epi32(iy, vstride), ix);
                     // 0 <= ix < w - 1, 0 <= iy < h - 1, off <= lim.
                     let inside = _mm256_and_si256(
@@ -645,6 +644,36 @@ mod avx2 {
                 };
                 (blend_i32(p00, d0, p01, d1, a, b), mask)
             };
+            // One group of 8: the rounded lanes and the mask of the lanes
+            // they hold (the others take the border rule afterwards; mask 0:
+            // no lane reads the interior, e.g. a constant border around a warp).
+            let group = |i: usize| -> (__m256i, i32) {
+                let (ix, iy, a, b) = cells8(&xs[i..i + 8], &ys[i..i + 8]);
+                let (p00, d0, p01, d1, mask) =
+                    if let Some((p00, d0, p01, d1)) = local_taps(data, stride, w, h, ix, iy) {
+                        (p00, d0, p01, d1, 0xFF)
+                    } else {
+                        // Lanes wholly outside a constant border blend four
+                        // copies of the constant: the constant, set here in the
+                        // vector rather than one by one afterwards.
+                        let far = far_lanes(&xs[i..i + 8], &ys[i..i + 8], wf, hf);
+                        if let Some(cv) = cvec
+                            && _mm256_movemask_ps(far) == 0xFF
+                        {
+                            return (cv, 0xFF);
+                        }
+                        let (r, mask) = gathered(ix, iy, a, b);
+                        return match cvec {
+                            Some(cv) => {
+                                let far = _mm256_castps_si256(far);
+                                let r = _mm256_blendv_epi8(r, cv, far);
+                                (r, mask | _mm256_movemask_ps(_mm256_castsi256_ps(far)))
+                            }
+                            None => (r, mask),
+                        };
+                    };
+                (blend_i32(p00, d0, p01, d1, a, b), mask)
+            };
             // Lanes at or beyond the edge: the border rule, one by one.
             let fix = |oc: &mut [u8], i: usize, mask: i32| {
                 if mask != 0xFF {
@@ -653,6 +682,16 @@ mod avx2 {
                     }
                 }
             };
+            // Four groups per 32-byte store, then their border lanes.
+            while i + 32 <= n {
+                let (g0, g1, g2, g3) = (group(i), group(i + 8), group(i + 16), group(i + 24));
+                // SAFETY: i + 32 <= n = oc.len(): 32 bytes of `oc`.
+                unsafe { store32(oc.as_mut_ptr().add(i), g0.0, g1.0, g2.0, g3.0, order) };
+                for (k, mask) in [g0.1, g1.1, g2.1, g3.1].into_iter().enumerate() {
+                    fix(oc, i + 8 * k, mask);
+                }
+                i += 32;
+            }
             while i + 8 <= n {
                 let (r, mask) = group(i);
                 oc[i..i + 8].copy_from_slice(&pack8(r, order).to_le_bytes());
@@ -687,12 +726,13 @@ mod avx2 {
         iy: __m256i,
     ) -> Option<(__m256, __m256, __m256, __m256)> {
         let (d, bx, by) = window_base(ix, iy);
+        // With `data` the view's buffer, `(h - 1) * stride + w` bytes,
+        // these two put the three rows' 16 bytes in it too:
+        // `(by + 2) * stride + bx + 16 <= (h - 1) * stride + w`.
         if bx + 16 > w || by + 3 > h {
             return None;
         }
-        if (by + 2) * stride + bx + 16 > data.len() {
-            return None;
-        }
+        debug_assert!((by + 2) * stride + bx + 16 <= data.len());
         let lim = _mm256_setr_epi16(14, 14, 14, 14, 1, 1, 1, 1, 14, 14, 14, 14, 1, 1, 1, 1);
         // Unsigned 0 <= dx <= 14 and 0 <= dy <= 1.
         if _mm256_movemask_epi8(_mm256_cmpeq_epi16(_mm256_max_epu16(d, lim), lim)) != -1 {
@@ -701,6 +741,29 @@ mod avx2 {
         // SAFETY: checked just above: the window lies in the image and in
         // `data`, and every lane within 14 columns and 1 row of (bx, by).
         Some(unsafe { window_taps(data, stride, bx, by, d) })
+    }
+
+    /// The lanes of 8 positions whose four taps all fall outside a `w x h`
+    /// image: `!(x >= -1 && x < w && y >= -1 && y < h)` (all bits set), the
+    /// test of [`edge_pixel_u8`]'s shortcut.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn far_lanes(xs: &[f32], ys: &[f32], w: f32, h: f32) -> __m256 {
+        assert!(xs.len() >= 8 && ys.len() >= 8);
+        // SAFETY: both slices hold at least 8 floats (asserted).
+        let (x, y) = unsafe { (_mm256_loadu_ps(xs.as_ptr()), _mm256_loadu_ps(ys.as_ptr())) };
+        let m1 = _mm256_set1_ps(-1.0);
+        let inside = _mm256_and_ps(
+            _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_GE_OQ>(x, m1),
+                _mm256_cmp_ps::<_CMP_LT_OQ>(x, _mm256_set1_ps(w)),
+            ),
+            _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_GE_OQ>(y, m1),
+                _mm256_cmp_ps::<_CMP_LT_OQ>(y, _mm256_set1_ps(h)),
+            ),
+        );
+        _mm256_xor_ps(inside, _mm256_castsi256_ps(_mm256_set1_epi32(-1)))
     }
 
     /// The cells of 8 positions: `(floor x, floor y)` as `i32` lanes and
