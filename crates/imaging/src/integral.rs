@@ -171,14 +171,15 @@ pub fn integral_sq_into(src: ImageRef<'_, u8>, mut sq: ImageMut<'_, f64>) -> Res
     Ok(())
 }
 
-/// AVX2 rows of the tables: the running sum of 8 pixels as an in-register
-/// prefix sum (two in-lane byte shifts and a cross-lane add), plus the
-/// carry of the previous steps, plus the row above. The carry advances by
-/// the block total (one add per 8 pixels on the loop-carried chain, the
-/// prefix sums of successive blocks are independent). The pixel sums take
-/// 16 pixels at a time in `u16` lanes instead ([`sum16`]: a block of 16
-/// sums to at most 4,080), which halves the shuffles of the `u32` prefix
-/// (measured 0.148 -> 0.115 ms for a 640x480 table). Integer sums are
+/// AVX2 rows of the tables, 16 pixels a step: the running sum as an
+/// in-register prefix sum plus the carry of the previous steps, plus the
+/// row above. The carry advances by the block total (one add per step on
+/// the loop-carried chain; the prefix sums of successive blocks are
+/// independent). Pixel sums run in `u16` lanes ([`sum16`]: a block of 16
+/// sums to at most 4,080), squares as pair sums of `vpmaddwd` ([`sq16`]),
+/// each one prefix per 16 pixels where `u32` lanes took two; measured on a
+/// 640x480 table (`cargo xtask compare --kernels-only integral`): sums
+/// 0.148 -> 0.115 ms, sums and squares 0.360 -> 0.291 ms. Integer sums are
 /// exact, so the results equal the portable loops'.
 #[cfg(target_arch = "x86_64")]
 mod simd {
@@ -195,27 +196,6 @@ mod simd {
         _mm256_add_epi32(v, _mm256_shuffle_epi32::<0xFF>(low))
     }
 
-    /// Bytes `x..x + 16` of `s` as two vectors of 8 `i32` lanes (`x + 16 <= s.len()`).
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    fn load16(s: &[u8], x: usize) -> (__m256i, __m256i) {
-        let b = &s[x..x + 16];
-        // SAFETY: `b` holds 16 bytes.
-        let v = unsafe { _mm_loadu_si128(b.as_ptr() as *const __m128i) };
-        (
-            _mm256_cvtepu8_epi32(v),
-            _mm256_cvtepu8_epi32(_mm_unpackhi_epi64(v, v)),
-        )
-    }
-
-    /// Squares of 8 `i32` lanes below 256 (one 16-bit multiply: the
-    /// products fit the low halves, the high halves are 0 * 0).
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    fn square(q: __m256i) -> __m256i {
-        _mm256_mullo_epi16(q, q)
-    }
-
     /// Stores `v + prev[x..x + 8]` to `out[x..x + 8]`.
     #[target_feature(enable = "avx2")]
     #[inline]
@@ -225,24 +205,6 @@ mod simd {
         unsafe {
             let u = _mm256_loadu_si256(p.as_ptr() as *const __m256i);
             _mm256_storeu_si256(o.as_mut_ptr() as *mut __m256i, _mm256_add_epi32(v, u));
-        }
-    }
-
-    /// Stores `f64(v) + prev[x..x + 8]` to `out[x..x + 8]`.
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    fn store_sq(v: __m256i, prev: &[f64], out: &mut [f64], x: usize) {
-        let lo = _mm256_cvtepi32_pd(_mm256_castsi256_si128(v));
-        let hi = _mm256_cvtepi32_pd(_mm256_extracti128_si256::<1>(v));
-        let (p, o) = (&prev[x..x + 8], &mut out[x..x + 8]);
-        // SAFETY: `p` and `o` hold 8 f64 each (sliced just above).
-        unsafe {
-            let (u0, u1) = (
-                _mm256_loadu_pd(p.as_ptr()),
-                _mm256_loadu_pd(p.as_ptr().add(4)),
-            );
-            _mm256_storeu_pd(o.as_mut_ptr(), _mm256_add_pd(lo, u0));
-            _mm256_storeu_pd(o.as_mut_ptr().add(4), _mm256_add_pd(hi, u1));
         }
     }
 
@@ -272,18 +234,46 @@ mod simd {
         (a, b, w0)
     }
 
-    /// Prefix sums of two successive 8-lane blocks plus `carry`; advances `carry`.
+    /// Running sums of squares of 16 pixels (`w0`, `u16` lanes, as
+    /// [`sum16`] returns them) plus `carry`; advances `carry`. One 8-lane
+    /// prefix instead of two: `vpmaddwd` sums the squares of each pair of
+    /// pixels `2k, 2k + 1` (at most 130,050, exact in `i32`), whose prefix
+    /// is the running sum through pixel `2k + 1`; minus pixel `2k + 1`'s
+    /// square it is the running sum through pixel `2k`. Returned interleaved
+    /// as `vpunpck{l,h}dq` leave them: pixels 0-3 | 8-11 and 4-7 | 12-15
+    /// (for [`store_sq16`]).
     #[target_feature(enable = "avx2")]
     #[inline]
-    fn step16(a: __m256i, b: __m256i, carry: &mut __m256i) -> (__m256i, __m256i) {
-        let last = _mm256_set1_epi32(7);
-        let (a, b) = (prefix8(a), prefix8(b));
-        let ta = _mm256_permutevar8x32_epi32(a, last);
-        let tb = _mm256_permutevar8x32_epi32(b, last);
-        let c0 = *carry;
-        let c1 = _mm256_add_epi32(c0, ta);
-        *carry = _mm256_add_epi32(c1, tb);
-        (_mm256_add_epi32(a, c0), _mm256_add_epi32(b, c1))
+    fn sq16(w0: __m256i, carry: &mut __m256i) -> (__m256i, __m256i) {
+        let pairs = _mm256_madd_epi16(w0, w0);
+        // The high `u16` of each dword of the squares: the odd pixel's.
+        let odd = _mm256_srli_epi32::<16>(_mm256_mullo_epi16(w0, w0));
+        let p = prefix8(pairs);
+        let c = *carry;
+        *carry = _mm256_add_epi32(c, _mm256_permutevar8x32_epi32(p, _mm256_set1_epi32(7)));
+        let po = _mm256_add_epi32(p, c);
+        let pe = _mm256_sub_epi32(po, odd);
+        (_mm256_unpacklo_epi32(pe, po), _mm256_unpackhi_epi32(pe, po))
+    }
+
+    /// Stores [`sq16`]'s sums as `f64` plus `prev[x..x + 16]` to `out[x..x + 16]`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn store_sq16(lo: __m256i, hi: __m256i, prev: &[f64], out: &mut [f64], x: usize) {
+        let q = [
+            _mm256_cvtepi32_pd(_mm256_castsi256_si128(lo)),
+            _mm256_cvtepi32_pd(_mm256_castsi256_si128(hi)),
+            _mm256_cvtepi32_pd(_mm256_extracti128_si256::<1>(lo)),
+            _mm256_cvtepi32_pd(_mm256_extracti128_si256::<1>(hi)),
+        ];
+        let (p, o) = (&prev[x..x + 16], &mut out[x..x + 16]);
+        for (k, q) in q.into_iter().enumerate() {
+            // SAFETY: `p` and `o` hold 16 f64 each (sliced just above).
+            unsafe {
+                let u = _mm256_loadu_pd(p.as_ptr().add(4 * k));
+                _mm256_storeu_pd(o.as_mut_ptr().add(4 * k), _mm256_add_pd(q, u));
+            }
+        }
     }
 
     /// [`super::sum_row`] with AVX2.
@@ -309,10 +299,11 @@ mod simd {
         let mut carry = _mm256_setzero_si256();
         let mut x = 0;
         while x + 16 <= n {
-            let (a, b) = load16(s, x);
-            let (a, b) = step16(square(a), square(b), &mut carry);
-            store_sq(a, prev, out, x);
-            store_sq(b, prev, out, x + 8);
+            let b = &s[x..x + 16];
+            // SAFETY: `b` holds 16 bytes.
+            let v = unsafe { _mm_loadu_si128(b.as_ptr() as *const __m128i) };
+            let (lo, hi) = sq16(_mm256_cvtepu8_epi16(v), &mut carry);
+            store_sq16(lo, hi, prev, out, x);
             x += 16;
         }
         let acc = _mm256_cvtsi256_si32(carry) as f64;
@@ -331,17 +322,10 @@ mod simd {
         let mut x = 0;
         while x + 16 <= n {
             let (a, b, w) = sum16(s, x, &mut cs);
-            // Squares of the `u16` pixels fit `u16` (at most 65,025).
-            let q = _mm256_mullo_epi16(w, w);
-            let (qa, qb) = (
-                _mm256_cvtepu16_epi32(_mm256_castsi256_si128(q)),
-                _mm256_cvtepu16_epi32(_mm256_extracti128_si256::<1>(q)),
-            );
-            let (qa, qb) = step16(qa, qb, &mut cq);
+            let (lo, hi) = sq16(w, &mut cq);
             store_sum(a, ps, os, x);
             store_sum(b, ps, os, x + 8);
-            store_sq(qa, pq, oq, x);
-            store_sq(qb, pq, oq, x + 8);
+            store_sq16(lo, hi, pq, oq, x);
             x += 16;
         }
         let acc = _mm256_cvtsi256_si32(cs) as u32;
