@@ -79,15 +79,15 @@ pub fn median(mut v: Vec<f64>) -> Option<f64> {
     })
 }
 
-/// The CPU's model name and whether it has AVX2 / AVX-512 (from
+/// The CPU's model name, family and model numbers, and whether it has AVX2 / AVX-512 (from
 /// `/proc/cpuinfo`; "unknown" elsewhere), printed beside every timing table
 /// since ratios differ between CPUs.
 pub fn cpu_model() -> String {
     let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
     let field = |key: &str| {
         info.lines()
-            .find(|l| l.starts_with(key))
-            .and_then(|l| l.split_once(':'))
+            .filter_map(|l| l.split_once(':'))
+            .find(|(k, _)| k.trim() == key)
             .map(|(_, v)| v.trim().to_string())
     };
     let model = field("model name").unwrap_or_else(|| "unknown".into());
@@ -98,7 +98,14 @@ pub fn cpu_model() -> String {
         (false, true) => "AVX2",
         _ => "no AVX2",
     };
-    format!("{model} ({simd})")
+    // A virtual machine may name only the brand ("AMD EPYC"): the family
+    // and model numbers tell its generations apart (family 23 model 1 is
+    // Zen 1, whose 256-bit operations run as two 128-bit halves).
+    let family = match (field("cpu family"), field("model")) {
+        (Some(f), Some(m)) => format!("family {f} model {m}, "),
+        _ => String::new(),
+    };
+    format!("{model} ({family}{simd})")
 }
 
 #[cfg(test)]
