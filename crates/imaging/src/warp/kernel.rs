@@ -510,8 +510,10 @@ mod avx2 {
     /// low half of each lane), the blend `t + b (u - t)` with
     /// `t = v00 + a (v10 - v00)`, `u = v01 + a (v11 - v01)` as separate
     /// multiplies and adds, rounding ties-to-even (`vcvtps2dq` in the default
-    /// rounding mode) and saturation. Lanes outside the interior (their
-    /// gathers are masked off) and the last `< 8` pixels go through
+    /// rounding mode) and saturation. With a constant border, lanes whose
+    /// four taps all fall outside take the constant in the vector (what the
+    /// blend of four copies of it gives); other lanes outside the interior
+    /// (their gathers are masked off) and the last `< 8` pixels go through
     /// [`pixel_linear_gray`]: the same operations, so the output equals the
     /// portable loop's.
     #[target_feature(enable = "avx2,fma")]
