@@ -596,6 +596,30 @@ fn kernel_cases() -> Vec<Case> {
                 )?)
             }))
         }),
+        // The image shrunk into a trapezoid inside the output: the margins
+        // map outside the source, so rows mix groups with shuffled taps,
+        // gathered groups with border lanes, and groups wholly outside the
+        // constant border.
+        case(
+            "warp warp_into homography bilinear, constant border",
+            || {
+                let mut d = img::<u8>();
+                let hm = imaging::warp::Homography::new([
+                    [0.8, 0.05, 20.0],
+                    [-0.03, 0.8, 15.0],
+                    [4.0e-4, -2.0e-4, 1.0],
+                ]);
+                Ok(Box::new(move |f: &Frames, t| {
+                    Ok(imaging::warp::warp_into(
+                        f.gray[t].as_ref(),
+                        d.as_mut(),
+                        &hm,
+                        imaging::sample::Interpolation::Bilinear,
+                        imaging::warp::WarpBorder::Constant(0),
+                    )?)
+                }))
+            },
+        ),
         case("warp remap_into bilinear", || {
             let mut d = img::<u8>();
             let mx = Image::<f32>::from_fn(W, H, |x, y| x as f32 + 0.3 + (y % 3) as f32)?;
@@ -665,6 +689,17 @@ fn kernel_cases() -> Vec<Case> {
             let mut ii = imaging::integral::IntegralImage::new();
             Ok(Box::new(move |f: &Frames, t| {
                 Ok(ii.compute(f.gray[t].as_ref())?)
+            }))
+        }),
+        case("integral integral_into + integral_sq_into", || {
+            let mut sum = Image::<u32>::new(W + 1, H + 1)?;
+            let mut sq = Image::<f64>::new(W + 1, H + 1)?;
+            Ok(Box::new(move |f: &Frames, t| {
+                imaging::integral::integral_into(f.gray[t].as_ref(), sum.as_mut())?;
+                Ok(imaging::integral::integral_sq_into(
+                    f.gray[t].as_ref(),
+                    sq.as_mut(),
+                )?)
             }))
         }),
     ]

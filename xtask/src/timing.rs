@@ -9,19 +9,8 @@
 use std::time::{Duration, Instant};
 
 /// Fastest wall time of `f` over `runs` runs after `warmup` runs.
-pub fn fastest_time(warmup: usize, runs: usize, mut f: impl FnMut()) -> Duration {
-    for _ in 0..warmup {
-        f();
-    }
-    let mut times: Vec<Duration> = (0..runs.max(1))
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed()
-        })
-        .collect();
-    times.sort();
-    times[0]
+pub fn fastest_time(warmup: usize, runs: usize, f: impl FnMut()) -> Duration {
+    fastest_time_over(warmup, runs, Duration::ZERO, f)
 }
 
 /// Fastest wall time of `f` over at least `runs` runs after `warmup` runs,

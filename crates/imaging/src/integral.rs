@@ -208,6 +208,15 @@ mod simd {
         }
     }
 
+    /// Pixels `x..x + 16` of `s` as 16 `u16` lanes (`x + 16 <= s.len()`).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn pixels16(s: &[u8], x: usize) -> __m256i {
+        let b = &s[x..x + 16];
+        // SAFETY: `b` holds 16 bytes.
+        _mm256_cvtepu8_epi16(unsafe { _mm_loadu_si128(b.as_ptr() as *const __m128i) })
+    }
+
     /// Running sums of pixels `x..x + 16` of `s` plus `carry` (broadcast),
     /// as two vectors of 8 `u32` lanes; advances `carry` by the block's
     /// total. The prefix runs in `u16` lanes, three in-lane shifts and adds
@@ -216,10 +225,7 @@ mod simd {
     #[target_feature(enable = "avx2")]
     #[inline]
     fn sum16(s: &[u8], x: usize, carry: &mut __m256i) -> (__m256i, __m256i, __m256i) {
-        let b = &s[x..x + 16];
-        // SAFETY: `b` holds 16 bytes.
-        let v = unsafe { _mm_loadu_si128(b.as_ptr() as *const __m128i) };
-        let w0 = _mm256_cvtepu8_epi16(v);
+        let w0 = pixels16(s, x);
         let w = _mm256_add_epi16(w0, _mm256_slli_si256::<2>(w0));
         let w = _mm256_add_epi16(w, _mm256_slli_si256::<4>(w));
         let w = _mm256_add_epi16(w, _mm256_slli_si256::<8>(w));
@@ -299,10 +305,7 @@ mod simd {
         let mut carry = _mm256_setzero_si256();
         let mut x = 0;
         while x + 16 <= n {
-            let b = &s[x..x + 16];
-            // SAFETY: `b` holds 16 bytes.
-            let v = unsafe { _mm_loadu_si128(b.as_ptr() as *const __m128i) };
-            let (lo, hi) = sq16(_mm256_cvtepu8_epi16(v), &mut carry);
+            let (lo, hi) = sq16(pixels16(s, x), &mut carry);
             store_sq16(lo, hi, prev, out, x);
             x += 16;
         }

@@ -117,6 +117,7 @@ impl sealed::PyramidTaps for u8 {
 /// output is identical.
 #[cfg(target_arch = "x86_64")]
 mod down_avx2 {
+    use super::sealed::PyramidTaps;
     use std::arch::x86_64::*;
 
     /// `a + 4 (b + d) + 6 c + e` in `u16` lanes.
@@ -132,7 +133,7 @@ mod down_avx2 {
     fn column(rows: &[&[u8]; 5], c: isize) -> u16 {
         let c = super::reflect101(c, rows[0].len());
         let t = |k: usize| rows[k][c] as u16;
-        t(0) + t(4) + 4 * (t(1) + t(3)) + 6 * t(2)
+        u8::taps5(t(0), t(1), t(2), t(3), t(4))
     }
 
     /// One output row (`rows[0].len() >= 64`, `tmp.len() >= w + 6`).
@@ -208,8 +209,7 @@ mod down_avx2 {
             x += 32;
         }
         for (x, o) in out.iter_mut().enumerate().skip(x) {
-            let s = ev[x] + od[x] * 4 + ev[x + 1] * 6 + od[x + 1] * 4 + ev[x + 2];
-            *o = ((s as u32 + 128) >> 8) as u8;
+            *o = u8::down_out(u8::taps5(ev[x], od[x], ev[x + 1], od[x + 1], ev[x + 2]));
         }
     }
 }
