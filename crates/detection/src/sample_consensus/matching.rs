@@ -220,7 +220,19 @@ const SHADOW_LANES: usize = 8;
 /// one sample at a time in `f32` lanes: the same operations in the same
 /// order as the reference (no fused multiply-add), so the same decisions;
 /// a group stops once each of its candidates has `min` shadow matches.
-/// `avx2` selects the AVX2 build (pass `imaging::simd::avx2_enabled()`).
+/// `avx2` selects the AVX2 form (the `simd` module: pass
+/// `imaging::simd::avx2_enabled()`), which also skips, per group, the
+/// samples that no candidate of it can be a shadow of, found by a `u8`
+/// pre-test over 32 pixels at a time; the portable body is the plain group
+/// loop. Both are tested equal to [`shadow_matches`].
+///
+/// Measured on 101 frames of 720x480 (CDnet traffic) on one core of the
+/// AMD EPYC (Zen 1), interleaved runs, medians: the default model and
+/// post-processing on frames decoded once, 2.04 s with the portable
+/// body's AVX2 build against 1.87 s with this form (three pairs); the
+/// whole `pursuit detect` job, 2.25 s with the intrinsics before the
+/// pre-test and 2.22 s with it (five runs each; the machine is shared and
+/// its load varies by more than that between minutes).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn shadow_row(
     avx2: bool,
@@ -236,25 +248,10 @@ pub(super) fn shadow_row(
 ) {
     #[cfg(target_arch = "x86_64")]
     {
-        #[target_feature(enable = "avx2")]
-        #[allow(clippy::too_many_arguments)]
-        fn avx2_build(
-            plane: &[u8],
-            block: &[u8],
-            w: usize,
-            n: usize,
-            tau: f32,
-            radius: f32,
-            min: usize,
-            marks: &mut [u8],
-            codes: [u8; 3],
-        ) {
-            shadow_row_body(plane, block, w, n, tau, radius, min, marks, codes)
-        }
         if avx2 && imaging::simd::avx2_available() {
             // SAFETY: the CPU has AVX2, checked just above.
             return unsafe {
-                avx2_build(plane, block, w, n, tau, radius, min, marks, [cand, yes, no])
+                simd::shadow_row(plane, block, w, n, tau, radius, min, marks, [cand, yes, no])
             };
         }
     }
@@ -262,7 +259,231 @@ pub(super) fn shadow_row(
     shadow_row_body(plane, block, w, n, tau, radius, min, marks, [cand, yes, no])
 }
 
-/// The body of [`shadow_row`], compiled for the baseline and for AVX2.
+/// The AVX2 form of [`shadow_row`], written with intrinsics: the portable
+/// body's group loop, whose early exit (the smallest of 8 `u8` counts)
+/// the compiler turned into eight extractions and a chain of compares,
+/// the largest cost of the loop. Here the counts are `i32` lanes, and a
+/// group stops when no candidate is still open: each lane has `min`
+/// matches or can no longer reach `min` with the samples left (so a
+/// foreground pixel with no match stops a sample early instead of
+/// running to the end). The arithmetic is the reference's, operation for
+/// operation (no fused multiply-add), so the decisions are the same.
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use std::arch::x86_64::*;
+
+    /// The 8 bytes at the start of `s` as `f32` lanes.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn load8(s: &[u8]) -> __m256 {
+        let b = &s[..8];
+        // SAFETY: `b` holds 8 bytes.
+        let v = unsafe { _mm_loadl_epi64(b.as_ptr() as *const __m128i) };
+        _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(v))
+    }
+
+    /// The 32 bytes at the start of `s`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn load32(s: &[u8]) -> __m256i {
+        let b = &s[..32];
+        // SAFETY: `b` holds 32 bytes.
+        unsafe { _mm256_loadu_si256(b.as_ptr() as *const __m256i) }
+    }
+
+    /// What a shadow group needs besides its position: the row, the
+    /// constants and the parameters.
+    struct Ctx<'a> {
+        plane: &'a [u8],
+        block: &'a [u8],
+        w: usize,
+        n: usize,
+        min: i32,
+        tau: __m256,
+        radius: __m256,
+        cand: u8,
+        yes: u8,
+        no: u8,
+    }
+
+    /// The largest whole difference `p - s` a channel can have in a hit:
+    /// the largest integer below `radius`, or `None` when no hit is
+    /// possible (`radius <= 0`). Why it bounds: a hit has `a < 1`, so
+    /// `a s <= s` and `|p - a s| >= p - s` (rounded the same way, every
+    /// value involved exact or monotone), and each channel's term is at
+    /// most the distance `d < radius`.
+    fn brighter_limit(radius: f32) -> Option<u8> {
+        if radius > 255.0 {
+            Some(255)
+        } else if radius > 0.0 {
+            Some(radius.ceil() as u8 - 1)
+        } else {
+            None
+        }
+    }
+
+    /// For the 4 groups of 8 pixels from `x0` (32 pixels), the samples
+    /// (bit `k`, `n <= 64`) that can be a shadow hit of at least one
+    /// candidate (`cand`, 0xff lanes) of the group: those no channel of
+    /// which the pixel exceeds by more than `limit` (see
+    /// [`brighter_limit`]). Three `u8` operations per channel and sample
+    /// for 32 pixels, against some fifty `f32` ones per sample and group
+    /// of 8 in the test it spares.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn possible(c: &Ctx<'_>, x0: usize, cand: __m256i, limit: u8) -> [u64; 4] {
+        let w = c.w;
+        let p: [__m256i; 3] = std::array::from_fn(|ch| load32(&c.plane[ch * w + x0..]));
+        let lim = _mm256_set1_epi8(limit as i8);
+        let zero = _mm256_setzero_si256();
+        let mut acc = zero;
+        for k in 0..c.n {
+            let s: [__m256i; 3] =
+                std::array::from_fn(|ch| load32(&c.block[(k * 3 + ch) * w + x0..]));
+            let d = _mm256_max_epu8(
+                _mm256_max_epu8(_mm256_subs_epu8(p[0], s[0]), _mm256_subs_epu8(p[1], s[1])),
+                _mm256_subs_epu8(p[2], s[2]),
+            );
+            let ok = _mm256_and_si256(_mm256_cmpeq_epi8(_mm256_min_epu8(d, lim), d), cand);
+            // Per group (64-bit lane): any candidate possible -> bit k.
+            let none = _mm256_cmpeq_epi64(ok, zero);
+            acc = _mm256_or_si256(acc, _mm256_andnot_si256(none, _mm256_set1_epi64x(1 << k)));
+        }
+        let mut out = [0u64; 4];
+        // SAFETY: `out` holds 4 u64.
+        unsafe { _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, acc) };
+        out
+    }
+
+    /// The shadow test of the group of 8 pixels from `x0` over the samples
+    /// `ks` (in increasing order; samples left out cannot be hits), its
+    /// candidates' marks set to `yes` or `no`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn group(c: &Ctx<'_>, marks: &mut [u8], x0: usize, ks: impl Iterator<Item = usize>) {
+        let (w, n, min) = (c.w, c.n, c.min);
+        let m = &mut marks[x0..x0 + super::SHADOW_LANES];
+        // SAFETY: `m` holds 8 bytes.
+        let bytes = unsafe { _mm_loadl_epi64(m.as_ptr() as *const __m128i) };
+        let is_cand = _mm_cmpeq_epi8(bytes, _mm_set1_epi8(c.cand as i8));
+        if _mm_movemask_epi8(is_cand) & 0xff == 0 {
+            return;
+        }
+        let (one, zero) = (_mm256_set1_ps(1.0), _mm256_setzero_ps());
+        let abs = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fff_ffff));
+        let vmin = _mm256_set1_epi32(min);
+        // Candidates count from 0; the other lanes start decided.
+        let mut count = _mm256_andnot_si256(_mm256_cvtepi8_epi32(is_cand), vmin);
+        let p: [__m256; 3] = std::array::from_fn(|ch| load8(&c.plane[ch * w + x0..]));
+        for k in ks {
+            let s: [__m256; 3] = std::array::from_fn(|ch| load8(&c.block[(k * 3 + ch) * w + x0..]));
+            let ss = _mm256_add_ps(
+                _mm256_add_ps(_mm256_mul_ps(s[0], s[0]), _mm256_mul_ps(s[1], s[1])),
+                _mm256_mul_ps(s[2], s[2]),
+            );
+            let ps = _mm256_add_ps(
+                _mm256_add_ps(_mm256_mul_ps(p[0], s[0]), _mm256_mul_ps(p[1], s[1])),
+                _mm256_mul_ps(p[2], s[2]),
+            );
+            let a = _mm256_div_ps(ps, ss);
+            let off = |ch: usize| _mm256_and_ps(_mm256_sub_ps(p[ch], _mm256_mul_ps(a, s[ch])), abs);
+            let d = _mm256_add_ps(_mm256_add_ps(off(0), off(1)), off(2));
+            // ss = 0 gives a = NaN, which the ordered compares reject.
+            let hit = _mm256_and_ps(
+                _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_GT_OQ>(ss, zero),
+                    _mm256_cmp_ps::<_CMP_GE_OQ>(a, c.tau),
+                ),
+                _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(a, one),
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(d, c.radius),
+                ),
+            );
+            // A hit is a lane of -1.
+            count = _mm256_sub_epi32(count, _mm256_castps_si256(hit));
+            // Open: min - left <= count < min, `left` samples to go (at
+            // most; the skipped ones cannot be hits).
+            let left = (n - k - 1) as i32;
+            let open = _mm256_and_si256(
+                _mm256_cmpgt_epi32(count, _mm256_set1_epi32(min - left - 1)),
+                _mm256_cmpgt_epi32(vmin, count),
+            );
+            if _mm256_testz_si256(open, open) != 0 {
+                break;
+            }
+        }
+        let mut counts = [0i32; super::SHADOW_LANES];
+        // SAFETY: `counts` holds 8 i32.
+        unsafe { _mm256_storeu_si256(counts.as_mut_ptr() as *mut __m256i, count) };
+        for (mk, &k) in m.iter_mut().zip(&counts) {
+            if *mk == c.cand {
+                *mk = if k >= min { c.yes } else { c.no };
+            }
+        }
+    }
+
+    /// [`super::shadow_row`] for a CPU with AVX2 (checked by the caller).
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn shadow_row(
+        plane: &[u8],
+        block: &[u8],
+        w: usize,
+        n: usize,
+        tau: f32,
+        radius: f32,
+        min: usize,
+        marks: &mut [u8],
+        [cand, yes, no]: [u8; 3],
+    ) {
+        const L: usize = super::SHADOW_LANES;
+        assert!(plane.len() >= 3 * w && block.len() >= 3 * w * n && marks.len() >= w);
+        let c = Ctx {
+            plane,
+            block,
+            w,
+            n,
+            // `min` is at most the number of samples, at most 255.
+            min: min.min(255) as i32,
+            tau: _mm256_set1_ps(tau),
+            radius: _mm256_set1_ps(radius),
+            cand,
+            yes,
+            no,
+        };
+        // Blocks of 32 pixels: the samples each group can hit first.
+        let blocks = if n <= 64 { w / 32 } else { 0 };
+        let vcand = _mm256_set1_epi8(cand as i8);
+        for x0 in (0..blocks * 32).step_by(32) {
+            let is_cand = _mm256_cmpeq_epi8(load32(&marks[x0..]), vcand);
+            if _mm256_testz_si256(is_cand, is_cand) != 0 {
+                continue;
+            }
+            let ks = match brighter_limit(radius) {
+                Some(limit) => possible(&c, x0, is_cand, limit),
+                None => [0; 4],
+            };
+            for (g, &ks) in ks.iter().enumerate() {
+                let bits = std::iter::successors(Some(ks), |&b| Some(b & (b - 1)))
+                    .take_while(|&b| b != 0)
+                    .map(|b| b.trailing_zeros() as usize);
+                group(&c, marks, x0 + g * L, bits);
+            }
+        }
+        for x0 in (blocks * 32..w - w % L).step_by(L) {
+            group(&c, marks, x0, 0..n);
+        }
+        for x in w - w % L..w {
+            if marks[x] == cand {
+                let px = [plane[x], plane[w + x], plane[2 * w + x]];
+                let s = super::shadow_matches(&px, block, x, w, n, tau, radius, min);
+                marks[x] = if s { yes } else { no };
+            }
+        }
+    }
+}
+
+/// The portable body of [`shadow_row`].
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn shadow_row_body(
@@ -409,26 +630,40 @@ mod tests {
             (8, 255, 110, 0.5, 60.0),
             (16, 255, 255, 0.5, 60.0),
             (1, 3, 2, 0.5, 3.0),
+            // Blocks of 32 with the samples' pre-test: a fractional
+            // radius, one past the u8 range, 64 samples, no radius.
+            (96, 20, 2, 0.5, 2.5),
+            (64, 64, 40, 0.4, 300.0),
+            (40, 33, 1, 0.5, 1.0),
+            (32, 20, 2, 0.5, 0.0),
         ] {
             let mut outcomes = [false; 2];
             for _round in 0..6 {
                 let plane: Vec<u8> = (0..3 * w).map(|_| next() as u8).collect();
-                let block: Vec<u8> = (0..3 * w * n)
-                    .map(|i| {
-                        let (c, x) = ((i / w) % 3, i % w);
-                        let p = plane[c * w + x] as f32;
-                        match next() % 8 {
-                            0 => 0,
-                            // A copy the pixel is a 0.4..1.1 darkening of, slightly perturbed.
-                            1..=5 => {
-                                let a = 0.4 + (next() % 70) as f32 / 100.0;
-                                let e = (next() % 3) as f32 - 1.0;
-                                (p / a + e).clamp(0.0, 255.0) as u8
-                            }
-                            _ => next() as u8,
+                let mut block = vec![0u8; 3 * w * n];
+                for k in 0..n {
+                    for x in 0..w {
+                        let kind = next() % 8;
+                        for c in 0..3 {
+                            let p = plane[c * w + x] as f32;
+                            block[(k * 3 + c) * w + x] = match kind {
+                                0 => 0,
+                                // A copy the pixel is a 0.4..1.1 darkening
+                                // of, slightly perturbed.
+                                1..=4 => {
+                                    let a = 0.4 + (next() % 70) as f32 / 100.0;
+                                    let e = (next() % 3) as f32 - 1.0;
+                                    (p / a + e).clamp(0.0, 255.0) as u8
+                                }
+                                // Nearly the pixel, some channels darker
+                                // by up to 2 (the pixel brighter than the
+                                // sample there: the edge of the pre-test).
+                                5 => (p as i32 - 2 + (next() % 4) as i32).clamp(0, 255) as u8,
+                                _ => next() as u8,
+                            };
                         }
-                    })
-                    .collect();
+                    }
+                }
                 let marks: Vec<u8> = (0..w)
                     .map(|_| if next().is_multiple_of(4) { 1 } else { cand })
                     .collect();
@@ -462,7 +697,7 @@ mod tests {
             }
             // Both outcomes occur (the test could not fail otherwise).
             assert!(
-                w < 8 || min == 255 || outcomes == [true, true],
+                w < 8 || min == 255 || radius == 0.0 || outcomes == [true, true],
                 "w {w} n {n}: {outcomes:?}"
             );
         }

@@ -776,6 +776,34 @@ fn update_body<const CN: usize>(ctx: &Rows<'_>, y: usize, block: &mut [u8], code
     }
 }
 
+/// Asks the CPU to bring `data` into cache ahead of its use (one
+/// prefetch per 64-byte line); no effect on the results.
+///
+/// Why: a row's 60 sample planes (20 samples x 3 channels at 720 pixels)
+/// are 60 short streams, more than the hardware prefetchers follow, and
+/// the classification's early exit reads only the first few samples of
+/// most blocks; the update then writes random samples of the whole row
+/// and the shadow test reads all samples of its groups. Prefetched two
+/// rows ahead, the whole block is in cache when those accesses come.
+/// Measured, the whole `pursuit detect` default job on 101 frames of
+/// 720x480 pinned to one core (`taskset -c 0`), five interleaved runs
+/// each, medians: 2.29 s without, 2.25 s prefetching two rows ahead (one
+/// row ahead was no better).
+#[inline]
+fn prefetch(data: &[u8]) {
+    #[cfg(target_arch = "x86_64")]
+    for line in data.chunks(64) {
+        // SAFETY: a prefetch never faults, and the pointer is in bounds.
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T1 }>(
+                line.as_ptr().cast(),
+            )
+        };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = data;
+}
+
 /// The codes of row `r` seen from band `i` (rows `a..b`, width `w`): its
 /// inner rows are in the band's `codes`, its first and last rows and the
 /// neighbouring bands' (rows `a - 1` and `b`) in `edges`, two rows a band.
@@ -863,7 +891,13 @@ impl SampleConsensus {
                     let block = &mut samples[(u - a) * ctx.block_len..][..ctx.block_len];
                     ctx.update(u, block, rows);
                 };
+                // The samples two rows ahead, while this row is classified
+                // (see `prefetch`).
+                prefetch(&samples[..(3 * ctx.block_len).min(samples.len())]);
                 for y in a + 1..b - 1 {
+                    if y + 2 < b {
+                        prefetch(&samples[(y + 2 - a) * ctx.block_len..][..ctx.block_len]);
+                    }
                     ctx.classify(y, samples, a, &mut codes[(y - a) * w..][..w], plane);
                     update(y - 1, samples, codes);
                 }
