@@ -386,8 +386,9 @@ pub(crate) fn binary_median_into(
     }
 }
 
-/// The 3x3 case of [`binary_median_into`], the spatial vote that
-/// sample-consensus iterates 8 times per frame: output pixel `x` is 255
+/// The 3x3 case of [`binary_median_into`] (the post-processing's median;
+/// sample-consensus votes its two masks with [`dual_majority3_into`], the
+/// same arithmetic): output pixel `x` is 255
 /// where at least 5 of the 3x3 window around it are (borders replicated).
 /// Rows are independent (rayon over rows, the same result at any thread
 /// count); each row is [`majority3_row`].
@@ -461,9 +462,160 @@ fn majority3_row_body(rows: [&[u8]; 3], out: &mut [u8]) {
     }
 }
 
+/// Two 3x3 majority votes in one pass: each pixel of `src` carries two
+/// 0/1 masks, one in bit 0 and one in bit 4 (values 0, 1, 16, 17), and
+/// each bit of `dst` is the 3x3 vote of that mask (borders replicated),
+/// as [`majority3_into`] gives for each mask alone. Why: the sum of the
+/// nine values counts the first mask in its low nibble and the second in
+/// its high one (at most 9 each, no carry), so one pass of the same
+/// arithmetic votes both; sample-consensus votes its foreground and its
+/// shadow masks 8 times a frame, in half the passes and synchronisations.
+pub(crate) fn dual_majority3_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>) {
+    let (w, h) = src.dims();
+    let avx2 = imaging::simd::avx2_enabled();
+    dst.par_rows_mut()
+        .with_min_len(crate::frame::rows_per_task(w))
+        .for_each(|(y, out)| {
+            let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| src.row(r));
+            dual_majority3_row(avx2, rows, out);
+        });
+}
+
+/// One output row of [`dual_majority3_into`]; `avx2` as in
+/// [`majority3_row`].
+fn dual_majority3_row(avx2: bool, rows: [&[u8]; 3], out: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2_build(rows: [&[u8]; 3], out: &mut [u8]) {
+            dual_majority3_row_body(rows, out)
+        }
+        if avx2 && imaging::simd::avx2_available() {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2_build(rows, out) };
+        }
+    }
+    let _ = avx2;
+    dual_majority3_row_body(rows, out)
+}
+
+/// The body of [`dual_majority3_row`], compiled for the baseline and for
+/// AVX2: [`majority3_row_body`]'s shifted runs, summed (at most 9 x 17 =
+/// 153, no wrap), each nibble compared with 5.
+#[inline(always)]
+fn dual_majority3_row_body(rows: [&[u8]; 3], out: &mut [u8]) {
+    let w = out.len();
+    let [a, b, c] = rows.map(|r| &r[..w]);
+    let col = |x: usize| a[x] + b[x] + c[x];
+    let vote = |s: u8| u8::from(s & 15 >= 5) | (u8::from(s >> 4 >= 5) << 4);
+    if w == 1 {
+        out[0] = vote(3 * col(0));
+        return;
+    }
+    out[0] = vote(2 * col(0) + col(1));
+    out[w - 1] = vote(col(w - 2) + 2 * col(w - 1));
+    let n = w - 2;
+    let inner = out[1..w - 1].iter_mut();
+    let (a0, a1, a2) = (&a[..n], &a[1..n + 1], &a[2..n + 2]);
+    let (b0, b1, b2) = (&b[..n], &b[1..n + 1], &b[2..n + 2]);
+    let (c0, c1, c2) = (&c[..n], &c[1..n + 1], &c[2..n + 2]);
+    for (i, o) in inner.enumerate() {
+        let s = a0[i]
+            .wrapping_add(a1[i])
+            .wrapping_add(a2[i])
+            .wrapping_add(b0[i])
+            .wrapping_add(b1[i])
+            .wrapping_add(b2[i])
+            .wrapping_add(c0[i])
+            .wrapping_add(c1[i])
+            .wrapping_add(c2[i]);
+        *o = vote(s);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The dual vote is the two separate 3x3 votes of its masks (counted
+    /// by their definition), on both builds, on random masks of several
+    /// densities and sizes, including 1-pixel-wide and -high ones.
+    #[test]
+    fn the_dual_vote_is_the_vote_of_each_mask() {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let builds = [false, imaging::simd::avx2_available()];
+        for (w, h, density) in [
+            (70, 9, 2),
+            (33, 5, 4),
+            (1, 6, 2),
+            (7, 1, 3),
+            (64, 3, 5),
+            (2, 2, 2),
+        ] {
+            let fg: Vec<u8> = (0..w * h)
+                .map(|_| if next() % density == 0 { 255 } else { 0 })
+                .collect();
+            let sh: Vec<u8> = (0..w * h)
+                .map(|_| if next() % 3 == 0 { 255 } else { 0 })
+                .collect();
+            let vote = |m: &[u8]| {
+                // The vote by its definition: at least 5 of the 9
+                // (replicated) neighbours set.
+                let mut out = Image::<u8>::new(w, h).unwrap();
+                for y in 0..h {
+                    for x in 0..w {
+                        let mut n = 0;
+                        for dy in -1i64..=1 {
+                            for dx in -1i64..=1 {
+                                let yy = (y as i64 + dy).clamp(0, h as i64 - 1) as usize;
+                                let xx = (x as i64 + dx).clamp(0, w as i64 - 1) as usize;
+                                n += usize::from(m[yy * w + xx] != 0);
+                            }
+                        }
+                        out.set(x, y, if n >= 5 { 255 } else { 0 });
+                    }
+                }
+                out
+            };
+            let (vf, vs) = (vote(&fg), vote(&sh));
+            let dual: Vec<u8> = fg
+                .iter()
+                .zip(&sh)
+                .map(|(&f, &s)| (f & 1) | ((s & 1) << 4))
+                .collect();
+            for avx2 in builds {
+                let mut out = vec![0u8; w * h];
+                for y in 0..h {
+                    let rows =
+                        [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| &dual[r * w..][..w]);
+                    dual_majority3_row(avx2, rows, &mut out[y * w..][..w]);
+                }
+                for (i, &o) in out.iter().enumerate() {
+                    let want =
+                        u8::from(vf.as_slice()[i] != 0) | (u8::from(vs.as_slice()[i] != 0) << 4);
+                    assert_eq!(o, want, "{w}x{h} pixel {i} avx2 {avx2}");
+                }
+            }
+            let mut whole = Image::<u8>::new(w, h).unwrap();
+            dual_majority3_into(
+                ImageRef::from_slice(&dual, w, h, w).unwrap(),
+                whole.as_mut(),
+            );
+            let want: Vec<u8> = vf
+                .as_slice()
+                .iter()
+                .zip(vs.as_slice())
+                .map(|(&f, &s)| u8::from(f != 0) | (u8::from(s != 0) << 4))
+                .collect();
+            assert_eq!(whole.as_slice(), &want[..], "{w}x{h}");
+        }
+    }
 
     #[test]
     fn binary_median_is_the_median_filter_on_masks() {

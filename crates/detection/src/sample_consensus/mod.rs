@@ -197,13 +197,8 @@ pub struct SampleConsensus {
     /// Classify every row, then update every row with the plain per-pixel
     /// reference: the model's definition (tests).
     reference_update: bool,
-    /// Raw shadow mask and its vote.
-    shadow_raw: Vec<u8>,
-    shadow: Vec<u8>,
     /// The previous frame (during the fast start, for `fast_start_still`).
     prev: Vec<u8>,
-    /// Column counts of the majority vote.
-    columns: crate::postprocess::MedianScratch,
     frame_index: u64,
 }
 
@@ -235,24 +230,16 @@ fn edge_strength(frame: Frame<'_>, x: usize, y: usize, cn: usize) -> u32 {
     s
 }
 
-/// `passes` 3x3 majority votes of the `w x h` 0/255 mask in `src` (its
-/// 3x3 median: the median of 9 binary values is 255 iff at least 5 are),
-/// borders replicated; the result is in `dst` and `src` is left as scratch.
-/// Each pass reads one buffer and writes the other, then they swap.
-fn vote(
-    passes: u32,
-    src: &mut Vec<u8>,
-    dst: &mut Vec<u8>,
-    w: usize,
-    h: usize,
-    scratch: &mut crate::postprocess::MedianScratch,
-) -> Result<()> {
+/// `passes` 3x3 majority votes of the two 0/1 masks of the `w x h` image
+/// in `src` (bits 0 and 4, see `postprocess::dual_majority3_into`; each
+/// vote is the 3x3 median of its mask), borders replicated; the result is
+/// in `dst` and `src` is left as scratch. Each pass reads one buffer and
+/// writes the other, then they swap.
+fn vote(passes: u32, src: &mut Vec<u8>, dst: &mut Vec<u8>, w: usize, h: usize) -> Result<()> {
     for _ in 0..passes {
-        crate::postprocess::binary_median_into(
+        crate::postprocess::dual_majority3_into(
             imaging::ImageRef::from_slice(src, w, h, w)?,
             imaging::ImageMut::from_slice(dst, w, h, w)?,
-            3,
-            scratch,
         );
         std::mem::swap(src, dst);
     }
@@ -333,10 +320,7 @@ impl SampleConsensus {
             edges: Vec::new(),
             band_rows: None,
             reference_update: false,
-            shadow_raw: Vec::new(),
-            shadow: Vec::new(),
             prev: Vec::new(),
-            columns: Default::default(),
             frame_index: 0,
         })
     }
@@ -959,49 +943,30 @@ impl Detector for SampleConsensus {
         // 1. Classification against the samples, then the conservative
         // update and diffusion, each pixel writing its own samples.
         self.classify_and_update(&ctx, self.band_rows.unwrap_or(rows_per_task(w)));
-        let shadows = ctx.shadows;
         self.prev = prev;
-        // 2. Spatial consistency.
+        // 2. Spatial consistency: the foreground (bit 0 of the codes) and
+        // the shadow (bit 2) masks get the same vote, both in one pass
+        // (bits 0 and 4, see `postprocess::dual_majority3_into`);
+        // foreground wins where both do.
         self.out.resize(w * h, 0);
-        let mut any_shadow = false;
-        if shadows {
-            self.shadow_raw.resize(w * h, 0);
-            for (o, &r) in self.shadow_raw.iter_mut().zip(&self.raw) {
-                *o = if r & 4 != 0 { 255 } else { 0 };
-                any_shadow |= r & 4 != 0;
-            }
-        }
-        for r in self.raw.iter_mut() {
-            *r = if *r & 1 != 0 { 255 } else { 0 };
-        }
-        vote(
-            p.spatial_passes,
-            &mut self.raw,
-            &mut self.out,
-            w,
-            h,
-            &mut self.columns,
-        )?;
-        // Shadows get the same spatial vote; foreground wins where both do.
-        if any_shadow {
-            self.shadow.resize(w * h, 0);
-            vote(
-                p.spatial_passes,
-                &mut self.shadow_raw,
-                &mut self.shadow,
-                w,
-                h,
-                &mut self.columns,
-            )?;
-            for (o, &s) in self.out.iter_mut().zip(&self.shadow) {
-                if *o == 0 && s != 0 {
-                    *o = crate::SHADOW;
+        self.raw
+            .par_chunks_mut(rows_per_task(w) * w)
+            .for_each(|c| c.iter_mut().for_each(|r| *r = (*r & 1) | ((*r & 4) << 2)));
+        vote(p.spatial_passes, &mut self.raw, &mut self.out, w, h)?;
+        let out = &self.out;
+        mask.par_rows_mut()
+            .with_min_len(rows_per_task(w))
+            .for_each(|(y, m)| {
+                for (o, &v) in m.iter_mut().zip(&out[y * w..][..w]) {
+                    *o = if v & 1 != 0 {
+                        255
+                    } else if v & 16 != 0 {
+                        crate::SHADOW
+                    } else {
+                        0
+                    };
                 }
-            }
-        }
-        for (y, m) in mask.rows_mut().enumerate() {
-            m.copy_from_slice(&self.out[y * w..(y + 1) * w]);
-        }
+            });
         if still {
             for (y, d) in self.prev.chunks_exact_mut(w * cn).enumerate() {
                 d.copy_from_slice(&frame.row(y)[..w * cn]);
