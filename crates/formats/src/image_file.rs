@@ -29,9 +29,57 @@ fn decode(path: &Path) -> Result<image::DynamicImage> {
     Ok(img)
 }
 
-/// Decodes a file to 8-bit RGB (for sequence readers that check sizes first).
-pub(crate) fn decode_rgb8(path: &Path) -> Result<image::RgbImage> {
-    Ok(decode(path)?.into_rgb8())
+/// Decodes a file to 8-bit RGB into `frame`, after checking that its size
+/// is `expected` (`FrameSizeChanged` with `index` if not): the sequence
+/// readers' per-frame path. A file whose pixels are 8-bit RGB already (a
+/// colour JPEG, an RGB PNG) is decoded straight into the frame's buffer,
+/// with no image allocated, cleared and copied per frame; any other is
+/// decoded and converted as [`load_rgb_into`] does.
+pub(crate) fn decode_rgb8_into(
+    path: &Path,
+    frame: &mut Image<Rgb8>,
+    expected: (usize, usize),
+    index: usize,
+) -> Result<()> {
+    use image::ImageDecoder;
+    let failed = |e: image::ImageError| FormatsError::Decode {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    };
+    let decoder = image::ImageReader::open(path)
+        .map_err(|e| FormatsError::io(path, e))?
+        .with_guessed_format()
+        .map_err(|e| FormatsError::io(path, e))?
+        .into_decoder()
+        .map_err(failed)?;
+    let (w, h) = decoder.dimensions();
+    let actual = (w as usize, h as usize);
+    if w == 0 || h == 0 {
+        return Err(imaging::ImagingError::ZeroSize {
+            width: actual.0,
+            height: actual.1,
+        }
+        .into());
+    }
+    if actual != expected {
+        return Err(imaging::ImagingError::FrameSizeChanged {
+            index,
+            expected,
+            actual,
+        }
+        .into());
+    }
+    frame.ensure_size(expected.0, expected.1)?;
+    let dst = imaging::pixel::channels_mut(frame.as_mut_slice());
+    if decoder.color_type() == image::ColorType::Rgb8 {
+        decoder.read_image(dst).map_err(failed)?;
+    } else {
+        let img = image::DynamicImage::from_decoder(decoder)
+            .map_err(failed)?
+            .into_rgb8();
+        dst.copy_from_slice(img.as_raw());
+    }
+    Ok(())
 }
 
 /// Width and height of an image file, read from its header only.

@@ -8,9 +8,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{FormatsError, Result};
-use crate::image_file::{decode_rgb8, image_dims};
+use crate::image_file::{decode_rgb8_into, image_dims};
 use imaging::image::Image;
-use imaging::pixel::{Rgb8, channels_mut};
+use imaging::pixel::Rgb8;
 
 /// File extensions (lower case) read as frames from a folder.
 pub const IMAGE_EXTENSIONS: &[&str] = &["png", "jpg", "jpeg", "bmp", "tif", "tiff", "ppm", "pgm"];
@@ -120,19 +120,7 @@ pub(crate) fn read_frame_checked(
     expected: (usize, usize),
     index: usize,
 ) -> Result<()> {
-    let img = decode_rgb8(path)?;
-    let actual = (img.width() as usize, img.height() as usize);
-    if actual != expected {
-        return Err(imaging::ImagingError::FrameSizeChanged {
-            index,
-            expected,
-            actual,
-        }
-        .into());
-    }
-    frame.ensure_size(expected.0, expected.1)?;
-    channels_mut(frame.as_mut_slice()).copy_from_slice(img.as_raw());
-    Ok(())
+    decode_rgb8_into(path, frame, expected, index)
 }
 
 /// A list of image files read in order, e.g. a folder sorted by name.
@@ -270,5 +258,48 @@ mod tests {
         assert_eq!(trailing_number("00054"), Some(54));
         assert_eq!(trailing_number("frame"), None);
         assert_eq!(trailing_number("a1b"), None);
+    }
+
+    /// A folder of RGB JPEG, RGB PNG, gray PNG and 16-bit gray PNG frames
+    /// reads as the files load one by one (the direct decode into the
+    /// frame for 8-bit RGB, the converting path for the others), and a
+    /// frame of another size is a typed error naming it.
+    #[test]
+    fn frames_decode_as_their_files_load() {
+        let dir = tempfile::tempdir().unwrap();
+        let (w, h) = (13, 7);
+        let rgb =
+            Image::<Rgb8>::from_fn(w, h, |x, y| [(x * 19) as u8, (y * 31) as u8, (x * y) as u8])
+                .unwrap();
+        let gray = Image::<u8>::from_fn(w, h, |x, y| (x * 7 + y * 11) as u8).unwrap();
+        let gray16 = Image::<u16>::from_fn(w, h, |x, y| (x * 3000 + y * 500) as u16).unwrap();
+        let d = dir.path();
+        crate::save_jpeg_rgb(d.join("f1.jpg"), rgb.as_ref(), 90).unwrap();
+        crate::save_png_rgb(d.join("f2.png"), rgb.as_ref()).unwrap();
+        crate::save_png_gray(d.join("f3.png"), gray.as_ref()).unwrap();
+        crate::save_png_gray16(d.join("f4.png"), gray16.as_ref()).unwrap();
+        let mut src = open_sequence(d).unwrap();
+        let mut frame = Image::<Rgb8>::new(1, 1).unwrap();
+        for name in ["f1.jpg", "f2.png", "f3.png", "f4.png"] {
+            assert!(src.next_into(&mut frame).unwrap().is_some(), "{name}");
+            let want = crate::load_rgb(d.join(name)).unwrap();
+            assert_eq!(frame.as_slice(), want.as_slice(), "{name}");
+        }
+        // A fifth frame one column wider.
+        crate::save_png_rgb(
+            d.join("f5.png"),
+            Image::<Rgb8>::new(w + 1, h).unwrap().as_ref(),
+        )
+        .unwrap();
+        let mut src = open_sequence(d).unwrap();
+        for _ in 0..4 {
+            src.next_into(&mut frame).unwrap();
+        }
+        assert!(matches!(
+            src.next_into(&mut frame),
+            Err(FormatsError::Imaging(
+                imaging::ImagingError::FrameSizeChanged { index: 4, .. }
+            ))
+        ));
     }
 }
