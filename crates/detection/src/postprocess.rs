@@ -386,80 +386,21 @@ pub(crate) fn binary_median_into(
     }
 }
 
-/// The 3x3 case of [`binary_median_into`] (the post-processing's median;
-/// sample-consensus votes its two masks with [`dual_majority3_into`], the
-/// same arithmetic): output pixel `x` is 255
-/// where at least 5 of the 3x3 window around it are (borders replicated).
-/// Rows are independent (rayon over rows, the same result at any thread
-/// count); each row is [`majority3_row`].
-fn majority3_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>) {
-    let (w, h) = src.dims();
-    let avx2 = imaging::simd::avx2_enabled();
-    dst.par_rows_mut()
-        .with_min_len(crate::frame::rows_per_task(w))
-        .for_each(|(y, out)| {
-            let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| src.row(r));
-            majority3_row(avx2, rows, out);
-        });
+/// The two encodings of [`vote3_into`]'s masks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Votes {
+    /// One 0/255 mask: 255 where at least 5 of the 3x3 window are 255.
+    Single,
+    /// Two 0/1 masks in bits 0 and 4 (values 0, 1, 16, 17): each bit the
+    /// 3x3 vote of its mask.
+    Dual,
 }
 
-/// One output row of [`majority3_into`] from its three source rows: the
-/// inner pixels as straight-line `u8` arithmetic over shifted contiguous
-/// runs (a wrapping sum of the nine 0/255 terms, which is minus their
-/// count, against 5), which the compiler vectorises (32
-/// pixels per AVX2 instruction with `avx2`, which must only be true on an
-/// AVX2 CPU: pass `imaging::simd::avx2_enabled()`; 16 with SSE2); the two
-/// border pixels replicate their column. The general sliding-sum path of
-/// [`binary_median_into`] has a serial dependency along the row; both give
-/// the median (the tests compare them with `filter::median_blur`).
-fn majority3_row(avx2: bool, rows: [&[u8]; 3], out: &mut [u8]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2")]
-        fn avx2_build(rows: [&[u8]; 3], out: &mut [u8]) {
-            majority3_row_body(rows, out)
-        }
-        if avx2 && imaging::simd::avx2_available() {
-            // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { avx2_build(rows, out) };
-        }
-    }
-    let _ = avx2;
-    majority3_row_body(rows, out)
-}
-
-/// The body of [`majority3_row`], compiled for the baseline and for AVX2.
-#[inline(always)]
-fn majority3_row_body(rows: [&[u8]; 3], out: &mut [u8]) {
-    let w = out.len();
-    let [a, b, c] = rows.map(|r| &r[..w]);
-    let col = |x: usize| (a[x] >> 7) + (b[x] >> 7) + (c[x] >> 7);
-    let vote = |s: u8| if s >= 5 { 255 } else { 0 };
-    if w == 1 {
-        out[0] = vote(3 * col(0));
-        return;
-    }
-    out[0] = vote(2 * col(0) + col(1));
-    out[w - 1] = vote(col(w - 2) + 2 * col(w - 1));
-    let n = w - 2;
-    let inner = out[1..w - 1].iter_mut();
-    let (a0, a1, a2) = (&a[..n], &a[1..n + 1], &a[2..n + 2]);
-    let (b0, b1, b2) = (&b[..n], &b[1..n + 1], &b[2..n + 2]);
-    let (c0, c1, c2) = (&c[..n], &c[1..n + 1], &c[2..n + 2]);
-    for (i, o) in inner.enumerate() {
-        // Each term is 0 or 255 = -1 (mod 256): the wrapping sum of the
-        // nine is minus their count of 255s, with no shift per term.
-        let s = a0[i]
-            .wrapping_add(a1[i])
-            .wrapping_add(a2[i])
-            .wrapping_add(b0[i])
-            .wrapping_add(b1[i])
-            .wrapping_add(b2[i])
-            .wrapping_add(c0[i])
-            .wrapping_add(c1[i])
-            .wrapping_add(c2[i]);
-        *o = vote(s.wrapping_neg());
-    }
+/// The 3x3 case of [`binary_median_into`] (the post-processing's median):
+/// output pixel `x` is 255 where at least 5 of the 3x3 window around it
+/// are (borders replicated).
+fn majority3_into(src: ImageRef<'_, u8>, dst: ImageMut<'_, u8>) {
+    vote3_into(src, dst, Votes::Single)
 }
 
 /// Two 3x3 majority votes in one pass: each pixel of `src` carries two
@@ -470,50 +411,74 @@ fn majority3_row_body(rows: [&[u8]; 3], out: &mut [u8]) {
 /// its high one (at most 9 each, no carry), so one pass of the same
 /// arithmetic votes both; sample-consensus votes its foreground and its
 /// shadow masks 8 times a frame, in half the passes and synchronisations.
-pub(crate) fn dual_majority3_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>) {
+pub(crate) fn dual_majority3_into(src: ImageRef<'_, u8>, dst: ImageMut<'_, u8>) {
+    vote3_into(src, dst, Votes::Dual)
+}
+
+/// The 3x3 votes of `src` into `dst` in either encoding. Rows are
+/// independent (rayon over rows, the same result at any thread count);
+/// each row is [`vote3_row`].
+fn vote3_into(src: ImageRef<'_, u8>, mut dst: ImageMut<'_, u8>, votes: Votes) {
     let (w, h) = src.dims();
     let avx2 = imaging::simd::avx2_enabled();
     dst.par_rows_mut()
         .with_min_len(crate::frame::rows_per_task(w))
         .for_each(|(y, out)| {
             let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| src.row(r));
-            dual_majority3_row(avx2, rows, out);
+            vote3_row(avx2, rows, out, votes);
         });
 }
 
-/// One output row of [`dual_majority3_into`]; `avx2` as in
-/// [`majority3_row`].
-fn dual_majority3_row(avx2: bool, rows: [&[u8]; 3], out: &mut [u8]) {
+/// One output row of [`vote3_into`] from its three source rows: the
+/// inner pixels as straight-line `u8` arithmetic over shifted contiguous
+/// runs, which the compiler vectorises (32 pixels per AVX2 instruction
+/// with `avx2`, which must only be true on an AVX2 CPU: pass
+/// `imaging::simd::avx2_enabled()`; 16 with SSE2); the two border pixels
+/// replicate their column. The general sliding-sum path of
+/// [`binary_median_into`] has a serial dependency along the row; both give
+/// the median (the tests compare them with `filter::median_blur`).
+fn vote3_row(avx2: bool, rows: [&[u8]; 3], out: &mut [u8], votes: Votes) {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx2")]
-        fn avx2_build(rows: [&[u8]; 3], out: &mut [u8]) {
-            dual_majority3_row_body(rows, out)
+        fn avx2_build(rows: [&[u8]; 3], out: &mut [u8], votes: Votes) {
+            vote3_row_body(rows, out, votes)
         }
         if avx2 && imaging::simd::avx2_available() {
             // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { avx2_build(rows, out) };
+            return unsafe { avx2_build(rows, out, votes) };
         }
     }
     let _ = avx2;
-    dual_majority3_row_body(rows, out)
+    vote3_row_body(rows, out, votes)
 }
 
-/// The body of [`dual_majority3_row`], compiled for the baseline and for
-/// AVX2: [`majority3_row_body`]'s shifted runs, summed (at most 9 x 17 =
-/// 153, no wrap), each nibble compared with 5.
+/// The body of [`vote3_row`], compiled for the baseline and for AVX2. The
+/// nine values are added wrapping: 0/255 terms are 0 or -1 (mod 256), so
+/// the sum is minus their count, with no shift per term; the dual
+/// encoding sums to at most 9 x 17 = 153, each nibble its mask's count.
 #[inline(always)]
-fn dual_majority3_row_body(rows: [&[u8]; 3], out: &mut [u8]) {
+fn vote3_row_body(rows: [&[u8]; 3], out: &mut [u8], votes: Votes) {
+    match votes {
+        Votes::Single => vote3_runs(rows, out, |s| if s.wrapping_neg() >= 5 { 255 } else { 0 }),
+        Votes::Dual => vote3_runs(rows, out, |s| {
+            u8::from(s & 15 >= 5) | (u8::from(s >> 4 >= 5) << 4)
+        }),
+    }
+}
+
+/// [`vote3_row_body`] for one `vote` of the wrapping 9-sum.
+#[inline(always)]
+fn vote3_runs(rows: [&[u8]; 3], out: &mut [u8], vote: impl Fn(u8) -> u8) {
     let w = out.len();
     let [a, b, c] = rows.map(|r| &r[..w]);
-    let col = |x: usize| a[x] + b[x] + c[x];
-    let vote = |s: u8| u8::from(s & 15 >= 5) | (u8::from(s >> 4 >= 5) << 4);
+    let col = |x: usize| a[x].wrapping_add(b[x]).wrapping_add(c[x]);
     if w == 1 {
-        out[0] = vote(3 * col(0));
+        out[0] = vote(col(0).wrapping_mul(3));
         return;
     }
-    out[0] = vote(2 * col(0) + col(1));
-    out[w - 1] = vote(col(w - 2) + 2 * col(w - 1));
+    out[0] = vote(col(0).wrapping_mul(2).wrapping_add(col(1)));
+    out[w - 1] = vote(col(w - 2).wrapping_add(col(w - 1).wrapping_mul(2)));
     let n = w - 2;
     let inner = out[1..w - 1].iter_mut();
     let (a0, a1, a2) = (&a[..n], &a[1..n + 1], &a[2..n + 2]);
@@ -594,7 +559,7 @@ mod tests {
                 for y in 0..h {
                     let rows =
                         [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| &dual[r * w..][..w]);
-                    dual_majority3_row(avx2, rows, &mut out[y * w..][..w]);
+                    vote3_row(avx2, rows, &mut out[y * w..][..w], Votes::Dual);
                 }
                 for (i, &o) in out.iter().enumerate() {
                     let want =

@@ -48,15 +48,19 @@
 //! per row, sample and channel, see the `matching` module) so that matching
 //! runs 32 pixels per vector instruction with a per-block early exit; the
 //! shadow test of the unmatched pixels runs over groups of 8 pixels in
-//! `f32` lanes (`matching::shadow_row`). The model (20 MB at 720x480 RGB)
-//! does not fit in cache, so classification and update run fused in bands
-//! of rows (`SampleConsensus::classify_and_update`: row `y - 1` is updated
-//! right after row `y` is classified). The update computes its draws in
-//! vectorisable passes over 64-pixel chunks (hashes, stillness, the
-//! neighbours' background bits, the decisions), packs the chosen pixels
-//! into a 64-bit mask and makes one write per set bit (`update_body`); the 3x3
-//! votes are a vectorised row kernel, rayon over rows. Each fast form has
-//! its plain reference beside it and is tested equal to it.
+//! `f32` lanes, skipping the samples a `u8` pre-test over 32 pixels shows
+//! no candidate of the group can be a shadow of (`matching::shadow_row`).
+//! The model (20 MB at 720x480 RGB) does not fit in cache, so
+//! classification and update run fused in bands of rows
+//! (`SampleConsensus::classify_and_update`: row `y - 1` is updated right
+//! after row `y` is classified), with the samples prefetched two rows
+//! ahead. The update computes its draws in vectorisable passes over
+//! 64-pixel chunks (hashes, stillness, the neighbours' background bits,
+//! the decisions), packs the chosen pixels into a 64-bit mask and makes one
+//! write per set bit (`update_body`); the foreground and shadow masks get
+//! their 3x3 votes together, one vectorised pass for both
+//! (`postprocess::dual_majority3_into`), rayon over rows. Each fast form
+//! has its plain reference beside it and is tested equal to it.
 //!
 //! Measured: `cargo xtask compare --job-only` times the whole `pursuit
 //! detect` job (this model behind the stabiliser, with the default
