@@ -70,7 +70,11 @@
 //! against 1.38 s on two (1.62); after them and the other steps of that
 //! change (`--job-runs 5`, one run): 1.51 s against 1.51 s (1.00) and
 //! 0.98 s against 1.08 s (0.90), the same masks byte for byte. The
-//! machine is shared: the run before gave 1.08 and 0.98.
+//! machine is shared: the run before gave 1.08 and 0.98. On the Zen 1
+//! machine that followed (`--job-runs 3`): 1.13 and 1.01 before the shadow
+//! pre-test, prefetch and one-pass votes; 1.01-1.26 and 0.86-0.90 in three
+//! runs after them, while OpenCV's own time moved from 2.49 s to 3.63 s
+//! with the machine's load.
 
 mod matching;
 
