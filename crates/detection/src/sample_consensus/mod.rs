@@ -976,9 +976,11 @@ impl Detector for SampleConsensus {
                 }
             });
         if still {
-            for (y, d) in self.prev.chunks_exact_mut(w * cn).enumerate() {
-                d.copy_from_slice(&frame.row(y)[..w * cn]);
-            }
+            self.prev
+                .par_chunks_exact_mut(w * cn)
+                .with_min_len(rows_per_task(w))
+                .enumerate()
+                .for_each(|(y, d)| d.copy_from_slice(&frame.row(y)[..w * cn]));
         }
         Ok(())
     }
