@@ -502,11 +502,12 @@ fn vote3_runs(rows: [&[u8]; 3], out: &mut [u8], vote: impl Fn(u8) -> u8) {
 mod tests {
     use super::*;
 
-    /// The dual vote is the two separate 3x3 votes of its masks (counted
-    /// by their definition), on both builds, on random masks of several
+    /// The dual vote is the two separate 3x3 votes of its masks, and the
+    /// single vote the first mask's (counted by their definition), on both
+    /// builds, on random masks of several
     /// densities and sizes, including 1-pixel-wide and -high ones.
     #[test]
-    fn the_dual_vote_is_the_vote_of_each_mask() {
+    fn the_3x3_votes_are_their_definition() {
         let mut s = 0x9e37_79b9_7f4a_7c15u64;
         let mut next = move || {
             s ^= s << 13;
@@ -566,6 +567,13 @@ mod tests {
                         u8::from(vf.as_slice()[i] != 0) | (u8::from(vs.as_slice()[i] != 0) << 4);
                     assert_eq!(o, want, "{w}x{h} pixel {i} avx2 {avx2}");
                 }
+                // The single 0/255 encoding of the same kernel.
+                for y in 0..h {
+                    let rows =
+                        [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| &fg[r * w..][..w]);
+                    vote3_row(avx2, rows, &mut out[y * w..][..w], Votes::Single);
+                }
+                assert_eq!(&out[..], vf.as_slice(), "{w}x{h} single avx2 {avx2}");
             }
             let mut whole = Image::<u8>::new(w, h).unwrap();
             dual_majority3_into(

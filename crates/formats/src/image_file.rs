@@ -9,94 +9,25 @@ use crate::error::{FormatsError, Result};
 use imaging::image::{Image, ImageRef};
 use imaging::pixel::{Rgb8, channels};
 
-/// Decodes any supported file (PNG, JPEG, BMP, TIFF, PNM, GIF) with the `image` crate.
-fn decode(path: &Path) -> Result<image::DynamicImage> {
-    let reader = image::ImageReader::open(path)
+/// The file opened for the `image` crate, its format guessed from the
+/// content.
+fn reader(path: &Path) -> Result<image::ImageReader<std::io::BufReader<std::fs::File>>> {
+    image::ImageReader::open(path)
         .map_err(|e| FormatsError::io(path, e))?
         .with_guessed_format()
-        .map_err(|e| FormatsError::io(path, e))?;
-    let img = reader.decode().map_err(|e| FormatsError::Decode {
-        path: path.to_path_buf(),
-        reason: e.to_string(),
-    })?;
-    if img.width() == 0 || img.height() == 0 {
-        return Err(imaging::ImagingError::ZeroSize {
-            width: img.width() as usize,
-            height: img.height() as usize,
-        }
-        .into());
-    }
-    Ok(img)
+        .map_err(|e| FormatsError::io(path, e))
 }
 
-/// Decodes a file to 8-bit RGB into `frame`, after checking that its size
-/// is `expected` (`FrameSizeChanged` with `index` if not): the sequence
-/// readers' per-frame path. A file whose pixels are 8-bit RGB already (a
-/// colour JPEG, an RGB PNG) is decoded straight into the frame's buffer,
-/// with no image allocated, cleared and copied per frame; any other is
-/// decoded and converted as [`load_rgb_into`] does.
-pub(crate) fn decode_rgb8_into(
-    path: &Path,
-    frame: &mut Image<Rgb8>,
-    expected: (usize, usize),
-    index: usize,
-) -> Result<()> {
-    use image::ImageDecoder;
-    let failed = |e: image::ImageError| FormatsError::Decode {
+/// The `image` crate's error on `path` as [`FormatsError::Decode`].
+fn decode_error(path: &Path) -> impl Fn(image::ImageError) -> FormatsError + '_ {
+    move |e| FormatsError::Decode {
         path: path.to_path_buf(),
         reason: e.to_string(),
-    };
-    let decoder = image::ImageReader::open(path)
-        .map_err(|e| FormatsError::io(path, e))?
-        .with_guessed_format()
-        .map_err(|e| FormatsError::io(path, e))?
-        .into_decoder()
-        .map_err(failed)?;
-    let (w, h) = decoder.dimensions();
-    let actual = (w as usize, h as usize);
-    if w == 0 || h == 0 {
-        return Err(imaging::ImagingError::ZeroSize {
-            width: actual.0,
-            height: actual.1,
-        }
-        .into());
     }
-    if actual != expected {
-        return Err(imaging::ImagingError::FrameSizeChanged {
-            index,
-            expected,
-            actual,
-        }
-        .into());
-    }
-    frame.ensure_size(expected.0, expected.1)?;
-    let dst = imaging::pixel::channels_mut(frame.as_mut_slice());
-    if decoder.color_type() == image::ColorType::Rgb8 {
-        decoder.read_image(dst).map_err(failed)?;
-    } else {
-        let img = image::DynamicImage::from_decoder(decoder)
-            .map_err(failed)?
-            .into_rgb8();
-        dst.copy_from_slice(img.as_raw());
-    }
-    Ok(())
 }
 
-/// Width and height of an image file, read from its header only.
-///
-/// # Errors
-/// [`FormatsError::Io`] if the file cannot be opened, [`FormatsError::Decode`]
-/// if its header is not understood, [`ImagingError::ZeroSize`](imaging::ImagingError::ZeroSize).
-pub fn image_dims(path: impl AsRef<Path>) -> Result<(usize, usize)> {
-    let path = path.as_ref();
-    let reader = image::ImageReader::open(path)
-        .map_err(|e| FormatsError::io(path, e))?
-        .with_guessed_format()
-        .map_err(|e| FormatsError::io(path, e))?;
-    let (w, h) = reader.into_dimensions().map_err(|e| FormatsError::Decode {
-        path: path.to_path_buf(),
-        reason: e.to_string(),
-    })?;
+/// `ZeroSize` for an image with no pixels.
+fn nonzero(w: u32, h: u32) -> Result<(usize, usize)> {
     if w == 0 || h == 0 {
         return Err(imaging::ImagingError::ZeroSize {
             width: w as usize,
@@ -107,6 +38,66 @@ pub fn image_dims(path: impl AsRef<Path>) -> Result<(usize, usize)> {
     Ok((w as usize, h as usize))
 }
 
+/// The file's decoder and its size, after the checks `ImageReader::decode`
+/// makes before it allocates: the decoded image fits the `image` crate's
+/// default allocation limit (512 MiB; a hostile header claiming a huge
+/// size is a `Decode` error, not an allocation), and it has pixels.
+fn decoder(path: &Path) -> Result<(impl image::ImageDecoder, (usize, usize))> {
+    use image::ImageDecoder;
+    let decoder = reader(path)?.into_decoder().map_err(decode_error(path))?;
+    image::Limits::default()
+        .reserve(decoder.total_bytes())
+        .map_err(decode_error(path))?;
+    let (w, h) = decoder.dimensions();
+    Ok((decoder, nonzero(w, h)?))
+}
+
+/// Decodes any supported file (PNG, JPEG, BMP, TIFF, PNM, GIF) with the `image` crate.
+fn decode(path: &Path) -> Result<image::DynamicImage> {
+    let (decoder, _) = decoder(path)?;
+    image::DynamicImage::from_decoder(decoder).map_err(decode_error(path))
+}
+
+/// Decodes a file to 8-bit RGB into `dst`, resized to the file's size once
+/// `check` has accepted that size (the sequence readers reject a frame
+/// whose size changed; [`load_rgb_into`] takes any). A file whose pixels
+/// are 8-bit RGB already (a colour JPEG, an RGB PNG) is decoded straight
+/// into `dst`'s buffer, with no image allocated, cleared and copied; any
+/// other is decoded and converted.
+pub(crate) fn decode_rgb8_into(
+    path: &Path,
+    dst: &mut Image<Rgb8>,
+    check: impl FnOnce((usize, usize)) -> Result<()>,
+) -> Result<()> {
+    use image::ImageDecoder;
+    let (decoder, (w, h)) = decoder(path)?;
+    check((w, h))?;
+    dst.ensure_size(w, h)?;
+    let out = imaging::pixel::channels_mut(dst.as_mut_slice());
+    if decoder.color_type() == image::ColorType::Rgb8 {
+        decoder.read_image(out).map_err(decode_error(path))
+    } else {
+        let img = image::DynamicImage::from_decoder(decoder)
+            .map_err(decode_error(path))?
+            .into_rgb8();
+        out.copy_from_slice(img.as_raw());
+        Ok(())
+    }
+}
+
+/// Width and height of an image file, read from its header only.
+///
+/// # Errors
+/// [`FormatsError::Io`] if the file cannot be opened, [`FormatsError::Decode`]
+/// if its header is not understood, [`ImagingError::ZeroSize`](imaging::ImagingError::ZeroSize).
+pub fn image_dims(path: impl AsRef<Path>) -> Result<(usize, usize)> {
+    let path = path.as_ref();
+    let (w, h) = reader(path)?
+        .into_dimensions()
+        .map_err(decode_error(path))?;
+    nonzero(w, h)
+}
+
 /// Loads an image file as 8-bit RGB into `dst`, resizing `dst` to the file's
 /// size (its allocation is reused when the size is unchanged). Gray input is
 /// replicated, alpha dropped, 16-bit input scaled to 8 bits.
@@ -115,10 +106,7 @@ pub fn image_dims(path: impl AsRef<Path>) -> Result<(usize, usize)> {
 /// [`FormatsError::Io`] (missing or unreadable file), [`FormatsError::Decode`]
 /// (corrupt, truncated or unsupported content), [`ImagingError::ZeroSize`](imaging::ImagingError::ZeroSize).
 pub fn load_rgb_into(path: impl AsRef<Path>, dst: &mut Image<Rgb8>) -> Result<()> {
-    let img = decode(path.as_ref())?.into_rgb8();
-    dst.ensure_size(img.width() as usize, img.height() as usize)?;
-    imaging::pixel::channels_mut(dst.as_mut_slice()).copy_from_slice(img.as_raw());
-    Ok(())
+    decode_rgb8_into(path.as_ref(), dst, |_| Ok(()))
 }
 
 /// Loads an image file as 8-bit RGB.

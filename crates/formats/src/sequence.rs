@@ -120,7 +120,18 @@ pub(crate) fn read_frame_checked(
     expected: (usize, usize),
     index: usize,
 ) -> Result<()> {
-    decode_rgb8_into(path, frame, expected, index)
+    decode_rgb8_into(path, frame, |actual| {
+        if actual == expected {
+            Ok(())
+        } else {
+            Err(imaging::ImagingError::FrameSizeChanged {
+                index,
+                expected,
+                actual,
+            }
+            .into())
+        }
+    })
 }
 
 /// A list of image files read in order, e.g. a folder sorted by name.
@@ -301,5 +312,21 @@ mod tests {
                 imaging::ImagingError::FrameSizeChanged { index: 4, .. }
             ))
         ));
+    }
+
+    /// A header claiming 40000 x 40000 RGB pixels (4.8 GB) and no data is
+    /// a `Decode` error from the allocation limit, before any buffer is
+    /// made, on the single-file and the sequence paths.
+    #[test]
+    fn a_huge_claimed_size_is_refused_before_allocating() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("huge.ppm");
+        std::fs::write(&f, b"P6\n40000 40000\n255\n\x01\x02\x03").unwrap();
+        let mut frame = Image::<Rgb8>::new(1, 1).unwrap();
+        let r = crate::load_rgb_into(&f, &mut frame);
+        assert!(matches!(r, Err(FormatsError::Decode { .. })), "{r:?}");
+        let r = read_frame_checked(&f, &mut frame, (40000, 40000), 0);
+        assert!(matches!(r, Err(FormatsError::Decode { .. })), "{r:?}");
+        assert_eq!(frame.dims(), (1, 1));
     }
 }

@@ -454,12 +454,13 @@ mod simd {
         // Blocks of 32 pixels: the samples each group can hit first.
         let blocks = if n <= 64 { w / 32 } else { 0 };
         let vcand = _mm256_set1_epi8(cand as i8);
+        let limit = brighter_limit(radius);
         for x0 in (0..blocks * 32).step_by(32) {
             let is_cand = _mm256_cmpeq_epi8(load32(&marks[x0..]), vcand);
             if _mm256_testz_si256(is_cand, is_cand) != 0 {
                 continue;
             }
-            let ks = match brighter_limit(radius) {
+            let ks = match limit {
                 Some(limit) => possible(&c, x0, is_cand, limit),
                 None => [0; 4],
             };
